@@ -1,0 +1,8 @@
+file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(oe3d_cli main.cpp ${command_sources})
+set_target_properties(oe3d_cli PROPERTIES OUTPUT_NAME oe3d)
+target_include_directories(oe3d_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(oe3d_cli PRIVATE oe3d::oe3d nlohmann_json::nlohmann_json)
+oe3d_set_warnings(oe3d_cli)
+install(TARGETS oe3d_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

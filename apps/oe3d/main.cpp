@@ -1,0 +1,71 @@
+// The oe3d program: dispatches to the registered sub-commands and maps errors to exit codes:
+// 0 success, 1 bad input (a file that cannot be read or used), 2 usage (unknown option,
+// absurd parameter), 3 busy (another process holds the memory past the timeout).
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <functional>
+#include <unistd.h>
+
+#include "command.h"
+#include "oe3d/core/error.h"
+
+namespace oe3d::cli {
+
+std::vector<Command>& Registry() {
+    static std::vector<Command> commands;
+    return commands;
+}
+
+Registrar::Registrar(std::string name, std::string description, CommandSetup setup) {
+    Registry().push_back({std::move(name), std::move(description), std::move(setup)});
+}
+
+bool StderrIsTerminal() { return ::isatty(STDERR_FILENO) == 1; }
+
+}  // namespace oe3d::cli
+
+int main(int argc, char** argv) {
+    using namespace oe3d;
+    CLI::App app{"oe3d: open-ended 3D object category learning and recognition"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "oe3d 0.1.0");
+
+    auto& commands = cli::Registry();
+    std::sort(commands.begin(), commands.end(),
+              [](const auto& a, const auto& b) { return a.name < b.name; });
+    std::function<int()> run;
+    std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
+    for (const auto& command : commands) {
+        CLI::App* sub = app.add_subcommand(command.name, command.description);
+        runners.emplace_back(sub, command.setup(*sub));
+    }
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& error) {
+        return app.exit(error);
+    }
+    try {
+        for (auto& [sub, runner] : runners) {
+            if (sub->parsed()) return runner();
+        }
+        return 2;
+    } catch (const InvalidArgument& error) {
+        std::fprintf(stderr, "oe3d: %s\n", error.what());
+        return 2;
+    } catch (const BusyError& error) {
+        std::fprintf(stderr, "oe3d: %s\n", error.what());
+        return 3;
+    } catch (const Error& error) {
+        std::fprintf(stderr, "oe3d: %s\n", error.what());
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "oe3d: out of memory\n");
+        return 1;
+    } catch (const std::exception& error) {
+        std::fprintf(stderr, "oe3d: internal error: %s\n", error.what());
+        return 70;
+    }
+}

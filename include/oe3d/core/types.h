@@ -1,0 +1,16 @@
+// Types shared by every module.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace oe3d {
+
+// A set of feature vectors, one per row, row-major float: the layout of spin images,
+// dictionaries (one word per row) and topic vectors (one topic per row).
+// Dim: (vectors, dimensions)
+using FeatureMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// One feature vector, e.g. a histogram representation of an object.
+using Vector = Eigen::VectorXf;
+
+}  // namespace oe3d

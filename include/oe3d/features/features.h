@@ -1,0 +1,57 @@
+// The feature pipeline of the paper (Kasaei, IROS 2019, section III-A): keypoints on a voxel
+// grid, surface normals, and a spin image (Johnson and Hebert, 1999) at each keypoint computed
+// over the WHOLE view, with PCL's exact definition of the spin image.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "oe3d/core/types.h"
+#include "oe3d/io/point_cloud.h"
+
+namespace oe3d::features {
+
+enum class KeypointMode {
+    kNearestToCentroid,  // per occupied voxel, the cloud point nearest the voxel's centroid
+                         // (the authors' reference code; the default)
+    kNearestToCentre,    // per occupied voxel, the cloud point nearest the voxel's centre
+                         // (what the paper's text describes)
+};
+
+// Every parameter of the pipeline. Defaults are the paper's (Table I, bold) and the reference
+// code's where the paper is silent.
+struct FeatureParams {
+    float voxel_size = 0.02f;        // VS, metres
+    KeypointMode keypoint_mode = KeypointMode::kNearestToCentroid;
+    float normal_radius = 0.05f;     // metres; PCA over the whole cloud within this radius
+    int image_width = 8;             // IW: (IW + 1) x (2 IW + 1) bins
+    float support_length = 0.09f;    // SL, metres
+    float support_angle_cos = 0.0f;  // 0 = off; else points whose normal makes a larger angle
+                                     // with the keypoint's normal are ignored (PCL semantics)
+    int min_points = 10;             // fewer finite points than this: InvalidInput
+    int threads = 1;                 // 0 = every core
+
+    int Bins() const { return (image_width + 1) * (2 * image_width + 1); }
+    // Throws InvalidArgument naming the parameter when a value cannot work.
+    void Validate() const;
+    // A stable text form of every field, used as a cache key and recorded in results.
+    std::string Key() const;
+};
+
+// What the pipeline makes of one object view.
+struct ViewFeatures {
+    // Dim: (keypoints, 3) keypoint positions.
+    FeatureMatrix keypoints;
+    // Dim: (keypoints, Bins()); row i is the spin image at keypoint i, each row sums to 1
+    // (a row with no neighbour in its support is all zeros).
+    FeatureMatrix spin_images;
+    // Optional colour channel (issue 7): an HSV histogram of the view's points summing to 1,
+    // empty when the view has no colour.
+    Vector colour;
+};
+
+// Runs the whole pipeline on one view. Throws InvalidInput for a cloud with fewer than
+// params.min_points points or invalid params.
+ViewFeatures ExtractFeatures(const io::PointCloud& cloud, const FeatureParams& params);
+
+}  // namespace oe3d::features

@@ -1,0 +1,84 @@
+// The open-ended learning agent: instance-based learning and recognition (IBL) over any
+// representation::Method. A teacher teaches a category, asks, and corrects wrong answers.
+//
+// Recognition: the object-category distance (OCD) is the least distance from the target to
+// the category's stored instances (mean of the k least with k > 1); the answer is the
+// category of least OCD, "unknown" when no category is known (or, with an unknown threshold,
+// when the normalised OCD is above it).
+//
+// Threading: one writer, many readers. Recognize and every const member may run on many
+// threads at once; Teach, Correct, UpdateTopics, Forget and Rename take an exclusive lock.
+#pragma once
+
+#include <memory>
+#include <shared_mutex>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "oe3d/core/bytes.h"
+#include "oe3d/features/features.h"
+#include "oe3d/representation/method.h"
+
+namespace oe3d::learning {
+
+inline constexpr const char* kUnknown = "unknown";
+
+struct AgentParams {
+    features::FeatureParams features;
+    representation::MethodParams method;
+    int k = 1;                       // k of k-NN for the OCD (1 = the paper's nearest instance)
+    double colour_weight = 0.0;      // 0 = shape only (the paper); else shape + w * colour
+    double unknown_threshold = 0.0;  // 0 = off; else answer unknown above this normalised OCD
+
+    void Validate() const;
+    // Every field of features, method and the agent, as (name, text value).
+    std::vector<std::pair<std::string, std::string>> Fields() const;
+    void Set(std::string_view name, std::string_view value);
+};
+
+struct CategoryScore {
+    std::string category;
+    double distance = 0.0;
+};
+
+struct Recognition {
+    std::string category = kUnknown;  // kUnknown when nothing is known or the answer is rejected
+    double distance = 0.0;            // OCD of the answer (of the nearest category when unknown)
+    std::vector<CategoryScore> ranking;  // every known category, nearest first
+};
+
+class Agent {
+public:
+    // `pool` is the spin images of the pool views (may be empty for race).
+    Agent(const AgentParams& params, const FeatureMatrix& pool);
+    ~Agent();
+    Agent(Agent&&) noexcept;
+    Agent& operator=(Agent&&) noexcept;
+
+    // Teaches `views` as instances of `category`, creating it when new.
+    void Teach(const std::string& category, std::span<const features::ViewFeatures> views);
+    Recognition Recognize(const features::ViewFeatures& view) const;
+    // The teacher's correction: `view` is an instance of `true_category` (stored as one).
+    void Correct(const features::ViewFeatures& view, const std::string& true_category);
+    void UpdateTopics();
+    void Forget(const std::string& category);
+    void Rename(const std::string& old_name, const std::string& new_name);
+
+    std::vector<std::string> Categories() const;
+    int InstanceCount(const std::string& category) const;
+    int TotalInstances() const;
+    const AgentParams& params() const;
+    const representation::Method& method() const;
+
+    // Saves everything but the instances' spin images (see Method::Save); Load takes them back
+    // as views[c][i], in the order of Categories().
+    void Save(ByteWriter& out) const;
+    static Agent Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures>> views);
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
+}  // namespace oe3d::learning

@@ -1,0 +1,86 @@
+#include "oe3d/core/bytes.h"
+
+namespace oe3d {
+
+void ByteWriter::Header(std::string_view tag, std::uint32_t version) {
+    if (tag.size() != 4) throw InvalidInput("ByteWriter: tag must have four characters");
+    bytes_.insert(bytes_.end(), tag.begin(), tag.end());
+    Put(version);
+}
+
+void ByteWriter::PutString(std::string_view text) {
+    Put<std::uint64_t>(text.size());
+    bytes_.insert(bytes_.end(), text.begin(), text.end());
+}
+
+void ByteWriter::PutMatrix(const FeatureMatrix& matrix) {
+    Put<std::uint64_t>(static_cast<std::uint64_t>(matrix.rows()));
+    Put<std::uint64_t>(static_cast<std::uint64_t>(matrix.cols()));
+    const auto* p = reinterpret_cast<const std::uint8_t*>(matrix.data());
+    bytes_.insert(bytes_.end(), p, p + matrix.size() * sizeof(float));
+}
+
+void ByteWriter::PutVector(const Vector& vector) {
+    PutArray(std::span<const float>(vector.data(), static_cast<std::size_t>(vector.size())));
+}
+
+void ByteWriter::PutBlob(std::span<const std::uint8_t> blob) { PutArray(blob); }
+
+ByteReader::ByteReader(std::span<const std::uint8_t> bytes, std::string what)
+    : bytes_(bytes), what_(std::move(what)) {}
+
+std::uint32_t ByteReader::ExpectHeader(std::string_view tag, std::uint32_t max_version) {
+    Need(4);
+    const std::string_view found(reinterpret_cast<const char*>(bytes_.data() + offset_), 4);
+    if (found != tag) Fail("expected a '" + std::string(tag) + "' block");
+    offset_ += 4;
+    const auto version = Get<std::uint32_t>();
+    if (version == 0 || version > max_version) {
+        Fail("'" + std::string(tag) + "' version " + std::to_string(version) +
+             " is newer than this build reads (" + std::to_string(max_version) + ")");
+    }
+    return version;
+}
+
+std::string ByteReader::GetString() {
+    const auto n = Get<std::uint64_t>();
+    if (n > bytes_.size() - offset_) Fail("string length past the end");
+    std::string text(reinterpret_cast<const char*>(bytes_.data() + offset_),
+                     static_cast<std::size_t>(n));
+    offset_ += static_cast<std::size_t>(n);
+    return text;
+}
+
+FeatureMatrix ByteReader::GetMatrix() {
+    const auto rows = Get<std::uint64_t>();
+    const auto cols = Get<std::uint64_t>();
+    const std::size_t left = (bytes_.size() - offset_) / sizeof(float);
+    if (rows > left || (cols != 0 && rows * cols / cols != rows) || rows * cols > left) {
+        Fail("matrix size past the end");
+    }
+    FeatureMatrix matrix(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
+    std::memcpy(matrix.data(), bytes_.data() + offset_, matrix.size() * sizeof(float));
+    offset_ += static_cast<std::size_t>(matrix.size()) * sizeof(float);
+    return matrix;
+}
+
+Vector ByteReader::GetVector() {
+    const auto values = GetArray<float>();
+    return Eigen::Map<const Vector>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+std::vector<std::uint8_t> ByteReader::GetBlob() { return GetArray<std::uint8_t>(); }
+
+void ByteReader::ExpectEnd() const {
+    if (!AtEnd()) Fail(std::to_string(bytes_.size() - offset_) + " unexpected trailing bytes");
+}
+
+void ByteReader::Fail(const std::string& problem) const {
+    throw FormatError(what_ + ": " + problem);
+}
+
+void ByteReader::Need(std::size_t n) const {
+    if (n > bytes_.size() - offset_) Fail("truncated");
+}
+
+}  // namespace oe3d

@@ -1,0 +1,1 @@
+oe3d_add_module(representation DEPS features dictionary topics)
