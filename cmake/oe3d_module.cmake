@@ -8,6 +8,11 @@
 function(oe3d_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
     -Wno-sign-conversion -Wnon-virtual-dtor -Woverloaded-virtual)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12 reports _mm512_undefined_ps() inside Eigen's AVX-512 packets (-march=native) as
+    # "maybe uninitialized": a false positive in the compiler's own intrinsics header.
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   if(OE3D_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -33,5 +33,6 @@ bool StderrIsTerminal();
 
 #define OE3D_CONCAT_INNER(a, b) a##b
 #define OE3D_CONCAT(a, b) OE3D_CONCAT_INNER(a, b)
-#define OE3D_COMMAND(name, description, setup) \
-    static const ::oe3d::cli::Registrar OE3D_CONCAT(oe3d_command_, __LINE__)(name, description, setup)
+#define OE3D_COMMAND(name, description, setup)                                                  \
+    static const ::oe3d::cli::Registrar OE3D_CONCAT(oe3d_command_, __LINE__)(name, description, \
+                                                                             setup)

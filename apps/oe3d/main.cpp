@@ -3,11 +3,11 @@
 // absurd parameter), 3 busy (another process holds the memory past the timeout).
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <functional>
-#include <unistd.h>
 
 #include "command.h"
 #include "oe3d/core/error.h"

@@ -41,25 +41,25 @@ void RunWorkers(int threads, const std::function<void(int)>& worker) {
 
 void ParallelFor(std::size_t n, int threads, const std::function<void(std::size_t)>& body) {
     if (n == 0) return;
-    const auto workers =
-        static_cast<int>(std::min<std::size_t>(n, static_cast<std::size_t>(ResolveThreads(threads))));
+    const auto workers = static_cast<int>(
+        std::min<std::size_t>(n, static_cast<std::size_t>(ResolveThreads(threads))));
     if (workers == 1) {
         for (std::size_t i = 0; i < n; ++i) body(i);
         return;
     }
     RunWorkers(workers, [&](int t) {
-        const std::size_t begin = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(workers);
+        const std::size_t begin =
+            n * static_cast<std::size_t>(t) / static_cast<std::size_t>(workers);
         const std::size_t end =
             n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(workers);
         for (std::size_t i = begin; i < end; ++i) body(i);
     });
 }
 
-void ParallelForDynamic(std::size_t n, int threads,
-                        const std::function<void(std::size_t)>& body) {
+void ParallelForDynamic(std::size_t n, int threads, const std::function<void(std::size_t)>& body) {
     if (n == 0) return;
-    const auto workers =
-        static_cast<int>(std::min<std::size_t>(n, static_cast<std::size_t>(ResolveThreads(threads))));
+    const auto workers = static_cast<int>(
+        std::min<std::size_t>(n, static_cast<std::size_t>(ResolveThreads(threads))));
     std::atomic<std::size_t> next{0};
     std::atomic<bool> failed{false};
     RunWorkers(workers, [&](int) {

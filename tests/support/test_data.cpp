@@ -1,9 +1,9 @@
 #include "test_data.h"
 
+#include <unistd.h>
 #include <atomic>
 #include <cstdlib>
 #include <random>
-#include <unistd.h>
 
 namespace oe3d::testing {
 

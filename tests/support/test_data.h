@@ -24,7 +24,7 @@ bool DataRequired();
 
 // A fresh, empty temporary folder, removed when the object goes out of scope.
 class TempDir {
-public:
+  public:
     TempDir();
     ~TempDir();
     TempDir(const TempDir&) = delete;
@@ -32,22 +32,22 @@ public:
     const std::filesystem::path& path() const { return path_; }
     std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
 
-private:
+  private:
     std::filesystem::path path_;
 };
 
 }  // namespace oe3d::testing
 
 // In a TEST body: `const auto path = OE3D_DATA_OR_SKIP("restaurant20");`
-#define OE3D_DATA_OR_SKIP(relative)                                                        \
-    ({                                                                                     \
-        auto found_ = ::oe3d::testing::FindData(relative);                                \
-        if (!found_) {                                                                     \
-            const auto looked_ = (::oe3d::testing::DataRoot() / (relative)).string();     \
-            if (::oe3d::testing::DataRequired()) {                                         \
-                GTEST_FAIL() << "OE3D_REQUIRE_DATA=1 but data is missing: " << looked_;    \
-            }                                                                              \
-            GTEST_SKIP() << "data not found: " << looked_ << " (set OE3D_DATA_DIR)";       \
-        }                                                                                  \
-        *found_;                                                                           \
+#define OE3D_DATA_OR_SKIP(relative)                                                     \
+    __extension__({                                                                     \
+        auto found_ = ::oe3d::testing::FindData(relative);                              \
+        if (!found_) {                                                                  \
+            const auto looked_ = (::oe3d::testing::DataRoot() / (relative)).string();   \
+            if (::oe3d::testing::DataRequired()) {                                      \
+                GTEST_FAIL() << "OE3D_REQUIRE_DATA=1 but data is missing: " << looked_; \
+            }                                                                           \
+            GTEST_SKIP() << "data not found: " << looked_ << " (set OE3D_DATA_DIR)";    \
+        }                                                                               \
+        *found_;                                                                        \
     })

@@ -20,17 +20,17 @@
 namespace oe3d {
 
 class ByteWriter {
-public:
+  public:
     void Header(std::string_view tag, std::uint32_t version);
 
     template <typename T>
-        requires std::is_arithmetic_v<T>
+    requires std::is_arithmetic_v<T>
     void Put(T value) {
         const auto* p = reinterpret_cast<const std::uint8_t*>(&value);
         bytes_.insert(bytes_.end(), p, p + sizeof(T));
     }
     template <typename T>
-        requires std::is_arithmetic_v<T>
+    requires std::is_arithmetic_v<T>
     void PutArray(std::span<const T> values) {
         Put<std::uint64_t>(values.size());
         const auto* p = reinterpret_cast<const std::uint8_t*>(values.data());
@@ -44,12 +44,12 @@ public:
     const std::vector<std::uint8_t>& bytes() const { return bytes_; }
     std::vector<std::uint8_t> Release() { return std::move(bytes_); }
 
-private:
+  private:
     std::vector<std::uint8_t> bytes_;
 };
 
 class ByteReader {
-public:
+  public:
     // `what` names the artefact in error messages (e.g. "memory kitchen.oe3d: method state").
     ByteReader(std::span<const std::uint8_t> bytes, std::string what);
 
@@ -58,8 +58,7 @@ public:
     std::uint32_t ExpectHeader(std::string_view tag, std::uint32_t max_version);
 
     template <typename T>
-        requires std::is_arithmetic_v<T>
-    T Get() {
+    requires std::is_arithmetic_v<T> T Get() {
         Need(sizeof(T));
         T value;
         std::memcpy(&value, bytes_.data() + offset_, sizeof(T));
@@ -67,8 +66,7 @@ public:
         return value;
     }
     template <typename T>
-        requires std::is_arithmetic_v<T>
-    std::vector<T> GetArray() {
+    requires std::is_arithmetic_v<T> std::vector<T> GetArray() {
         const auto n = Get<std::uint64_t>();
         if (n > (bytes_.size() - offset_) / sizeof(T)) Fail("array length past the end");
         std::vector<T> values(static_cast<std::size_t>(n));
@@ -86,7 +84,7 @@ public:
     void ExpectEnd() const;
     [[noreturn]] void Fail(const std::string& problem) const;
 
-private:
+  private:
     void Need(std::size_t n) const;
 
     std::span<const std::uint8_t> bytes_;

@@ -16,7 +16,6 @@ void ParallelFor(std::size_t n, int threads, const std::function<void(std::size_
 
 // Like ParallelFor, but hands out indices one at a time (dynamic schedule), for items of very
 // different cost such as cross-validation folds or sweep configurations.
-void ParallelForDynamic(std::size_t n, int threads,
-                        const std::function<void(std::size_t)>& body);
+void ParallelForDynamic(std::size_t n, int threads, const std::function<void(std::size_t)>& body);
 
 }  // namespace oe3d

@@ -13,7 +13,7 @@
 namespace oe3d {
 
 class Rng {
-public:
+  public:
     explicit Rng(std::uint64_t seed = 0);
 
     // Next 64 random bits.
@@ -40,7 +40,7 @@ public:
     void SetState(const std::array<std::uint64_t, 4>& state) { state_ = state; }
     std::uint64_t seed() const { return seed_; }
 
-private:
+  private:
     std::array<std::uint64_t, 4> state_{};
     std::uint64_t seed_ = 0;
 };

@@ -1,27 +1,27 @@
 // The feature pipeline of the paper (Kasaei, IROS 2019, section III-A): keypoints on a voxel
 // grid, surface normals, and a spin image (Johnson and Hebert, 1999) at each keypoint computed
 // over the WHOLE view, with PCL's exact definition of the spin image.
+//
+// The parts are in keypoints.h (VoxelGrid keypoints), normals.h (NormalEstimation), spin_image.h
+// (SpinImageEstimation) and colour.h; ExtractFeatures chains them and, unlike PCL, computes
+// normals only where the spin images read them: at the keypoints, plus at their support points
+// when support_angle_cos > 0. Normals are flipped toward the cloud's sensor origin (PCL's
+// default viewpoint; (0, 0, 0) unless the file's VIEWPOINT says otherwise).
 #pragma once
 
 #include <cstdint>
 #include <string>
 
 #include "oe3d/core/types.h"
+#include "oe3d/features/keypoints.h"
 #include "oe3d/io/point_cloud.h"
 
 namespace oe3d::features {
 
-enum class KeypointMode {
-    kNearestToCentroid,  // per occupied voxel, the cloud point nearest the voxel's centroid
-                         // (the authors' reference code; the default)
-    kNearestToCentre,    // per occupied voxel, the cloud point nearest the voxel's centre
-                         // (what the paper's text describes)
-};
-
 // Every parameter of the pipeline. Defaults are the paper's (Table I, bold) and the reference
 // code's where the paper is silent.
 struct FeatureParams {
-    float voxel_size = 0.02f;        // VS, metres
+    float voxel_size = 0.02f;  // VS, metres
     KeypointMode keypoint_mode = KeypointMode::kNearestToCentroid;
     float normal_radius = 0.05f;     // metres; PCA over the whole cloud within this radius
     int image_width = 8;             // IW: (IW + 1) x (2 IW + 1) bins
@@ -32,9 +32,13 @@ struct FeatureParams {
     int threads = 1;                 // 0 = every core
 
     int Bins() const { return (image_width + 1) * (2 * image_width + 1); }
-    // Throws InvalidArgument naming the parameter when a value cannot work.
+    // Throws InvalidArgument naming the parameter when a value cannot work: voxel_size,
+    // normal_radius and support_length must be in (0, 10] metres, image_width in 1..64,
+    // support_angle_cos in [0, 1], min_points >= 1, threads in 0..1024; NaN never passes.
     void Validate() const;
-    // A stable text form of every field, used as a cache key and recorded in results.
+    // A stable text form of every field that changes the result (all but threads), used as a
+    // cache key and recorded in results, e.g.
+    // "vs=0.02;kp=centroid;nr=0.05;iw=8;sl=0.09;sac=0;min=10".
     std::string Key() const;
 };
 
@@ -50,8 +54,9 @@ struct ViewFeatures {
     Vector colour;
 };
 
-// Runs the whole pipeline on one view. Throws InvalidInput for a cloud with fewer than
-// params.min_points points or invalid params.
+// Runs the whole pipeline on one view, in parallel with params.threads; the result does not
+// depend on the thread count. Throws InvalidArgument for invalid params (Validate) and
+// InvalidInput for a cloud with fewer than params.min_points points.
 ViewFeatures ExtractFeatures(const io::PointCloud& cloud, const FeatureParams& params);
 
 }  // namespace oe3d::features

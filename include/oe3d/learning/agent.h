@@ -43,13 +43,13 @@ struct CategoryScore {
 };
 
 struct Recognition {
-    std::string category = kUnknown;  // kUnknown when nothing is known or the answer is rejected
-    double distance = 0.0;            // OCD of the answer (of the nearest category when unknown)
+    std::string category = kUnknown;     // kUnknown when nothing is known or the answer is rejected
+    double distance = 0.0;               // OCD of the answer (of the nearest category when unknown)
     std::vector<CategoryScore> ranking;  // every known category, nearest first
 };
 
 class Agent {
-public:
+  public:
     // `pool` is the spin images of the pool views (may be empty for race).
     Agent(const AgentParams& params, const FeatureMatrix& pool);
     ~Agent();
@@ -76,8 +76,9 @@ public:
     void Save(ByteWriter& out) const;
     static Agent Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures>> views);
 
-private:
+  private:
     struct State;
+    explicit Agent(std::unique_ptr<State> state);
     std::unique_ptr<State> state_;
 };
 

@@ -1,0 +1,90 @@
+// A category-specific dictionary (Kasaei, IROS 2019, section III-C): learned by k-means on the
+// spin images of the views that first teach a category, then updated by each later view of
+// that category with an incremental k-means (Chakraborty and Nagwani, 2011).
+//
+// Two update rules:
+//   kRecluster   re-run Lloyd on all of the category's features so far, initialised from the
+//                current words; when the category now has more features than words and the
+//                dictionary is smaller than max_words, first grow it with k-means++ additions
+//                (D^2 sampling against the current words) up to min(max_words, features);
+//                params.restarts fresh k-means++ runs compete with the warm start.
+//   kSequential  MacQueen (1967): each new feature, in row order, moves its nearest word
+//                towards itself by 1/count, count = features the word has absorbed so far;
+//                while the dictionary is smaller than max_words a new feature becomes a new
+//                word instead (so early small categories grow to max_words).
+//
+// Every random choice uses the generator the object owns (seeded from params.seed, saved with
+// the state), so the same sequence of calls gives the same words bit for bit.
+//
+// Threading: const members may be called from many threads; Update/Create must not overlap
+// any other call.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "oe3d/core/bytes.h"
+#include "oe3d/core/random.h"
+#include "oe3d/core/types.h"
+
+namespace oe3d::dictionary {
+
+enum class UpdateRule { kRecluster, kSequential };
+
+struct IncrementalKMeansParams {
+    int max_words = 70;  // V^c (the paper's default)
+    UpdateRule rule = UpdateRule::kRecluster;
+    int max_iterations = 100;  // Lloyd iterations per (re)clustering
+    double tolerance = 1e-6;   // as KMeansParams::tolerance
+    // kRecluster: fresh k-means++ runs also tried at each re-clustering; the lowest objective
+    // wins (ties: the warm start). A warm start alone stays in the local optimum of the first
+    // views when later views show new parts of the feature space; 0 = warm start only.
+    int restarts = 1;
+    std::uint64_t seed = 1;
+    int threads = 1;  // assignment step; 0 = every core; results do not depend on it
+
+    // Throws InvalidArgument naming the field when a value cannot work.
+    void Validate() const;
+};
+
+class IncrementalKMeans {
+  public:
+    // An empty dictionary (no words until Create or the first Update).
+    explicit IncrementalKMeans(const IncrementalKMeansParams& params = {});
+
+    // Learns the dictionary from the views that first teach the category: k-means with
+    // k = min(max_words, total rows). Dim: views[i] is (keypoints, d). Throws InvalidInput when
+    // the views have no rows at all or their widths differ, InvalidArgument if already created.
+    void Create(std::span<const FeatureMatrix> views);
+
+    // Updates the dictionary with the views in `added`. `earlier` is every view of the category
+    // already given (to Create or earlier Updates), in the same order; kRecluster re-clusters
+    // earlier + added, kSequential reads only `added`. Calls Create(earlier + added) when the
+    // dictionary is still empty. Views with no rows are allowed (nothing changes for them).
+    void Update(std::span<const FeatureMatrix> earlier, std::span<const FeatureMatrix> added);
+
+    bool empty() const { return words_.rows() == 0; }
+    int NumWords() const { return static_cast<int>(words_.rows()); }
+    // Dim: (NumWords(), d); row j is word j.
+    const FeatureMatrix& words() const { return words_; }
+    // Dim: (NumWords()); features each word has absorbed (cluster sizes after a re-clustering).
+    const std::vector<std::int64_t>& counts() const { return counts_; }
+    const IncrementalKMeansParams& params() const { return params_; }
+
+    // Exact state (params, words, counts, generator), tag "OEIK", version 1.
+    void Save(ByteWriter& out) const;
+    // Throws FormatError for another tag, a newer version or inconsistent contents.
+    static IncrementalKMeans Load(ByteReader& in);
+
+  private:
+    void Recluster(std::span<const FeatureMatrix> earlier, std::span<const FeatureMatrix> added);
+    void Sequential(std::span<const FeatureMatrix> added);
+
+    IncrementalKMeansParams params_;
+    FeatureMatrix words_;
+    std::vector<std::int64_t> counts_;
+    Rng rng_;
+};
+
+}  // namespace oe3d::dictionary

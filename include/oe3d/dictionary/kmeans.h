@@ -1,0 +1,83 @@
+// k-means clustering of feature vectors into a dictionary of visual words, and the bag-of-words
+// histogram over such a dictionary (Kasaei, IROS 2019, section III-B: "the dictionary is
+// constructed by clustering the features using the k-means algorithm").
+//
+// Initialisation is k-means++ (Arthur and Vassilvitskii, 2007: D^2 sampling, seeded), then
+// Lloyd iterations (Lloyd, 1982). The assignment step runs on params.threads threads and its
+// result does not depend on the thread count; the update step is sequential in row order, so
+// the same seed gives the same dictionary bit for bit on any number of threads.
+//
+// Empty clusters are reseeded deterministically: each empty cluster (in index order) takes the
+// point farthest from its current centre (ties: lowest row), which leaves its old cluster.
+//
+// Threading: free functions without shared state; safe to call from many threads at once.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "oe3d/core/random.h"
+#include "oe3d/core/types.h"
+
+namespace oe3d::dictionary {
+
+struct KMeansParams {
+    int clusters = 90;         // k: the paper's V for the shared dictionary, V^c per category
+    int max_iterations = 100;  // Lloyd iterations at most (0 = only k-means++ and one assignment)
+    double tolerance = 1e-6;   // stop when the objective improves by less than this fraction
+    std::uint64_t seed = 1;    // k-means++ seeding
+    int threads = 1;           // assignment step; 0 = every core
+
+    // Throws InvalidArgument naming the field when a value cannot work.
+    void Validate() const;
+};
+
+struct KMeansResult {
+    // Dim: (clusters, dimensions); row j is the centre (visual word) j.
+    FeatureMatrix centres;
+    // Dim: (rows of data); assignment[i] = index of the centre nearest row i.
+    std::vector<int> assignment;
+    // Sum over rows of the squared Euclidean distance to the assigned centre (in double).
+    double objective = 0.0;
+    // Lloyd iterations run (each = one update + one assignment).
+    int iterations = 0;
+};
+
+// Clusters the rows of `data` (Dim: (n, d)) into params.clusters centres.
+// Throws InvalidArgument for bad params, InvalidInput when data has fewer rows than clusters
+// (callers ask min(k, n)) or a non-finite value.
+KMeansResult KMeans(const FeatureMatrix& data, const KMeansParams& params);
+
+// Lloyd iterations from the given initial centres (Dim: (k, d), k <= n); params.clusters and
+// params.seed are ignored (k = rows of `initial`). Used to re-cluster a category-specific
+// dictionary from its current words. Empty clusters are reseeded as in KMeans.
+KMeansResult Lloyd(const FeatureMatrix& data, FeatureMatrix initial, const KMeansParams& params);
+
+// k-means++ seeding: `count` rows of `data` chosen by D^2 sampling, the distances taken to the
+// rows of `existing` (Dim: (m, d), may have 0 rows) and to the rows chosen so far. With no
+// existing centres the first centre is a uniform row. Returns Dim: (count, d). Rows that
+// coincide with a centre are never chosen while any other row is left.
+// Throws InvalidInput when count > n.
+FeatureMatrix KMeansPlusPlus(const FeatureMatrix& data, const FeatureMatrix& existing, int count,
+                             Rng& rng);
+
+// Index of the nearest word (Euclidean) for each row of `features`.
+// Dim: words (k, d), features (n, d) -> (n). Uses ||x||^2 - 2 x.c + ||c||^2 with matrix
+// products, then re-checks every near-tie exactly (double precision, direct differences), so
+// the result equals a brute-force loop's (ties: lowest word index). k = 0 and n > 0 throws
+// InvalidInput; d mismatch throws InvalidArgument.
+std::vector<int> NearestCentres(const FeatureMatrix& words, const FeatureMatrix& features,
+                                int threads = 1);
+
+// Sum over rows of the squared distance to the nearest word (double). Dim as NearestCentres.
+double KMeansObjective(const FeatureMatrix& words, const FeatureMatrix& features, int threads = 1);
+
+// The bag-of-words representation: h[j] = fraction of the rows of `features` whose nearest word
+// is j. Dim: (k), sums to 1; all zeros when features has no rows.
+Vector WordHistogram(const FeatureMatrix& words, const FeatureMatrix& features);
+
+// Word counts from indices (e.g. NearestCentres' result), normalised to sum to 1 (all zeros
+// for no indices). Dim: (words).
+Vector NormalisedHistogram(const std::vector<int>& indices, int words);
+
+}  // namespace oe3d::dictionary

@@ -1,0 +1,138 @@
+// The perceptual memory: a learning::Agent persisted in one SQLite file (e.g. kitchen.oe3d),
+// so that what a robot was taught survives restarts, crashes and power loss, and several
+// processes (a teaching console, a recogniser) can share it.
+//
+// File contents (schema version kSchemaVersion, PRAGMA user_version; PRAGMA application_id
+// kApplicationId): the method and every parameter it was created with (AgentParams::Fields),
+// the categories (name, number of instances, position in the agent), one row per instance
+// (keypoints, spin images, colour histogram, source path, time taught), and the agent's state
+// blob (Agent::Save: shared dictionary, topic model state, category dictionaries, caches),
+// each blob with a checksum. Reopening restores the agent exactly: recognition after reopening
+// gives the same answers and distances, bit for bit, for every method.
+//
+// Durability: rollback journal (journal_mode=DELETE) with synchronous=FULL, so a call that
+// returned has reached the disk and a closed memory is one file a user can copy. Each mutating
+// call (Teach, Correct, Forget, Rename, UpdateTopics) is one transaction: take the write lock
+// (waiting up to `timeout`, then BusyError), re-read the state if another process committed
+// since this object last read it, modify, write, commit. A process killed half-way leaves the
+// memory exactly as it was before the call.
+//
+// Safety: Open never creates a file. It checks the file's header itself (SQLite magic,
+// application_id, schema version) before SQLite touches it, so a file that is not a memory, an
+// empty or truncated file, or a memory from a newer schema is a one-line FormatError and the
+// file is left byte-for-byte untouched. Corrupted contents are FormatError too (SQLite's own
+// checks plus the blob checksums).
+//
+// Threading: a Memory is one connection; use it from one thread at a time (give each thread
+// its own Memory, as each process has its own). Any number of Memory objects, in any number of
+// processes, may share one file: one writer at a time, readers never see a half-written state.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "oe3d/core/types.h"
+#include "oe3d/features/features.h"
+#include "oe3d/learning/agent.h"
+
+namespace oe3d::memory {
+
+inline constexpr std::int32_t kApplicationId = 0x4F453344;  // "OE3D"
+inline constexpr std::int32_t kSchemaVersion = 1;
+inline constexpr std::chrono::milliseconds kDefaultTimeout{10000};
+
+enum class Mode {
+    kRead,   // recognition and queries only; never writes the file
+    kWrite,  // every call; the write lock is taken per call, not for the object's lifetime
+};
+
+struct TeachResult {
+    std::string category;
+    bool created = false;                    // the category was new
+    int category_instances = 0;              // instances of `category` after the call
+    std::vector<std::int64_t> instance_ids;  // the rows written, one per view, in order
+};
+
+struct CategoryInfo {
+    std::string name;
+    int instances = 0;
+};
+
+struct MemoryInfo {
+    std::filesystem::path path;
+    int schema_version = 0;
+    std::string method;
+    std::vector<std::pair<std::string, std::string>> params;  // AgentParams::Fields()
+    int categories = 0;
+    int instances = 0;
+    std::int64_t file_bytes = 0;
+    std::int64_t state_bytes = 0;     // the agent's state blob
+    std::int64_t instance_bytes = 0;  // keypoints + spin images + colour of every instance
+    std::int64_t generation = 0;      // number of committed changes since creation
+    std::string created;              // UTC, ISO 8601
+    std::string modified;             // UTC, ISO 8601
+    std::string pool;                 // where the pool came from (as given to Create)
+};
+
+class Memory {
+  public:
+    // Creates a new memory at `path` with a new agent built from `params` and `pool` (the
+    // pool views' spin images, may be empty for race). `pool_source` is recorded for Info.
+    // The file appears atomically, complete or not at all; an existing file is never
+    // overwritten (InvalidInput). Throws InvalidArgument for bad params.
+    static Memory Create(const std::filesystem::path& path, const learning::AgentParams& params,
+                         const FeatureMatrix& pool, const std::string& pool_source = "",
+                         std::chrono::milliseconds timeout = kDefaultTimeout);
+    // Opens an existing memory. Missing file: IoError; not a memory, newer schema, truncated
+    // or corrupted: FormatError; the write lock (or a read during a commit) not obtained
+    // within `timeout`: BusyError. The agent is loaded on first use.
+    static Memory Open(const std::filesystem::path& path, Mode mode,
+                       std::chrono::milliseconds timeout = kDefaultTimeout);
+
+    ~Memory();
+    Memory(Memory&&) noexcept;
+    Memory& operator=(Memory&&) noexcept;
+
+    // Teaches `views` as instances of `category` (created when new). `sources` names where each
+    // view came from (a file path, "scene.pcd#3"); empty, or one per view.
+    TeachResult Teach(const std::string& category, std::span<const features::ViewFeatures> views,
+                      std::span<const std::string> sources = {});
+    // Recognizes with the latest committed state (re-reads it if another process changed it).
+    learning::Recognition Recognize(const features::ViewFeatures& view);
+    // The teacher's correction: `view` is an instance of `true_category` (stored as one).
+    TeachResult Correct(const features::ViewFeatures& view, const std::string& true_category,
+                        const std::string& source = "");
+    // Removes a category and its instances. Unknown category: InvalidInput.
+    void Forget(const std::string& category);
+    // Unknown `old_name` or an existing `new_name`: InvalidInput.
+    void Rename(const std::string& old_name, const std::string& new_name);
+    // Re-learns the shared topics from every stored instance (no-op for methods without them).
+    void UpdateTopics();
+
+    // Answered from the tables, without loading the agent. Categories in the agent's order.
+    std::vector<CategoryInfo> Categories();
+    MemoryInfo Info();
+    // The parameters the memory was created with (from the tables; cheap).
+    const learning::AgentParams& params() const;
+
+    // The agent as of the latest committed state (loads or re-reads it when needed).
+    const learning::Agent& agent();
+    // Re-reads the state if another process committed since; true when it did.
+    bool Refresh();
+
+    const std::filesystem::path& path() const;
+    Mode mode() const;
+
+  private:
+    struct State;
+    explicit Memory(std::unique_ptr<State> state);
+    std::unique_ptr<State> state_;
+};
+
+}  // namespace oe3d::memory

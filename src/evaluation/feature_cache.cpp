@@ -1,0 +1,172 @@
+#include "oe3d/evaluation/feature_cache.h"
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <mutex>
+#include <system_error>
+#include <unistd.h>
+
+#include "oe3d/core/bytes.h"
+#include "oe3d/core/error.h"
+#include "oe3d/core/parallel.h"
+
+namespace oe3d::evaluation {
+
+namespace {
+
+std::uint64_t Fnv1a(std::span<const std::uint8_t> bytes, std::uint64_t basis) {
+    std::uint64_t hash = basis;
+    for (const auto b : bytes) {
+        hash ^= b;
+        hash *= 0x100000001b3ULL;
+    }
+    return hash;
+}
+
+std::string Hex(std::uint64_t value) {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(value));
+    return text;
+}
+
+std::span<const std::uint8_t> AsBytes(const std::string& text) {
+    return {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()};
+}
+
+}  // namespace
+
+std::filesystem::path DefaultCacheDir() {
+    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) {
+        return std::filesystem::path(xdg) / "oe3d" / "features";
+    }
+    if (const char* home = std::getenv("HOME"); home && *home) {
+        return std::filesystem::path(home) / ".cache" / "oe3d" / "features";
+    }
+    throw IoError("feature cache: neither XDG_CACHE_HOME nor HOME is set (use --cache DIR)");
+}
+
+std::string ContentHash(std::span<const std::uint8_t> bytes) {
+    // The standard offset basis, and a second basis for an independent 64 bits.
+    return Hex(Fnv1a(bytes, 0xcbf29ce484222325ULL)) + Hex(Fnv1a(bytes, 0x84222325cbf29ce4ULL));
+}
+
+std::vector<std::uint8_t> ReadFileBytes(const std::filesystem::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw IoError(file.string() + ": cannot open for reading");
+    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                    std::istreambuf_iterator<char>());
+    if (in.bad()) throw IoError(file.string() + ": read failed");
+    return bytes;
+}
+
+void WriteFileAtomically(const std::filesystem::path& file, std::span<const std::uint8_t> bytes) {
+    static std::atomic<std::uint64_t> counter{0};
+    auto temp = file;
+    temp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    {
+        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+        if (!out) throw IoError(temp.string() + ": cannot open for writing");
+        out.write(reinterpret_cast<const char*>(bytes.data()),
+                  static_cast<std::streamsize>(bytes.size()));
+        out.flush();
+        if (!out) {
+            std::error_code ignored;
+            std::filesystem::remove(temp, ignored);
+            throw IoError(temp.string() + ": write failed");
+        }
+    }
+    std::error_code error;
+    std::filesystem::rename(temp, file, error);
+    if (error) {
+        std::error_code ignored;
+        std::filesystem::remove(temp, ignored);
+        throw IoError(file.string() + ": cannot rename the finished file into place: " +
+                      error.message());
+    }
+}
+
+FeatureCache::FeatureCache(std::filesystem::path dir, std::string params_key)
+    : dir_(std::move(dir)), params_key_(std::move(params_key)) {
+    std::error_code error;
+    std::filesystem::create_directories(dir_, error);
+    if (error) throw IoError(dir_.string() + ": cannot create the cache folder: " + error.message());
+}
+
+std::filesystem::path FeatureCache::EntryPath(const std::string& content_hash) const {
+    const std::string key = "v" + std::to_string(kFeatureCacheVersion) + "\n" + params_key_ +
+                            "\n" + content_hash;
+    return dir_ / (ContentHash(AsBytes(key)) + ".oe3f");
+}
+
+std::optional<features::ViewFeatures> FeatureCache::Load(const std::string& content_hash) const {
+    const auto path = EntryPath(content_hash);
+    std::error_code error;
+    if (!std::filesystem::exists(path, error)) return std::nullopt;
+    try {
+        const auto bytes = ReadFileBytes(path);
+        ByteReader in(bytes, path.string());
+        in.ExpectHeader("OE3F", kFeatureCacheVersion);
+        if (in.GetString() != params_key_ || in.GetString() != content_hash) return std::nullopt;
+        features::ViewFeatures features;
+        features.keypoints = in.GetMatrix();
+        features.spin_images = in.GetMatrix();
+        features.colour = in.GetVector();
+        in.ExpectEnd();
+        if (features.keypoints.rows() != features.spin_images.rows()) return std::nullopt;
+        return features;
+    } catch (const Error&) {
+        return std::nullopt;
+    }
+}
+
+void FeatureCache::Store(const std::string& content_hash,
+                         const features::ViewFeatures& features) const {
+    ByteWriter out;
+    out.Header("OE3F", kFeatureCacheVersion);
+    out.PutString(params_key_);
+    out.PutString(content_hash);
+    out.PutMatrix(features.keypoints);
+    out.PutMatrix(features.spin_images);
+    out.PutVector(features.colour);
+    WriteFileAtomically(EntryPath(content_hash), out.bytes());
+}
+
+std::vector<features::ViewFeatures> LoadFeatures(std::span<const std::filesystem::path> files,
+                                                 const features::FeatureParams& params,
+                                                 const std::filesystem::path& cache_dir,
+                                                 int threads, const ComputeFeatures& compute,
+                                                 CacheStats* stats) {
+    params.Validate();
+    std::optional<FeatureCache> cache;
+    if (!cache_dir.empty()) cache.emplace(cache_dir, params.Key());
+    std::vector<features::ViewFeatures> result(files.size());
+    std::atomic<int> hits{0}, computed{0}, corrupt{0};
+    ParallelForDynamic(files.size(), threads, [&](std::size_t i) {
+        if (!cache) {
+            result[i] = compute(files[i]);
+            ++computed;
+            return;
+        }
+        const auto hash = ContentHash(ReadFileBytes(files[i]));
+        if (auto cached = cache->Load(hash)) {
+            result[i] = std::move(*cached);
+            ++hits;
+            return;
+        }
+        std::error_code error;
+        if (std::filesystem::exists(cache->EntryPath(hash), error)) ++corrupt;
+        result[i] = compute(files[i]);
+        cache->Store(hash, result[i]);
+        ++computed;
+    });
+    if (stats) {
+        stats->hits = hits;
+        stats->computed = computed;
+        stats->corrupt = corrupt;
+    }
+    return result;
+}
+
+}  // namespace oe3d::evaluation

@@ -1,0 +1,465 @@
+#include "oe3d/learning/agent.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <numeric>
+#include <string>
+
+#include "oe3d/core/error.h"
+#include "oe3d/core/parallel.h"
+#include "oe3d/representation/distance.h"
+
+namespace oe3d::learning {
+namespace {
+
+constexpr std::uint32_t kAgentVersion = 1;
+
+[[noreturn]] void Bad(std::string_view field, const std::string& problem) {
+    throw InvalidArgument("agent parameter " + std::string(field) + ": " + problem);
+}
+
+// 'text' in single quotes (built by appending: GCC 12 warns falsely on "'" + std::string).
+std::string Quoted(std::string_view text) {
+    std::string quoted(1, '\'');
+    quoted.append(text);
+    quoted.push_back('\'');
+    return quoted;
+}
+
+std::string DoubleText(double value) {
+    char buffer[64];
+    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+    return std::string(buffer, result.ptr);
+}
+
+template <typename T>
+T ParseNumber(std::string_view field, std::string_view text) {
+    T value{};
+    const char* end = text.data() + text.size();
+    const auto result = std::from_chars(text.data(), end, value);
+    if (text.empty() || result.ec != std::errc() || result.ptr != end) {
+        Bad(field, Quoted(text) + " is not a number of the right kind");
+    }
+    return value;
+}
+
+const char* KeypointModeName(features::KeypointMode mode) {
+    return mode == features::KeypointMode::kNearestToCentroid ? "nearest-to-centroid"
+                                                              : "nearest-to-centre";
+}
+
+double Median(std::vector<double> values) {
+    if (values.empty()) return 0.0;
+    const std::size_t mid = values.size() / 2;
+    std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid),
+                     values.end());
+    double median = values[mid];
+    if (values.size() % 2 == 0) {
+        median =
+            0.5 * (median + *std::max_element(values.begin(),
+                                              values.begin() + static_cast<std::ptrdiff_t>(mid)));
+    }
+    return median;
+}
+
+// Mean of the k least values (k capped at the count); +inf for no values.
+double MeanOfLeast(std::vector<double> values, int k) {
+    if (values.empty()) return std::numeric_limits<double>::infinity();
+    const std::size_t n = std::min(values.size(), static_cast<std::size_t>(std::max(k, 1)));
+    std::partial_sort(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n),
+                      values.end());
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) sum += values[i];
+    return sum / static_cast<double>(n);
+}
+
+}  // namespace
+
+void AgentParams::Validate() const {
+    features.Validate();
+    method.Validate();
+    if (k < 1) Bad("k", "must be >= 1");
+    if (!(colour_weight >= 0.0) || !std::isfinite(colour_weight)) {
+        Bad("colour_weight", "must be a finite number >= 0");
+    }
+    if (!(unknown_threshold >= 0.0) || !std::isfinite(unknown_threshold)) {
+        Bad("unknown_threshold", "must be a finite number >= 0 (0 = off)");
+    }
+}
+
+std::vector<std::pair<std::string, std::string>> AgentParams::Fields() const {
+    std::vector<std::pair<std::string, std::string>> fields = {
+        {"voxel_size", DoubleText(features.voxel_size)},
+        {"keypoint_mode", KeypointModeName(features.keypoint_mode)},
+        {"normal_radius", DoubleText(features.normal_radius)},
+        {"image_width", std::to_string(features.image_width)},
+        {"support_length", DoubleText(features.support_length)},
+        {"support_angle_cos", DoubleText(features.support_angle_cos)},
+        {"min_points", std::to_string(features.min_points)},
+    };
+    // "threads" is the method's and also sets the features' (Set keeps them equal).
+    for (auto& field : method.Fields()) fields.push_back(std::move(field));
+    fields.emplace_back("k", std::to_string(k));
+    fields.emplace_back("colour_weight", DoubleText(colour_weight));
+    fields.emplace_back("unknown_threshold", DoubleText(unknown_threshold));
+    return fields;
+}
+
+void AgentParams::Set(std::string_view name, std::string_view value) {
+    if (name == "voxel_size") {
+        features.voxel_size = ParseNumber<float>(name, value);
+    } else if (name == "keypoint_mode") {
+        if (value == "nearest-to-centroid") {
+            features.keypoint_mode = features::KeypointMode::kNearestToCentroid;
+        } else if (value == "nearest-to-centre") {
+            features.keypoint_mode = features::KeypointMode::kNearestToCentre;
+        } else {
+            Bad(name, Quoted(value) + " is not nearest-to-centroid or nearest-to-centre");
+        }
+    } else if (name == "normal_radius") {
+        features.normal_radius = ParseNumber<float>(name, value);
+    } else if (name == "image_width") {
+        features.image_width = ParseNumber<int>(name, value);
+    } else if (name == "support_length") {
+        features.support_length = ParseNumber<float>(name, value);
+    } else if (name == "support_angle_cos") {
+        features.support_angle_cos = ParseNumber<float>(name, value);
+    } else if (name == "min_points") {
+        features.min_points = ParseNumber<int>(name, value);
+    } else if (name == "k") {
+        k = ParseNumber<int>(name, value);
+    } else if (name == "colour_weight") {
+        colour_weight = ParseNumber<double>(name, value);
+    } else if (name == "unknown_threshold") {
+        unknown_threshold = ParseNumber<double>(name, value);
+    } else {
+        method.Set(name, value);
+        if (name == "threads") features.threads = method.threads;
+    }
+}
+
+// Per-agent state. `lock` is the one-writer-many-readers lock; `cache_lock` guards the lazily
+// learned distance scales, which concurrent readers may (re)compute.
+struct Agent::State {
+    AgentParams params;
+    std::unique_ptr<representation::Method> method;
+    std::vector<std::string> names;            // index = the method's category index
+    std::vector<std::vector<Vector>> colours;  // colours[c][i], empty when the view had none
+    mutable std::shared_mutex lock;
+
+    // Learned from the stored instances; recomputed when instances change (dirty).
+    struct Scales {
+        double shape = 1.0;   // median within-category nearest-neighbour shape distance
+        double colour = 1.0;  // the same for the colour histograms
+        // Dim: (categories); mean within-category nearest-neighbour combined distance, 0 when
+        // the category has a single instance.
+        std::vector<double> category_spread;
+    };
+    mutable std::mutex cache_lock;
+    mutable bool dirty = true;
+    mutable Scales scales;
+
+    int Index(const std::string& name) const {
+        const auto it = std::find(names.begin(), names.end(), name);
+        return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+    }
+
+    bool UsesColour() const { return params.colour_weight > 0.0; }
+    bool NeedsScales() const { return UsesColour() || params.unknown_threshold > 0.0; }
+
+    // Distances from a target (its shape distances and colour) to every stored instance,
+    // combined as shape / s_shape + w * chi2(colour) / s_colour when colour is on.
+    std::vector<std::vector<double>> Combined(std::vector<std::vector<double>> shape,
+                                              const Vector& colour, const Scales& s) const {
+        if (!UsesColour()) return shape;
+        for (std::size_t c = 0; c < shape.size(); ++c) {
+            for (std::size_t i = 0; i < shape[c].size(); ++i) {
+                double d = shape[c][i] / s.shape;
+                const Vector& stored = colours[c][i];
+                if (colour.size() > 0 && stored.size() == colour.size()) {
+                    d += params.colour_weight *
+                         representation::ChiSquared({colour.data(), std::size_t(colour.size())},
+                                                    {stored.data(), std::size_t(stored.size())}) /
+                         s.colour;
+                }
+                shape[c][i] = d;
+            }
+        }
+        return shape;
+    }
+
+    // Brings the scales up to date (thread-safe for concurrent readers).
+    const Scales& CurrentScales() const {
+        std::lock_guard guard(cache_lock);
+        if (!dirty) return scales;
+        Scales fresh;
+        const int categories = method->NumCategories();
+        // Every stored instance against the others: shape and colour nearest neighbours within
+        // its category.
+        std::vector<std::vector<std::vector<double>>> shape(categories);
+        std::vector<std::pair<int, int>> flat;
+        for (int c = 0; c < categories; ++c) {
+            shape[c].resize(method->NumInstances(c));
+            for (int i = 0; i < method->NumInstances(c); ++i) flat.emplace_back(c, i);
+        }
+        ParallelForDynamic(flat.size(), params.method.threads, [&](std::size_t f) {
+            const auto [c, i] = flat[f];
+            auto all = method->Distances(method->InstanceFeatures(c, i));
+            shape[c][i] = std::move(all[c]);
+        });
+        std::vector<double> shape_nn;
+        std::vector<double> colour_nn;
+        for (int c = 0; c < categories; ++c) {
+            for (std::size_t i = 0; i < shape[c].size(); ++i) {
+                double best_shape = std::numeric_limits<double>::infinity();
+                double best_colour = std::numeric_limits<double>::infinity();
+                const Vector& a = colours[c][i];
+                for (std::size_t j = 0; j < shape[c].size(); ++j) {
+                    if (j == i) continue;
+                    best_shape = std::min(best_shape, shape[c][i][j]);
+                    const Vector& b = colours[c][j];
+                    if (a.size() > 0 && b.size() == a.size()) {
+                        best_colour = std::min(best_colour, representation::ChiSquared(
+                                                                {a.data(), std::size_t(a.size())},
+                                                                {b.data(), std::size_t(b.size())}));
+                    }
+                }
+                if (std::isfinite(best_shape)) shape_nn.push_back(best_shape);
+                if (std::isfinite(best_colour)) colour_nn.push_back(best_colour);
+            }
+        }
+        if (UsesColour()) {
+            const double s_shape = Median(shape_nn);
+            const double s_colour = Median(colour_nn);
+            fresh.shape = s_shape > 0.0 ? s_shape : 1.0;
+            fresh.colour = s_colour > 0.0 ? s_colour : 1.0;
+        }
+        // Category spreads under the combined distance.
+        fresh.category_spread.assign(categories, 0.0);
+        for (int c = 0; c < categories; ++c) {
+            const int n = static_cast<int>(shape[c].size());
+            if (n < 2) continue;
+            double sum = 0.0;
+            for (int i = 0; i < n; ++i) {
+                std::vector<std::vector<double>> one(categories);
+                one[c] = shape[c][i];
+                const auto combined = Combined(std::move(one), colours[c][i], fresh);
+                double best = std::numeric_limits<double>::infinity();
+                for (int j = 0; j < n; ++j) {
+                    if (j != i) best = std::min(best, combined[c][j]);
+                }
+                sum += best;
+            }
+            fresh.category_spread[c] = sum / n;
+        }
+        scales = std::move(fresh);
+        dirty = false;
+        return scales;
+    }
+
+    void Add(int category, std::span<const features::ViewFeatures> views) {
+        std::vector<FeatureMatrix> spins;
+        spins.reserve(views.size());
+        for (const auto& view : views) spins.push_back(view.spin_images);
+        method->AddInstances(category, spins);
+        if (category == static_cast<int>(colours.size())) colours.emplace_back();
+        for (const auto& view : views) colours[category].push_back(view.colour);
+        dirty = true;
+    }
+};
+
+Agent::Agent(const AgentParams& params, const FeatureMatrix& pool)
+    : state_(std::make_unique<State>()) {
+    params.Validate();
+    state_->params = params;
+    state_->method = representation::CreateMethod(params.method, pool);
+}
+
+Agent::Agent(std::unique_ptr<State> state) : state_(std::move(state)) {}
+
+Agent::~Agent() = default;
+Agent::Agent(Agent&&) noexcept = default;
+Agent& Agent::operator=(Agent&&) noexcept = default;
+
+void Agent::Teach(const std::string& category, std::span<const features::ViewFeatures> views) {
+    std::unique_lock guard(state_->lock);
+    if (category.empty() || category == kUnknown) {
+        throw InvalidArgument("teach: '" + category + "' cannot be a category name");
+    }
+    if (views.empty()) throw InvalidArgument("teach " + category + ": no views");
+    int index = state_->Index(category);
+    if (index < 0) {
+        state_->Add(state_->method->NumCategories(), views);
+        state_->names.push_back(category);
+    } else {
+        state_->Add(index, views);
+    }
+}
+
+Recognition Agent::Recognize(const features::ViewFeatures& view) const {
+    std::shared_lock guard(state_->lock);
+    const State& s = *state_;
+    Recognition result;
+    if (s.names.empty()) return result;
+    static const State::Scales kUnit;
+    const State::Scales& scales = s.NeedsScales() ? s.CurrentScales() : kUnit;
+    const auto distances = s.Combined(s.method->Distances(view.spin_images), view.colour, scales);
+    std::vector<double> ocd(distances.size());
+    for (std::size_t c = 0; c < distances.size(); ++c) {
+        ocd[c] = MeanOfLeast(distances[c], s.params.k);
+    }
+    std::vector<std::size_t> order(ocd.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return ocd[a] < ocd[b]; });
+    for (std::size_t c : order) result.ranking.push_back({s.names[c], ocd[c]});
+    result.category = result.ranking.front().category;
+    result.distance = result.ranking.front().distance;
+    if (s.params.unknown_threshold > 0.0) {
+        double spread = scales.category_spread[order.front()];
+        if (!(spread > 0.0)) {
+            // A single-instance category: the mean spread of the other categories.
+            double sum = 0.0;
+            int count = 0;
+            for (double value : scales.category_spread) {
+                if (value > 0.0) {
+                    sum += value;
+                    ++count;
+                }
+            }
+            spread = count > 0 ? sum / count : 0.0;
+        }
+        if (spread > 0.0 && result.distance / spread > s.params.unknown_threshold) {
+            result.category = kUnknown;
+        }
+    }
+    return result;
+}
+
+void Agent::Correct(const features::ViewFeatures& view, const std::string& true_category) {
+    Teach(true_category, std::span<const features::ViewFeatures>(&view, 1));
+}
+
+void Agent::UpdateTopics() {
+    std::unique_lock guard(state_->lock);
+    state_->method->UpdateTopics();
+    state_->dirty = true;
+}
+
+void Agent::Forget(const std::string& category) {
+    std::unique_lock guard(state_->lock);
+    const int index = state_->Index(category);
+    if (index < 0) throw InvalidArgument("forget: no category '" + category + "'");
+    state_->method->RemoveCategory(index);
+    state_->names.erase(state_->names.begin() + index);
+    state_->colours.erase(state_->colours.begin() + index);
+    state_->dirty = true;
+}
+
+void Agent::Rename(const std::string& old_name, const std::string& new_name) {
+    std::unique_lock guard(state_->lock);
+    const int index = state_->Index(old_name);
+    if (index < 0) throw InvalidArgument("rename: no category '" + old_name + "'");
+    if (new_name.empty() || new_name == kUnknown) {
+        throw InvalidArgument("rename: '" + new_name + "' cannot be a category name");
+    }
+    if (new_name == old_name) return;
+    if (state_->Index(new_name) >= 0) {
+        throw InvalidArgument("rename: a category '" + new_name + "' exists already");
+    }
+    state_->names[index] = new_name;
+}
+
+std::vector<std::string> Agent::Categories() const {
+    std::shared_lock guard(state_->lock);
+    return state_->names;
+}
+
+int Agent::InstanceCount(const std::string& category) const {
+    std::shared_lock guard(state_->lock);
+    const int index = state_->Index(category);
+    return index < 0 ? 0 : state_->method->NumInstances(index);
+}
+
+int Agent::TotalInstances() const {
+    std::shared_lock guard(state_->lock);
+    int total = 0;
+    for (int c = 0; c < state_->method->NumCategories(); ++c) {
+        total += state_->method->NumInstances(c);
+    }
+    return total;
+}
+
+const AgentParams& Agent::params() const { return state_->params; }
+const representation::Method& Agent::method() const { return *state_->method; }
+
+void Agent::Save(ByteWriter& out) const {
+    std::shared_lock guard(state_->lock);
+    out.Header("OEAG", kAgentVersion);
+    const auto fields = state_->params.Fields();
+    out.Put<std::uint64_t>(fields.size());
+    for (const auto& [name, value] : fields) {
+        out.PutString(name);
+        out.PutString(value);
+    }
+    out.Put<std::uint64_t>(state_->names.size());
+    for (std::size_t c = 0; c < state_->names.size(); ++c) {
+        out.PutString(state_->names[c]);
+        out.Put<std::uint64_t>(state_->colours[c].size());
+        for (const auto& colour : state_->colours[c]) out.PutVector(colour);
+    }
+    state_->method->Save(out);
+}
+
+Agent Agent::Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures>> views) {
+    in.ExpectHeader("OEAG", kAgentVersion);
+    AgentParams params;
+    const auto field_count = in.Get<std::uint64_t>();
+    if (field_count > 1000) in.Fail("implausible parameter count");
+    for (std::uint64_t f = 0; f < field_count; ++f) {
+        const std::string name = in.GetString();
+        const std::string value = in.GetString();
+        try {
+            params.Set(name, value);
+        } catch (const InvalidArgument& error) {
+            in.Fail(std::string("bad parameter: ") + error.what());
+        }
+    }
+    try {
+        params.Validate();
+    } catch (const InvalidArgument& error) {
+        in.Fail(std::string("bad parameters: ") + error.what());
+    }
+    auto state = std::make_unique<State>();
+    state->params = params;
+    const auto categories = in.Get<std::uint64_t>();
+    if (categories != views.size()) {
+        in.Fail("saved " + std::to_string(categories) + " categories, given views for " +
+                std::to_string(views.size()));
+    }
+    for (std::uint64_t c = 0; c < categories; ++c) {
+        state->names.push_back(in.GetString());
+        const auto count = in.Get<std::uint64_t>();
+        if (count != views[c].size()) {
+            in.Fail("category " + state->names.back() + ": saved " + std::to_string(count) +
+                    " instances, given " + std::to_string(views[c].size()));
+        }
+        state->colours.emplace_back();
+        for (std::uint64_t i = 0; i < count; ++i) {
+            state->colours.back().push_back(in.GetVector());
+        }
+    }
+    std::vector<std::vector<FeatureMatrix>> spins(views.size());
+    for (std::size_t c = 0; c < views.size(); ++c) {
+        for (auto& view : views[c]) spins[c].push_back(std::move(view.spin_images));
+    }
+    state->method = representation::CreateEmptyMethod(params.method);
+    state->method->Load(in, std::move(spins));
+    Agent agent(std::move(state));
+    return agent;
+}
+
+}  // namespace oe3d::learning

@@ -1,0 +1,400 @@
+#include "oe3d/memory/memory.h"
+
+#include <algorithm>
+#include <optional>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "oe3d/core/bytes.h"
+#include "oe3d/core/error.h"
+#include "store.h"
+
+namespace oe3d::memory {
+namespace {
+
+constexpr const char* kInstanceTag = "OEIV";
+constexpr std::uint32_t kInstanceVersion = 1;
+
+std::vector<std::uint8_t> EncodeView(const features::ViewFeatures& view) {
+    ByteWriter out;
+    out.Header(kInstanceTag, kInstanceVersion);
+    out.PutMatrix(view.keypoints);
+    out.PutMatrix(view.spin_images);
+    out.PutVector(view.colour);
+    return out.Release();
+}
+
+features::ViewFeatures DecodeView(std::span<const std::uint8_t> bytes, const std::string& what,
+                                  int bins) {
+    ByteReader in(bytes, what);
+    in.ExpectHeader(kInstanceTag, kInstanceVersion);
+    features::ViewFeatures view;
+    view.keypoints = in.GetMatrix();
+    view.spin_images = in.GetMatrix();
+    view.colour = in.GetVector();
+    in.ExpectEnd();
+    if (view.spin_images.cols() != bins || view.spin_images.rows() == 0 ||
+        (view.keypoints.rows() != 0 && view.keypoints.rows() != view.spin_images.rows())) {
+        in.Fail("spin images of the wrong shape");
+    }
+    return view;
+}
+
+void ValidateCategoryName(const std::string& name) {
+    if (name.empty()) throw InvalidArgument("category name: must not be empty");
+    if (name.size() > 200) throw InvalidArgument("category name: longer than 200 bytes");
+    if (name == learning::kUnknown) {
+        throw InvalidArgument("category name: '" + name + "' is reserved for rejected answers");
+    }
+    for (const unsigned char c : name) {
+        if (c < 0x20 || c == 0x7f) {
+            throw InvalidArgument("category name: must not contain control characters");
+        }
+    }
+}
+
+int TimeoutMs(std::chrono::milliseconds timeout) {
+    if (timeout.count() < 0) throw InvalidArgument("timeout: must not be negative");
+    return static_cast<int>(std::min<std::int64_t>(timeout.count(), 24 * 3600 * 1000));
+}
+
+}  // namespace
+
+struct Memory::State {
+    detail::Store store;
+    Mode mode = Mode::kRead;
+    learning::AgentParams params;
+    std::optional<learning::Agent> agent;
+    std::int64_t loaded_generation = -1;
+
+    std::string Name() const { return store.path().string(); }
+
+    // Inside a transaction: (re)loads the agent unless it is already the committed one.
+    bool EnsureCurrent() {
+        const std::int64_t generation = store.Generation();
+        if (agent && generation == loaded_generation) return false;
+        agent.reset();
+        loaded_generation = -1;
+        const auto categories = store.Categories();
+        std::vector<std::vector<features::ViewFeatures>> views(categories.size());
+        const int bins = params.features.Bins();
+        for (std::size_t c = 0; c < categories.size(); ++c) {
+            for (const auto& instance : store.Instances(categories[c].id, true)) {
+                views[c].push_back(DecodeView(
+                    instance.features, Name() + ": instance " + std::to_string(instance.id), bins));
+            }
+        }
+        const auto blob = store.State();
+        ByteReader in(blob, Name() + ": agent state");
+        learning::Agent loaded = learning::Agent::Load(in, std::move(views));
+        in.ExpectEnd();
+        const auto names = loaded.Categories();
+        bool consistent = names.size() == categories.size();
+        for (std::size_t c = 0; consistent && c < names.size(); ++c) {
+            consistent = names[c] == categories[c].name &&
+                         loaded.InstanceCount(names[c]) == categories[c].instances;
+        }
+        if (!consistent) {
+            throw FormatError(Name() +
+                              ": corrupted memory file: agent state disagrees with the "
+                              "category table");
+        }
+        agent.emplace(std::move(loaded));
+        loaded_generation = generation;
+        return true;
+    }
+
+    // Records the agent's category order in the table (new categories get rows).
+    void SyncCategories() {
+        const auto rows = store.Categories();
+        std::unordered_map<std::string, const detail::StoredCategory*> by_name;
+        for (const auto& row : rows) by_name[row.name] = &row;
+        const auto names = agent->Categories();
+        if (names.size() < rows.size()) {
+            throw std::logic_error("memory: agent lost a category the table still holds");
+        }
+        for (std::size_t i = 0; i < names.size(); ++i) {
+            const auto found = by_name.find(names[i]);
+            if (found == by_name.end()) {
+                store.AddCategory(names[i], static_cast<int>(i));
+            } else if (found->second->position != static_cast<int>(i)) {
+                store.SetCategoryPosition(found->second->id, static_cast<int>(i));
+            }
+        }
+    }
+
+    int Position(const std::string& category) const {
+        const auto names = agent->Categories();
+        const auto it = std::find(names.begin(), names.end(), category);
+        if (it == names.end()) throw std::logic_error("memory: category missing from the agent");
+        return static_cast<int>(it - names.begin());
+    }
+
+    // One transaction: lock, re-read if stale, `change` the agent and the tables, save, commit.
+    template <typename Change>
+    void Mutate(Change&& change) {
+        if (mode != Mode::kWrite) {
+            throw InvalidArgument(Name() + ": memory opened read-only; open it for writing");
+        }
+        store.BeginWrite();
+        try {
+            EnsureCurrent();
+            change();
+            ByteWriter out;
+            agent->Save(out);
+            store.SetState(out.bytes());
+            const std::int64_t generation = store.BumpGeneration();
+            store.Commit();
+            loaded_generation = generation;
+        } catch (...) {
+            store.Rollback();
+            // The agent may hold the change that was not committed: read it again next time.
+            agent.reset();
+            loaded_generation = -1;
+            throw;
+        }
+    }
+
+    template <typename Query>
+    auto Read(Query&& query) {
+        store.BeginRead();
+        try {
+            auto result = query();
+            store.Commit();
+            return result;
+        } catch (...) {
+            store.Rollback();
+            throw;
+        }
+    }
+
+    // Writes the instance rows of views just added to `category` by the agent.
+    TeachResult AddRows(const std::string& category, int old_count,
+                        std::span<const features::ViewFeatures> views,
+                        std::span<const std::string> sources, bool created) {
+        SyncCategories();
+        const auto row = store.FindCategory(category);
+        if (!row) throw std::logic_error("memory: category row missing after sync");
+        const int position = Position(category);
+        TeachResult result;
+        result.category = category;
+        result.created = created;
+        result.category_instances = agent->InstanceCount(category);
+        if (result.category_instances != old_count + static_cast<int>(views.size())) {
+            throw std::logic_error("memory: the agent did not append the taught views");
+        }
+        for (std::size_t i = 0; i < views.size(); ++i) {
+            const int ordinal = old_count + static_cast<int>(i);
+            const auto& stored = agent->method().InstanceFeatures(position, ordinal);
+            if (stored.rows() != views[i].spin_images.rows() ||
+                stored.cols() != views[i].spin_images.cols() ||
+                !(stored.array() == views[i].spin_images.array()).all()) {
+                throw std::logic_error("memory: the agent stored other features than taught");
+            }
+            result.instance_ids.push_back(
+                store.AddInstance(row->id, ordinal, sources.empty() ? std::string() : sources[i],
+                                  EncodeView(views[i])));
+        }
+        return result;
+    }
+
+    void CheckViews(std::span<const features::ViewFeatures> views,
+                    std::span<const std::string> sources) const {
+        if (views.empty()) throw InvalidArgument(Name() + ": no views to teach");
+        if (!sources.empty() && sources.size() != views.size()) {
+            throw InvalidArgument(Name() + ": " + std::to_string(sources.size()) + " sources for " +
+                                  std::to_string(views.size()) + " views");
+        }
+        const int bins = params.features.Bins();
+        for (std::size_t i = 0; i < views.size(); ++i) {
+            const auto& view = views[i];
+            const std::string label = sources.empty() ? "view " + std::to_string(i) : sources[i];
+            if (view.spin_images.rows() == 0) {
+                throw InvalidInput(label + ": no spin images (too few points?)");
+            }
+            if (view.spin_images.cols() != bins) {
+                throw InvalidArgument(label + ": spin images of " +
+                                      std::to_string(view.spin_images.cols()) +
+                                      " bins; this memory uses " + std::to_string(bins));
+            }
+            if (!view.spin_images.allFinite()) {
+                throw InvalidInput(label + ": spin images hold NaN or infinite values");
+            }
+        }
+    }
+};
+
+Memory::Memory(std::unique_ptr<State> state) : state_(std::move(state)) {}
+Memory::~Memory() = default;
+Memory::Memory(Memory&&) noexcept = default;
+Memory& Memory::operator=(Memory&&) noexcept = default;
+
+Memory Memory::Create(const std::filesystem::path& path, const learning::AgentParams& params,
+                      const FeatureMatrix& pool, const std::string& pool_source,
+                      std::chrono::milliseconds timeout) {
+    const int timeout_ms = TimeoutMs(timeout);
+    params.Validate();
+    std::error_code error;
+    if (std::filesystem::exists(std::filesystem::symlink_status(path, error))) {
+        throw InvalidInput(path.string() + ": already exists; refusing to overwrite it");
+    }
+    learning::Agent agent(params, pool);
+    ByteWriter out;
+    agent.Save(out);
+    const std::string now = detail::NowUtc();
+    const detail::Fields meta = {{"method", params.method.method},
+                                 {"pool", pool_source},
+                                 {"created", now},
+                                 {"modified", now},
+                                 {"generation", "0"},
+                                 {"oe3d_version", "0.1.0"}};
+    detail::Store::CreateFile(path, meta, params.Fields(), out.bytes());
+    Memory memory = Open(path, Mode::kWrite, timeout);
+    (void)timeout_ms;
+    memory.state_->agent.emplace(std::move(agent));
+    memory.state_->loaded_generation = 0;
+    return memory;
+}
+
+Memory Memory::Open(const std::filesystem::path& path, Mode mode,
+                    std::chrono::milliseconds timeout) {
+    auto state = std::unique_ptr<State>(
+        new State{detail::Store::Open(path, mode == Mode::kWrite, TimeoutMs(timeout)),
+                  mode,
+                  {},
+                  std::nullopt,
+                  -1});
+    state->Read([&] {
+        const std::string method = state->store.Meta("method");
+        try {
+            for (const auto& [name, value] : state->store.Params()) state->params.Set(name, value);
+            state->params.Validate();
+        } catch (const InvalidArgument& problem) {
+            throw FormatError(path.string() + ": corrupted memory file: parameter " +
+                              problem.what());
+        }
+        if (state->params.method.method != method) {
+            throw FormatError(path.string() + ": corrupted memory file: method '" + method +
+                              "' disagrees with its parameters");
+        }
+        return 0;
+    });
+    return Memory(std::move(state));
+}
+
+TeachResult Memory::Teach(const std::string& category,
+                          std::span<const features::ViewFeatures> views,
+                          std::span<const std::string> sources) {
+    ValidateCategoryName(category);
+    state_->CheckViews(views, sources);
+    TeachResult result;
+    state_->Mutate([&] {
+        const auto before = state_->store.FindCategory(category);
+        const int old_count = before ? before->instances : 0;
+        state_->agent->Teach(category, views);
+        result = state_->AddRows(category, old_count, views, sources, !before);
+    });
+    return result;
+}
+
+learning::Recognition Memory::Recognize(const features::ViewFeatures& view) {
+    state_->CheckViews(std::span(&view, 1), {});
+    state_->Read([&] { return state_->EnsureCurrent(); });
+    return state_->agent->Recognize(view);
+}
+
+TeachResult Memory::Correct(const features::ViewFeatures& view, const std::string& true_category,
+                            const std::string& source) {
+    ValidateCategoryName(true_category);
+    const std::string sources[1] = {source};
+    state_->CheckViews(std::span(&view, 1), sources);
+    TeachResult result;
+    state_->Mutate([&] {
+        const auto before = state_->store.FindCategory(true_category);
+        const int old_count = before ? before->instances : 0;
+        state_->agent->Correct(view, true_category);
+        result = state_->AddRows(true_category, old_count, std::span(&view, 1), sources, !before);
+    });
+    return result;
+}
+
+void Memory::Forget(const std::string& category) {
+    state_->Mutate([&] {
+        const auto row = state_->store.FindCategory(category);
+        if (!row) {
+            throw InvalidInput(state_->Name() + ": no category '" + category + "' to forget");
+        }
+        state_->agent->Forget(category);
+        state_->store.RemoveCategory(row->id);
+        state_->SyncCategories();
+    });
+}
+
+void Memory::Rename(const std::string& old_name, const std::string& new_name) {
+    ValidateCategoryName(new_name);
+    state_->Mutate([&] {
+        const auto row = state_->store.FindCategory(old_name);
+        if (!row) {
+            throw InvalidInput(state_->Name() + ": no category '" + old_name + "' to rename");
+        }
+        if (state_->store.FindCategory(new_name)) {
+            throw InvalidInput(state_->Name() + ": category '" + new_name + "' already exists");
+        }
+        state_->agent->Rename(old_name, new_name);
+        state_->store.RenameCategory(row->id, new_name);
+        state_->SyncCategories();
+    });
+}
+
+void Memory::UpdateTopics() {
+    state_->Mutate([&] { state_->agent->UpdateTopics(); });
+}
+
+std::vector<CategoryInfo> Memory::Categories() {
+    return state_->Read([&] {
+        std::vector<CategoryInfo> categories;
+        for (const auto& row : state_->store.Categories()) {
+            categories.push_back({row.name, row.instances});
+        }
+        return categories;
+    });
+}
+
+MemoryInfo Memory::Info() {
+    return state_->Read([&] {
+        auto& store = state_->store;
+        MemoryInfo info;
+        info.path = store.path();
+        info.schema_version = kSchemaVersion;
+        info.method = store.Meta("method");
+        info.params = store.Params();
+        info.categories = static_cast<int>(store.Categories().size());
+        info.instances = static_cast<int>(store.InstanceCount());
+        std::error_code error;
+        info.file_bytes = static_cast<std::int64_t>(std::filesystem::file_size(info.path, error));
+        info.state_bytes = store.StateBytes();
+        info.instance_bytes = store.InstanceBytes();
+        info.generation = store.Generation();
+        info.created = store.Meta("created");
+        info.modified = store.Meta("modified");
+        info.pool = store.Meta("pool");
+        return info;
+    });
+}
+
+const learning::AgentParams& Memory::params() const { return state_->params; }
+
+const learning::Agent& Memory::agent() {
+    Refresh();
+    return *state_->agent;
+}
+
+bool Memory::Refresh() {
+    return state_->Read([&] { return state_->EnsureCurrent(); });
+}
+
+const std::filesystem::path& Memory::path() const { return state_->store.path(); }
+
+Mode Memory::mode() const { return state_->mode; }
+
+}  // namespace oe3d::memory

@@ -1,0 +1,79 @@
+// A thin RAII layer over the SQLite C API for the memory module (private to src/memory).
+//
+// Every SQLite failure becomes one of oe3d's errors, naming the file: SQLITE_BUSY/LOCKED ->
+// BusyError, SQLITE_CORRUPT/NOTADB -> FormatError, everything else -> IoError.
+//
+// Threading: a Database is one connection; use it from one thread at a time.
+#pragma once
+
+#include <sqlite3.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace oe3d::memory::detail {
+
+class Statement;
+
+class Database {
+  public:
+    // Opens an existing file (never creates one unless `create`); `read_only` opens it so.
+    Database(const std::filesystem::path& path, bool read_only, bool create, int timeout_ms);
+    ~Database();
+    Database(Database&& other) noexcept;
+    Database& operator=(Database&& other) noexcept;
+    Database(const Database&) = delete;
+    Database& operator=(const Database&) = delete;
+
+    void Exec(const std::string& sql);
+    Statement Prepare(const std::string& sql);
+    std::int64_t LastInsertId() const;
+    int Changes() const;
+    // Throws the oe3d error matching SQLite result `code` (with `what` describing the step).
+    [[noreturn]] void Fail(int code, std::string_view what) const;
+
+    sqlite3* handle() const { return db_; }
+    const std::filesystem::path& path() const { return path_; }
+    int timeout_ms() const { return timeout_ms_; }
+
+  private:
+    sqlite3* db_ = nullptr;
+    std::filesystem::path path_;
+    int timeout_ms_ = 0;
+};
+
+class Statement {
+  public:
+    Statement(const Database& db, const std::string& sql);
+    ~Statement();
+    Statement(Statement&& other) noexcept;
+    Statement& operator=(Statement&&) = delete;
+    Statement(const Statement&) = delete;
+    Statement& operator=(const Statement&) = delete;
+
+    // Binds by 1-based index.
+    Statement& Bind(int index, std::int64_t value);
+    Statement& Bind(int index, std::string_view text);
+    Statement& Bind(int index, std::span<const std::uint8_t> blob);
+    // True while a row is available; false when done.
+    bool Step();
+    // Runs a statement that returns no rows.
+    void Run();
+    void Reset();
+
+    std::int64_t Int(int column) const;
+    std::string Text(int column) const;
+    std::vector<std::uint8_t> Blob(int column) const;
+    std::span<const std::uint8_t> BlobView(int column) const;  // valid until the next Step
+    bool IsNull(int column) const;
+
+  private:
+    const Database* db_;
+    sqlite3_stmt* stmt_ = nullptr;
+};
+
+}  // namespace oe3d::memory::detail

@@ -1,0 +1,430 @@
+#include "store.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <system_error>
+
+#include "oe3d/core/error.h"
+#include "oe3d/core/random.h"
+#include "oe3d/memory/memory.h"
+
+namespace oe3d::memory::detail {
+namespace {
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE params(position INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE, value TEXT NOT NULL);
+CREATE TABLE categories(id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE,
+                        position INTEGER NOT NULL);
+CREATE TABLE instances(id INTEGER PRIMARY KEY,
+                       category_id INTEGER NOT NULL REFERENCES categories(id) ON DELETE CASCADE,
+                       ordinal INTEGER NOT NULL, source TEXT NOT NULL, taught TEXT NOT NULL,
+                       features BLOB NOT NULL, checksum INTEGER NOT NULL,
+                       UNIQUE(category_id, ordinal));
+CREATE TABLE state(id INTEGER PRIMARY KEY CHECK(id = 1), blob BLOB NOT NULL,
+                   checksum INTEGER NOT NULL);
+)sql";
+
+std::uint32_t BigEndian32(const unsigned char* p) {
+    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+           std::uint32_t{p[3]};
+}
+
+void Configure(Database& db, bool writable) {
+    db.Exec("PRAGMA foreign_keys=ON");
+    if (writable) {
+        // Rollback journal + full fsync: a commit that returned is on disk, and a closed memory
+        // is a single file.
+        db.Exec("PRAGMA journal_mode=DELETE");
+        db.Exec("PRAGMA synchronous=FULL");
+    }
+}
+
+void FsyncDirectory(const std::filesystem::path& dir) {
+    const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
+    if (fd < 0) return;
+    ::fsync(fd);
+    ::close(fd);
+}
+
+}  // namespace
+
+std::uint64_t Checksum(std::span<const std::uint8_t> bytes) {
+    std::uint64_t h = 0x9E3779B97F4A7C15ull ^ bytes.size();
+    std::size_t i = 0;
+    for (; i + 8 <= bytes.size(); i += 8) {
+        std::uint64_t word;
+        std::memcpy(&word, bytes.data() + i, 8);
+        h ^= word;
+        h *= 0xBF58476D1CE4E5B9ull;
+        h ^= h >> 29;
+    }
+    for (; i < bytes.size(); ++i) {
+        h ^= bytes[i];
+        h *= 0x94D049BB133111EBull;
+        h ^= h >> 31;
+    }
+    h ^= h >> 33;
+    h *= 0xFF51AFD7ED558CCDull;
+    h ^= h >> 33;
+    return h;
+}
+
+std::string NowUtc() {
+    const auto now = std::chrono::system_clock::now();
+    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch());
+    const std::time_t seconds = static_cast<std::time_t>(ms.count() / 1000);
+    std::tm tm{};
+    gmtime_r(&seconds, &tm);
+    std::array<char, 40> text{};
+    std::snprintf(text.data(), text.size(), "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ",
+                  tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
+                  static_cast<int>(ms.count() % 1000));
+    return text.data();
+}
+
+void CheckFileHeader(const std::filesystem::path& path, bool check_size) {
+    const std::string name = path.string();
+    std::error_code error;
+    const auto status = std::filesystem::status(path, error);
+    if (error || !std::filesystem::exists(status)) {
+        throw IoError(name + ": no such memory file");
+    }
+    if (std::filesystem::is_directory(status)) {
+        throw InvalidInput(name + ": is a folder, not an oe3d memory file");
+    }
+    std::ifstream file(path, std::ios::binary);
+    if (!file) throw IoError(name + ": cannot read: " + std::strerror(errno));
+    std::array<unsigned char, 100> header{};
+    file.read(reinterpret_cast<char*>(header.data()), header.size());
+    const auto got = file.gcount();
+    if (got == 0) throw FormatError(name + ": not an oe3d memory (empty file)");
+    if (got < 16 || std::memcmp(header.data(), "SQLite format 3", 16) != 0) {
+        throw FormatError(name + ": not an oe3d memory (not an SQLite database)");
+    }
+    if (got < 100) throw FormatError(name + ": not an oe3d memory (truncated header)");
+    const auto application_id = static_cast<std::int32_t>(BigEndian32(header.data() + 68));
+    if (application_id != kApplicationId) {
+        throw FormatError(name +
+                          ": not an oe3d memory (an SQLite database of another application)");
+    }
+    const auto version = static_cast<std::int32_t>(BigEndian32(header.data() + 60));
+    if (version > kSchemaVersion) {
+        throw FormatError(name + ": memory schema version " + std::to_string(version) +
+                          " is newer than this oe3d reads (" + std::to_string(kSchemaVersion) +
+                          "); upgrade oe3d");
+    }
+    if (version < 1) throw FormatError(name + ": not an oe3d memory (no schema version)");
+    if (!check_size) return;
+    std::uint64_t page_size = (std::uint64_t{header[16]} << 8) | header[17];
+    if (page_size == 1) page_size = 65536;
+    const std::uint32_t change_counter = BigEndian32(header.data() + 24);
+    const std::uint32_t valid_for = BigEndian32(header.data() + 92);
+    const std::uint64_t pages = BigEndian32(header.data() + 28);
+    const auto size = std::filesystem::file_size(path, error);
+    if (error) throw IoError(name + ": cannot read its size: " + error.message());
+    if (change_counter == valid_for && size < pages * page_size) {
+        throw FormatError(name + ": truncated memory file (" + std::to_string(size) +
+                          " bytes, its header announces " + std::to_string(pages * page_size) +
+                          ")");
+    }
+    if (size % page_size != 0) {
+        throw FormatError(name + ": truncated memory file (" + std::to_string(size) +
+                          " bytes is not a whole number of pages)");
+    }
+}
+
+void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, const Fields& params,
+                       std::span<const std::uint8_t> state_blob) {
+    const std::string name = path.string();
+    std::error_code error;
+    if (std::filesystem::exists(std::filesystem::symlink_status(path, error))) {
+        throw InvalidInput(name + ": already exists; refusing to overwrite it");
+    }
+    const auto dir = path.parent_path();
+    if (!dir.empty() && !std::filesystem::is_directory(dir, error)) {
+        throw IoError(name + ": no such folder: " + dir.string());
+    }
+    // A temporary name beside the target, unique per process and call.
+    Rng rng(
+        static_cast<std::uint64_t>(::getpid()) ^
+        static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()));
+    const auto temp = (dir.empty() ? std::filesystem::path(".") : dir) /
+                      ("." + path.filename().string() + ".init-" + std::to_string(::getpid()) +
+                       "-" + std::to_string(rng.Next() % 1000000));
+    try {
+        {
+            Database db(temp, false, true, 1000);
+            db.Exec("PRAGMA journal_mode=DELETE");
+            db.Exec("PRAGMA synchronous=FULL");
+            db.Exec("PRAGMA application_id=" + std::to_string(kApplicationId));
+            db.Exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
+            db.Exec("BEGIN IMMEDIATE");
+            db.Exec(kSchema);
+            auto put_meta = db.Prepare("INSERT INTO meta(key, value) VALUES(?, ?)");
+            for (const auto& [key, value] : meta) put_meta.Bind(1, key).Bind(2, value).Run();
+            auto put_param = db.Prepare("INSERT INTO params(position, name, value) VALUES(?,?,?)");
+            std::int64_t position = 0;
+            for (const auto& [key, value] : params) {
+                put_param.Bind(1, position++).Bind(2, key).Bind(3, value).Run();
+            }
+            db.Prepare("INSERT INTO state(id, blob, checksum) VALUES(1, ?, ?)")
+                .Bind(1, state_blob)
+                .Bind(2, static_cast<std::int64_t>(Checksum(state_blob)))
+                .Run();
+            db.Exec("COMMIT");
+        }
+        if (::link(temp.c_str(), path.c_str()) != 0) {
+            const int code = errno;
+            if (code == EEXIST) {
+                throw InvalidInput(name + ": already exists; refusing to overwrite it");
+            }
+            throw IoError(name + ": cannot create: " + std::strerror(code));
+        }
+        std::filesystem::remove(temp, error);
+        FsyncDirectory(dir);
+    } catch (...) {
+        std::filesystem::remove(temp, error);
+        std::filesystem::remove(temp.string() + "-journal", error);
+        throw;
+    }
+}
+
+Store Store::Open(const std::filesystem::path& path, bool writable, int timeout_ms) {
+    CheckFileHeader(path, false);
+    // Validate through a read-only connection first: whatever the file holds, this never
+    // writes it. A hot journal left by a killed writer needs a writable connection to roll
+    // back; that restores the last committed state, which is what every reader must see.
+    auto validate = [&](Database& db) {
+        db.Exec("BEGIN");
+        try {
+            auto check = db.Prepare(
+                "SELECT (SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name IN "
+                "('meta','params','categories','instances','state')), "
+                "(SELECT count(*) FROM meta WHERE key IN ('method','generation'))");
+            check.Step();
+            if (check.Int(0) != 5 || check.Int(1) != 2) {
+                throw FormatError(path.string() + ": not an oe3d memory (tables missing)");
+            }
+            CheckFileHeader(path, true);  // under the shared lock: no writer mid-commit
+        } catch (...) {
+            db.Exec("ROLLBACK");
+            throw;
+        }
+        db.Exec("COMMIT");
+    };
+    try {
+        Database reader(path, true, false, timeout_ms);
+        validate(reader);
+        if (!writable) {
+            Configure(reader, false);
+            return Store(std::move(reader), false);
+        }
+    } catch (const IoError& error) {
+        // SQLITE_READONLY_ROLLBACK: a hot journal; recover through a writable connection.
+        std::error_code missing;
+        if (!std::filesystem::exists(path.string() + "-journal", missing)) throw;
+        Database recover(path, false, false, timeout_ms);
+        validate(recover);
+        if (!writable) {
+            Database reader(path, true, false, timeout_ms);
+            Configure(reader, false);
+            return Store(std::move(reader), false);
+        }
+    }
+    Database db(path, false, false, timeout_ms);
+    Configure(db, true);
+    return Store(std::move(db), true);
+}
+
+void Store::BeginRead() {
+    db_.Exec("BEGIN");
+    in_transaction_ = true;
+}
+
+void Store::BeginWrite() {
+    if (!writable_) throw InvalidArgument(path().string() + ": opened read-only");
+    db_.Exec("BEGIN IMMEDIATE");
+    in_transaction_ = true;
+}
+
+void Store::Commit() {
+    db_.Exec("COMMIT");
+    in_transaction_ = false;
+}
+
+void Store::Rollback() noexcept {
+    if (!in_transaction_) return;
+    in_transaction_ = false;
+    sqlite3_exec(db_.handle(), "ROLLBACK", nullptr, nullptr, nullptr);
+}
+
+std::int64_t Store::Generation() {
+    const std::string text = Meta("generation");
+    std::int64_t value = 0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (error != std::errc() || end != text.data() + text.size() || text.empty()) {
+        throw FormatError(path().string() + ": corrupted memory file: bad generation '" + text +
+                          "'");
+    }
+    return value;
+}
+
+std::string Store::Meta(const std::string& key) {
+    auto query = db_.Prepare("SELECT value FROM meta WHERE key = ?");
+    query.Bind(1, key);
+    return query.Step() ? query.Text(0) : std::string();
+}
+
+void Store::SetMeta(const std::string& key, const std::string& value) {
+    db_.Prepare("INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)")
+        .Bind(1, key)
+        .Bind(2, value)
+        .Run();
+}
+
+Fields Store::Params() {
+    Fields fields;
+    auto query = db_.Prepare("SELECT name, value FROM params ORDER BY position");
+    while (query.Step()) fields.emplace_back(query.Text(0), query.Text(1));
+    return fields;
+}
+
+std::vector<StoredCategory> Store::Categories() {
+    std::vector<StoredCategory> categories;
+    auto query = db_.Prepare(
+        "SELECT c.id, c.name, c.position, (SELECT count(*) FROM instances i WHERE "
+        "i.category_id = c.id) FROM categories c ORDER BY c.position, c.id");
+    while (query.Step()) {
+        categories.push_back({query.Int(0), query.Text(1), static_cast<int>(query.Int(2)),
+                              static_cast<int>(query.Int(3))});
+    }
+    return categories;
+}
+
+std::optional<StoredCategory> Store::FindCategory(const std::string& name) {
+    for (auto& category : Categories()) {
+        if (category.name == name) return category;
+    }
+    return std::nullopt;
+}
+
+std::vector<StoredInstance> Store::Instances(std::int64_t category_id, bool with_features) {
+    std::vector<StoredInstance> instances;
+    auto query = db_.Prepare(
+        with_features ? "SELECT id, ordinal, source, taught, features, checksum FROM instances "
+                        "WHERE category_id = ? ORDER BY ordinal"
+                      : "SELECT id, ordinal, source, taught FROM instances WHERE category_id = ? "
+                        "ORDER BY ordinal");
+    query.Bind(1, category_id);
+    while (query.Step()) {
+        StoredInstance instance{
+            query.Int(0), static_cast<int>(query.Int(1)), query.Text(2), query.Text(3), {}};
+        if (with_features) {
+            const auto blob = query.BlobView(4);
+            if (static_cast<std::int64_t>(Checksum(blob)) != query.Int(5)) {
+                throw FormatError(path().string() + ": corrupted memory file: instance " +
+                                  std::to_string(instance.id) + " fails its checksum");
+            }
+            instance.features.assign(blob.begin(), blob.end());
+        }
+        if (instance.ordinal != static_cast<int>(instances.size())) {
+            throw FormatError(path().string() + ": corrupted memory file: instance " +
+                              std::to_string(instance.id) + " out of order");
+        }
+        instances.push_back(std::move(instance));
+    }
+    return instances;
+}
+
+std::vector<std::uint8_t> Store::State() {
+    auto query = db_.Prepare("SELECT blob, checksum FROM state WHERE id = 1");
+    if (!query.Step()) {
+        throw FormatError(path().string() + ": corrupted memory file: no agent state");
+    }
+    const auto blob = query.BlobView(0);
+    if (static_cast<std::int64_t>(Checksum(blob)) != query.Int(1)) {
+        throw FormatError(path().string() +
+                          ": corrupted memory file: agent state fails its checksum");
+    }
+    return {blob.begin(), blob.end()};
+}
+
+std::int64_t Store::StateBytes() {
+    auto query = db_.Prepare("SELECT length(blob) FROM state WHERE id = 1");
+    return query.Step() ? query.Int(0) : 0;
+}
+
+std::int64_t Store::InstanceBytes() {
+    auto query = db_.Prepare("SELECT coalesce(sum(length(features)), 0) FROM instances");
+    return query.Step() ? query.Int(0) : 0;
+}
+
+std::int64_t Store::InstanceCount() {
+    auto query = db_.Prepare("SELECT count(*) FROM instances");
+    return query.Step() ? query.Int(0) : 0;
+}
+
+void Store::SetState(std::span<const std::uint8_t> blob) {
+    db_.Prepare("UPDATE state SET blob = ?, checksum = ? WHERE id = 1")
+        .Bind(1, blob)
+        .Bind(2, static_cast<std::int64_t>(Checksum(blob)))
+        .Run();
+}
+
+std::int64_t Store::AddCategory(const std::string& name, int position) {
+    db_.Prepare("INSERT INTO categories(name, position) VALUES(?, ?)")
+        .Bind(1, name)
+        .Bind(2, std::int64_t{position})
+        .Run();
+    return db_.LastInsertId();
+}
+
+void Store::SetCategoryPosition(std::int64_t id, int position) {
+    db_.Prepare("UPDATE categories SET position = ? WHERE id = ?")
+        .Bind(1, std::int64_t{position})
+        .Bind(2, id)
+        .Run();
+}
+
+void Store::RenameCategory(std::int64_t id, const std::string& new_name) {
+    db_.Prepare("UPDATE categories SET name = ? WHERE id = ?").Bind(1, new_name).Bind(2, id).Run();
+}
+
+void Store::RemoveCategory(std::int64_t id) {
+    db_.Prepare("DELETE FROM instances WHERE category_id = ?").Bind(1, id).Run();
+    db_.Prepare("DELETE FROM categories WHERE id = ?").Bind(1, id).Run();
+}
+
+std::int64_t Store::AddInstance(std::int64_t category_id, int ordinal, const std::string& source,
+                                std::span<const std::uint8_t> features) {
+    db_.Prepare(
+           "INSERT INTO instances(category_id, ordinal, source, taught, features, checksum) "
+           "VALUES(?, ?, ?, ?, ?, ?)")
+        .Bind(1, category_id)
+        .Bind(2, std::int64_t{ordinal})
+        .Bind(3, source)
+        .Bind(4, NowUtc())
+        .Bind(5, features)
+        .Bind(6, static_cast<std::int64_t>(Checksum(features)))
+        .Run();
+    return db_.LastInsertId();
+}
+
+std::int64_t Store::BumpGeneration() {
+    const std::int64_t generation = Generation() + 1;
+    SetMeta("generation", std::to_string(generation));
+    SetMeta("modified", NowUtc());
+    return generation;
+}
+
+}  // namespace oe3d::memory::detail

@@ -1,0 +1,104 @@
+// The memory file at the level of rows and blobs (private to src/memory): schema, header
+// checks, atomic creation, transactions, checksummed blobs. Memory (memory.cpp) puts the agent
+// on top of it; the tests drive it with their own blobs.
+//
+// Schema (user_version kSchemaVersion, application_id kApplicationId):
+//   meta(key TEXT PRIMARY KEY, value TEXT)        method, pool, created, modified, generation
+//   params(position INTEGER PRIMARY KEY, name, value)   AgentParams::Fields() in order
+//   categories(id INTEGER PRIMARY KEY, name UNIQUE, position)   position = index in the agent
+//   instances(id INTEGER PRIMARY KEY, category_id, ordinal, source, taught, features BLOB,
+//             checksum)                          ordinal = index within the category
+//   state(id = 1, blob BLOB, checksum)           Agent::Save
+// Blob checksums are 64-bit (see Checksum); a mismatch is a FormatError.
+//
+// Threading: one Store per thread (it is one connection).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sqlite_db.h"
+
+namespace oe3d::memory::detail {
+
+using Fields = std::vector<std::pair<std::string, std::string>>;
+
+struct StoredCategory {
+    std::int64_t id = 0;
+    std::string name;
+    int position = 0;
+    int instances = 0;
+};
+
+struct StoredInstance {
+    std::int64_t id = 0;
+    int ordinal = 0;
+    std::string source;
+    std::string taught;
+    std::vector<std::uint8_t> features;  // empty unless asked for
+};
+
+// 64-bit checksum of a blob (word-wise multiply-xorshift; not cryptographic).
+std::uint64_t Checksum(std::span<const std::uint8_t> bytes);
+
+// UTC now as ISO 8601 with milliseconds, e.g. 2026-12-14T17:02:03.123Z.
+std::string NowUtc();
+
+// Checks the first 100 bytes of `path` without SQLite: missing file IoError; empty, too short,
+// not SQLite, another application's database, or a newer schema: FormatError. With
+// `check_size`, also that the file holds every page its header announces (truncation); only
+// meaningful while a lock keeps writers out.
+void CheckFileHeader(const std::filesystem::path& path, bool check_size);
+
+class Store {
+  public:
+    // Writes a complete new memory file at `path` atomically (a temporary file beside it, then
+    // a hard link that fails when `path` exists: InvalidInput, nothing overwritten).
+    static void CreateFile(const std::filesystem::path& path, const Fields& meta,
+                           const Fields& params, std::span<const std::uint8_t> state_blob);
+    // Opens and validates an existing memory (see memory.h for the errors).
+    static Store Open(const std::filesystem::path& path, bool writable, int timeout_ms);
+
+    void BeginRead();
+    void BeginWrite();
+    void Commit();
+    void Rollback() noexcept;
+
+    std::int64_t Generation();
+    std::string Meta(const std::string& key);
+    void SetMeta(const std::string& key, const std::string& value);
+    Fields Params();
+    std::vector<StoredCategory> Categories();  // by position
+    std::optional<StoredCategory> FindCategory(const std::string& name);
+    std::vector<StoredInstance> Instances(std::int64_t category_id, bool with_features);
+    std::vector<std::uint8_t> State();
+    std::int64_t StateBytes();
+    std::int64_t InstanceBytes();
+    std::int64_t InstanceCount();
+
+    void SetState(std::span<const std::uint8_t> blob);
+    std::int64_t AddCategory(const std::string& name, int position);
+    void SetCategoryPosition(std::int64_t id, int position);
+    void RenameCategory(std::int64_t id, const std::string& new_name);
+    void RemoveCategory(std::int64_t id);
+    std::int64_t AddInstance(std::int64_t category_id, int ordinal, const std::string& source,
+                             std::span<const std::uint8_t> features);
+    // generation + 1 and modified = now; returns the new generation.
+    std::int64_t BumpGeneration();
+
+    const std::filesystem::path& path() const { return db_.path(); }
+    bool writable() const { return writable_; }
+
+  private:
+    Store(Database db, bool writable) : db_(std::move(db)), writable_(writable) {}
+    Database db_;
+    bool writable_ = false;
+    bool in_transaction_ = false;
+};
+
+}  // namespace oe3d::memory::detail

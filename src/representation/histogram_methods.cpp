@@ -1,0 +1,436 @@
+// The histogram methods: bow, lda, local-lda, generic and hybrid (see method.h). They share
+// the stored instances, the shared dictionary (k-means of the pool) and each instance's words,
+// and differ in what they learn from the words and how an object becomes a histogram.
+//
+// Lazy recomputation: a change of topics or of a category dictionary only marks the affected
+// stored representations dirty; the next Distances call (const, possibly on many threads)
+// recomputes them once under cache_mutex_, as the paper recomputes representations from the
+// stored spin images.
+#include <algorithm>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "methods.h"
+#include "oe3d/core/error.h"
+#include "oe3d/core/parallel.h"
+#include "oe3d/core/random.h"
+#include "oe3d/dictionary/incremental_kmeans.h"
+#include "oe3d/dictionary/kmeans.h"
+#include "oe3d/representation/distance.h"
+#include "oe3d/topics/lda.h"
+
+namespace oe3d::representation::detail {
+namespace {
+
+constexpr std::uint32_t kVersion = 1;
+
+enum class Kind { kBow, kLda, kLocalLda, kGeneric, kHybrid };
+
+Kind KindOf(const std::string& method) {
+    if (method == "bow") return Kind::kBow;
+    if (method == "lda") return Kind::kLda;
+    if (method == "local-lda") return Kind::kLocalLda;
+    if (method == "generic") return Kind::kGeneric;
+    return Kind::kHybrid;
+}
+
+// FNV-1a over the word indices: the seed of a target's fold-in inference, so that Recognize is
+// const and the same target always gets the same topic proportions.
+std::uint64_t HashWords(std::span<const int> words, std::uint64_t salt) {
+    std::uint64_t hash = 1469598103934665603ull ^ salt;
+    for (int word : words) {
+        hash ^= static_cast<std::uint32_t>(word);
+        hash *= 1099511628211ull;
+    }
+    return hash;
+}
+
+std::span<const float> Span(const Vector& v) { return {v.data(), std::size_t(v.size())}; }
+
+class HistogramMethod final : public Method {
+  public:
+    HistogramMethod(const MethodParams& params, const FeatureMatrix* pool)
+        : params_(params), kind_(KindOf(params.method)) {
+        if (pool != nullptr) {
+            dictionary::KMeansParams kmeans;
+            kmeans.clusters = params_.shared_words;
+            kmeans.max_iterations = params_.kmeans_iterations;
+            kmeans.seed = params_.seed;
+            kmeans.threads = params_.threads;
+            words_ = dictionary::KMeans(*pool, kmeans).centres;
+            bins_ = static_cast<int>(words_.cols());
+        }
+        if (UsesSharedLda()) shared_lda_.emplace(LdaParamsFor(0));
+    }
+
+    std::string_view name() const override { return params_.method; }
+
+    void AddInstances(int category, std::span<const FeatureMatrix> views) override {
+        if (words_.rows() == 0) throw InvalidInput("method " + params_.method + ": no dictionary");
+        CheckViews(name(), category, NumCategories(), views, bins_);
+        const bool is_new = category == NumCategories();
+        std::vector<std::vector<int>> words(views.size());
+        for (std::size_t v = 0; v < views.size(); ++v) {
+            words[v] = views[v].rows() > 0
+                           ? dictionary::NearestCentres(words_, views[v], params_.threads)
+                           : std::vector<int>{};
+        }
+        if (is_new) {
+            instances_.emplace_back();
+            words_of_.emplace_back();
+            documents_.emplace_back();
+            generic_.emplace_back();
+            specific_.emplace_back();
+            generic_dirty_.push_back(1);
+            specific_dirty_.push_back(1);
+            if (kind_ == Kind::kLocalLda) {
+                local_lda_.emplace_back(LdaParamsFor(categories_created_ + 1));
+            }
+            if (kind_ == Kind::kHybrid) {
+                dictionaries_.emplace_back(KMeansParamsFor(categories_created_ + 1));
+            }
+            ++categories_created_;
+        }
+        // Dictionaries first: they read the category's earlier views.
+        if (kind_ == Kind::kHybrid) {
+            auto& dictionary = dictionaries_[category];
+            if (dictionary.empty()) {
+                std::vector<FeatureMatrix> all(instances_[category]);
+                all.insert(all.end(), views.begin(), views.end());
+                std::size_t rows = 0;
+                for (const auto& view : all) rows += static_cast<std::size_t>(view.rows());
+                if (rows > 0) dictionary.Create(all);
+            } else {
+                dictionary.Update(instances_[category], views);
+            }
+            specific_dirty_[category] = 1;
+        }
+        for (std::size_t v = 0; v < views.size(); ++v) {
+            instances_[category].push_back(views[v]);
+            topics::DocumentId id = -1;
+            if (UsesSharedLda()) id = shared_lda_->AddDocument(words[v]);
+            if (kind_ == Kind::kLocalLda) id = local_lda_[category].AddDocument(words[v]);
+            documents_[category].push_back(id);
+            words_of_[category].push_back(std::move(words[v]));
+        }
+        MarkChanged(category);
+    }
+
+    void RemoveCategory(int category) override {
+        CheckCategory(name(), category, NumCategories());
+        if (UsesSharedLda()) shared_lda_->RemoveDocuments(documents_[category]);
+        auto erase = [category](auto& values) { values.erase(values.begin() + category); };
+        erase(instances_);
+        erase(words_of_);
+        erase(documents_);
+        erase(generic_);
+        erase(specific_);
+        erase(generic_dirty_);
+        erase(specific_dirty_);
+        if (kind_ == Kind::kLocalLda) erase(local_lda_);
+        if (kind_ == Kind::kHybrid) erase(dictionaries_);
+        if (UsesSharedLda()) all_generic_dirty_ = true;
+    }
+
+    void UpdateTopics() override {
+        if (UsesSharedLda()) {
+            shared_lda_->Sweep(params_.gibbs_iterations);
+            all_generic_dirty_ = true;
+        }
+        if (kind_ == Kind::kLocalLda) {
+            for (std::size_t c = 0; c < local_lda_.size(); ++c) {
+                local_lda_[c].Sweep(params_.gibbs_iterations);
+                generic_dirty_[c] = 1;
+            }
+        }
+    }
+
+    int NumCategories() const override { return static_cast<int>(instances_.size()); }
+    int NumInstances(int category) const override {
+        CheckCategory(name(), category, NumCategories());
+        return static_cast<int>(instances_[category].size());
+    }
+    const FeatureMatrix& InstanceFeatures(int category, int instance) const override {
+        CheckCategory(name(), category, NumCategories());
+        if (instance < 0 || instance >= NumInstances(category)) {
+            throw InvalidArgument("method " + params_.method + ": instance " +
+                                  std::to_string(instance) + " out of range");
+        }
+        return instances_[category][instance];
+    }
+
+    std::vector<std::vector<double>> Distances(const FeatureMatrix& target) const override {
+        if (target.rows() > 0 && target.cols() != bins_) {
+            throw InvalidInput("method " + params_.method + ": target has " +
+                               std::to_string(target.cols()) + " bins per spin image, expected " +
+                               std::to_string(bins_));
+        }
+        if (!target.allFinite()) {
+            throw InvalidInput("method " + params_.method + ": target is not finite");
+        }
+        Refresh();
+        const int categories = NumCategories();
+        const std::vector<int> words = target.rows() > 0 && words_.rows() > 0
+                                           ? dictionary::NearestCentres(words_, target, 1)
+                                           : std::vector<int>{};
+        // The target's description shared by every category (empty for local-lda).
+        Vector shared;
+        if (kind_ != Kind::kLocalLda) shared = Describe(target, words);
+        std::vector<std::vector<double>> result(categories);
+        ParallelFor(static_cast<std::size_t>(categories), params_.threads, [&](std::size_t c) {
+            const int cat = static_cast<int>(c);
+            Vector own;  // the target as category c describes it
+            if (kind_ == Kind::kLocalLda) {
+                Rng rng(HashWords(words, params_.seed + c));
+                own = local_lda_[c].Infer(words, rng);
+            } else if (kind_ == Kind::kHybrid) {
+                own = SpecificHistogram(cat, target);
+            }
+            auto& out = result[c];
+            out.resize(instances_[c].size());
+            std::vector<float> a;
+            std::vector<float> b;
+            for (std::size_t i = 0; i < out.size(); ++i) {
+                if (kind_ == Kind::kHybrid) {
+                    Concatenate(shared, own, a);
+                    Concatenate(generic_[c][i], specific_[c][i], b);
+                    out[i] = HistogramDistance(params_.distance, a, b);
+                } else {
+                    const Vector& t = kind_ == Kind::kLocalLda ? own : shared;
+                    out[i] = HistogramDistance(params_.distance, Span(t), Span(generic_[c][i]));
+                }
+            }
+        });
+        return result;
+    }
+
+    void Save(ByteWriter& out) const override {
+        out.Header("OEHM", kVersion);
+        out.PutString(params_.method);
+        out.Put<std::int32_t>(bins_);
+        out.PutMatrix(words_);
+        out.Put<std::int64_t>(categories_created_);
+        out.Put<std::uint64_t>(instances_.size());
+        for (std::size_t c = 0; c < instances_.size(); ++c) {
+            out.PutArray<std::int64_t>(documents_[c]);
+            if (kind_ == Kind::kLocalLda) local_lda_[c].Save(out);
+            if (kind_ == Kind::kHybrid) dictionaries_[c].Save(out);
+        }
+        out.Put<std::uint8_t>(shared_lda_ ? 1 : 0);
+        if (shared_lda_) shared_lda_->Save(out);
+    }
+
+    void Load(ByteReader& in, std::vector<std::vector<FeatureMatrix>> instances) override {
+        in.ExpectHeader("OEHM", kVersion);
+        if (in.GetString() != params_.method) in.Fail("saved for another method");
+        bins_ = in.Get<std::int32_t>();
+        words_ = in.GetMatrix();
+        if (bins_ <= 0 || words_.cols() != bins_ || words_.rows() != params_.shared_words) {
+            in.Fail("dictionary does not match the parameters");
+        }
+        categories_created_ = in.Get<std::int64_t>();
+        const auto categories = in.Get<std::uint64_t>();
+        if (categories != instances.size()) {
+            in.Fail("saved " + std::to_string(categories) + " categories, given " +
+                    std::to_string(instances.size()));
+        }
+        instances_.clear();
+        words_of_.clear();
+        documents_.clear();
+        local_lda_.clear();
+        dictionaries_.clear();
+        for (std::size_t c = 0; c < categories; ++c) {
+            documents_.push_back(in.GetArray<std::int64_t>());
+            if (documents_.back().size() != instances[c].size()) {
+                in.Fail("category " + std::to_string(c) + ": instance count mismatch");
+            }
+            if (kind_ == Kind::kLocalLda) local_lda_.push_back(topics::Lda::Load(in));
+            if (kind_ == Kind::kHybrid) {
+                dictionaries_.push_back(dictionary::IncrementalKMeans::Load(in));
+            }
+            words_of_.emplace_back();
+            for (auto& view : instances[c]) {
+                if (view.rows() > 0 && view.cols() != bins_) in.Fail("instance width mismatch");
+                words_of_.back().push_back(
+                    view.rows() > 0 ? dictionary::NearestCentres(words_, view, params_.threads)
+                                    : std::vector<int>{});
+            }
+            instances_.push_back(std::move(instances[c]));
+        }
+        shared_lda_.reset();
+        if (in.Get<std::uint8_t>() != 0) shared_lda_.emplace(topics::Lda::Load(in));
+        if (UsesSharedLda() != shared_lda_.has_value()) in.Fail("topic model missing");
+        generic_.assign(categories, {});
+        specific_.assign(categories, {});
+        generic_dirty_.assign(categories, 1);
+        specific_dirty_.assign(categories, 1);
+        all_generic_dirty_ = true;
+    }
+
+  private:
+    bool UsesSharedLda() const {
+        return kind_ == Kind::kLda || kind_ == Kind::kGeneric || kind_ == Kind::kHybrid;
+    }
+
+    topics::LdaParams LdaParamsFor(std::int64_t stream) const {
+        topics::LdaParams lda;
+        lda.words = params_.shared_words;
+        lda.topics = params_.topics;
+        lda.alpha = params_.alpha;
+        lda.beta = params_.beta;
+        lda.gibbs_iterations = params_.gibbs_iterations;
+        lda.rejuvenation_tokens = params_.rejuvenation_tokens;
+        lda.seed = Rng(params_.seed).Fork(static_cast<std::uint64_t>(stream)).Next();
+        return lda;
+    }
+
+    dictionary::IncrementalKMeansParams KMeansParamsFor(std::int64_t stream) const {
+        dictionary::IncrementalKMeansParams kmeans;
+        kmeans.max_words = params_.specific_words;
+        kmeans.rule = params_.dictionary_update == DictionaryUpdate::kRecluster
+                          ? dictionary::UpdateRule::kRecluster
+                          : dictionary::UpdateRule::kSequential;
+        kmeans.max_iterations = params_.kmeans_iterations;
+        kmeans.seed = Rng(params_.seed ^ 0x9e3779b97f4a7c15ull)
+                          .Fork(static_cast<std::uint64_t>(stream))
+                          .Next();
+        kmeans.threads = params_.threads;
+        return kmeans;
+    }
+
+    void MarkChanged(int category) {
+        if (UsesSharedLda()) all_generic_dirty_ = true;
+        generic_dirty_[category] = 1;
+    }
+
+    // The description every category shares: bow words, lda proportions, generic topics.
+    // `words` are the nearest shared words of `features`' rows.
+    Vector Describe(const FeatureMatrix& features, const std::vector<int>& words) const {
+        switch (kind_) {
+            case Kind::kBow:
+                return dictionary::NormalisedHistogram(words, params_.shared_words);
+            case Kind::kLda: {
+                Rng rng(HashWords(words, params_.seed));
+                return shared_lda_->Infer(words, rng);
+            }
+            case Kind::kGeneric:
+            case Kind::kHybrid:
+                return GenericHistogram(features, words);
+            case Kind::kLocalLda:
+                break;
+        }
+        return {};
+    }
+
+    Vector GenericHistogram(const FeatureMatrix& features, const std::vector<int>& words) const {
+        if (features.rows() == 0) return Vector::Zero(params_.topics);
+        if (params_.topic_assignment == TopicAssignment::kMostProbableTopic) {
+            std::vector<int> topic(words.size());
+            for (std::size_t t = 0; t < words.size(); ++t) topic[t] = most_probable_[words[t]];
+            return dictionary::NormalisedHistogram(topic, params_.topics);
+        }
+        return dictionary::NormalisedHistogram(
+            dictionary::NearestCentres(topic_vectors_, features, 1), params_.topics);
+    }
+
+    Vector SpecificHistogram(int category, const FeatureMatrix& features) const {
+        const auto& dictionary = dictionaries_[category];
+        if (dictionary.empty() || features.rows() == 0) {
+            return Vector::Zero(std::max(1, dictionary.NumWords()));
+        }
+        return dictionary::WordHistogram(dictionary.words(), features);
+    }
+
+    // The hybrid representation: [(1 - w) generic, w specific], w = specific_weight. With
+    // chi-squared (homogeneous of degree 1 and a sum over bins) its distance is
+    // (1 - w) chi2(generic halves) + w chi2(specific halves).
+    void Concatenate(const Vector& generic, const Vector& specific, std::vector<float>& out) const {
+        const auto w = static_cast<float>(params_.specific_weight);
+        const std::size_t g = static_cast<std::size_t>(generic.size());
+        out.resize(g + static_cast<std::size_t>(specific.size()));
+        for (std::size_t j = 0; j < g; ++j) out[j] = (1.0f - w) * generic[j];
+        for (std::size_t j = 0; j < static_cast<std::size_t>(specific.size()); ++j) {
+            out[g + j] = w * specific[j];
+        }
+    }
+
+    // Recomputes every dirty stored representation (thread-safe for concurrent const callers).
+    void Refresh() const {
+        std::lock_guard guard(cache_mutex_);
+        const int categories = NumCategories();
+        if (all_generic_dirty_) {
+            if (kind_ == Kind::kGeneric || kind_ == Kind::kHybrid) {
+                const FeatureMatrix phi = shared_lda_->Phi();
+                topic_vectors_ = topics::TopicVectors(phi, words_);
+                most_probable_ = shared_lda_->MostProbableTopic();
+            }
+            std::fill(generic_dirty_.begin(), generic_dirty_.end(), 1);
+            all_generic_dirty_ = false;
+        }
+        std::vector<std::pair<int, int>> work;  // (category, instance)
+        for (int c = 0; c < categories; ++c) {
+            if (!generic_dirty_[c] && !(kind_ == Kind::kHybrid && specific_dirty_[c])) continue;
+            if (generic_dirty_[c]) generic_[c].resize(instances_[c].size());
+            if (kind_ == Kind::kHybrid && specific_dirty_[c]) {
+                specific_[c].resize(instances_[c].size());
+            }
+            for (int i = 0; i < static_cast<int>(instances_[c].size()); ++i) {
+                work.emplace_back(c, i);
+            }
+        }
+        ParallelFor(work.size(), params_.threads, [&](std::size_t w) {
+            const auto [c, i] = work[w];
+            const FeatureMatrix& features = instances_[c][i];
+            if (generic_dirty_[c]) {
+                if (kind_ == Kind::kLda) {
+                    generic_[c][i] = shared_lda_->Theta(documents_[c][i]);
+                } else if (kind_ == Kind::kLocalLda) {
+                    generic_[c][i] = local_lda_[c].Theta(documents_[c][i]);
+                } else {
+                    generic_[c][i] = Describe(features, words_of_[c][i]);
+                }
+            }
+            if (kind_ == Kind::kHybrid && specific_dirty_[c]) {
+                specific_[c][i] = SpecificHistogram(c, features);
+            }
+        });
+        std::fill(generic_dirty_.begin(), generic_dirty_.end(), 0);
+        std::fill(specific_dirty_.begin(), specific_dirty_.end(), 0);
+    }
+
+    MethodParams params_;
+    Kind kind_;
+    int bins_ = 0;
+    // Dim: (V, bins); the shared dictionary (k-means of the pool).
+    FeatureMatrix words_;
+    std::int64_t categories_created_ = 0;  // seeds each new category's models
+
+    // instances_[c][i] Dim: (keypoints, bins); words_of_[c][i] Dim: (keypoints).
+    std::vector<std::vector<FeatureMatrix>> instances_;
+    std::vector<std::vector<std::vector<int>>> words_of_;
+    std::vector<std::vector<topics::DocumentId>> documents_;  // -1 for methods without LDA
+
+    std::optional<topics::Lda> shared_lda_;                    // lda, generic, hybrid
+    std::vector<topics::Lda> local_lda_;                       // local-lda, per category
+    std::vector<dictionary::IncrementalKMeans> dictionaries_;  // hybrid, per category
+
+    // Lazily recomputed (under cache_mutex_).
+    mutable std::mutex cache_mutex_;
+    mutable bool all_generic_dirty_ = true;
+    mutable std::vector<char> generic_dirty_;            // per category
+    mutable std::vector<char> specific_dirty_;           // per category (hybrid)
+    mutable FeatureMatrix topic_vectors_;                // Dim: (K, bins)
+    mutable std::vector<int> most_probable_;             // Dim: (V)
+    mutable std::vector<std::vector<Vector>> generic_;   // the shared half / the whole rep
+    mutable std::vector<std::vector<Vector>> specific_;  // hybrid: the category-specific half
+};
+
+}  // namespace
+
+std::unique_ptr<Method> CreateHistogramMethod(const MethodParams& params,
+                                              const FeatureMatrix* pool) {
+    return std::make_unique<HistogramMethod>(params, pool);
+}
+
+}  // namespace oe3d::representation::detail

@@ -1,0 +1,24 @@
+# The features tests: one GoogleTest program of *_test.cpp (no PCL), and, with
+# OE3D_WITH_PCL_TESTS, the PCL oracle in pcl/ (PCL is a test-only dependency, never linked into
+# the library or the program).
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(oe3d_features_tests ${sources})
+target_link_libraries(oe3d_features_tests PRIVATE oe3d::features oe3d_test_support
+  GTest::gtest GTest::gtest_main)
+oe3d_set_warnings(oe3d_features_tests)
+gtest_discover_tests(oe3d_features_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+if(OE3D_WITH_PCL_TESTS)
+  find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters kdtree search)
+  add_executable(oe3d_features_pcl_tests ${CMAKE_CURRENT_SOURCE_DIR}/pcl/pcl_oracle_test.cpp)
+  target_include_directories(oe3d_features_pcl_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(oe3d_features_pcl_tests PRIVATE oe3d::features oe3d_test_support
+    GTest::gtest GTest::gtest_main ${PCL_LIBRARIES})
+  # PCL's own (precompiled) estimators are the oracle; build our side without FMA contraction
+  # like the library, so that rounding is compared like for like.
+  target_compile_options(oe3d_features_pcl_tests PRIVATE -ffp-contract=off)
+  oe3d_set_warnings(oe3d_features_pcl_tests)
+  gtest_discover_tests(oe3d_features_pcl_tests DISCOVERY_TIMEOUT 120
+    PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,26 @@
+# The io tests: one GoogleTest program over tests/io/*_test.cpp, plus, with OE3D_WITH_PCL_TESTS,
+# a separate program that checks LoadPcd against pcl::io::loadPCDFile on the real fixtures.
+find_package(liblzf REQUIRED)
+
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(oe3d_io_tests ${sources})
+target_link_libraries(oe3d_io_tests PRIVATE oe3d::io oe3d_test_support GTest::gtest
+  GTest::gtest_main liblzf::liblzf)
+# Crash inputs found by the fuzzers (fuzz/), replayed by regressions_test.cpp.
+target_compile_definitions(oe3d_io_tests PRIVATE
+  OE3D_IO_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/regressions")
+oe3d_set_warnings(oe3d_io_tests)
+gtest_discover_tests(oe3d_io_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+if(OE3D_WITH_PCL_TESTS)
+  find_package(PCL 1.13 REQUIRED COMPONENTS common io)
+  add_executable(oe3d_io_pcl_tests ${CMAKE_CURRENT_SOURCE_DIR}/pcl/pcd_pcl_test.cpp)
+  target_include_directories(oe3d_io_pcl_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(oe3d_io_pcl_tests PRIVATE ${PCL_DEFINITIONS})
+  target_link_libraries(oe3d_io_pcl_tests PRIVATE oe3d::io oe3d_test_support GTest::gtest
+    GTest::gtest_main ${PCL_LIBRARIES})
+  oe3d_set_warnings(oe3d_io_pcl_tests)
+  gtest_discover_tests(oe3d_io_pcl_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

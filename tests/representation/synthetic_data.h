@@ -1,0 +1,74 @@
+// Synthetic spin images for the representation and learning tests: each category draws its
+// rows from its own few prototype patterns (plus noise), normalised like spin images, so two
+// categories are clearly different and every method should tell them apart.
+#pragma once
+
+#include <vector>
+
+#include "oe3d/core/random.h"
+#include "oe3d/core/types.h"
+
+namespace oe3d::testing {
+
+inline constexpr int kSyntheticBins = 45;  // IW = 4: (4 + 1) x (2 * 4 + 1)
+
+class SyntheticCategories {
+public:
+    // `categories` categories of `patterns` prototypes each.
+    SyntheticCategories(int categories, int patterns, std::uint64_t seed) : rng_(seed) {
+        for (int c = 0; c < categories; ++c) {
+            FeatureMatrix prototypes(patterns, kSyntheticBins);
+            for (int p = 0; p < patterns; ++p) {
+                for (int b = 0; b < kSyntheticBins; ++b) {
+                    // Sparse non-negative patterns: about a third of the bins are on.
+                    prototypes(p, b) =
+                        rng_.Uniform() < 0.33 ? static_cast<float>(rng_.Uniform()) : 0.0f;
+                }
+            }
+            prototypes_.push_back(prototypes);
+        }
+    }
+
+    // One view of category c: `rows` spin images. Dim: (rows, kSyntheticBins).
+    FeatureMatrix View(int category, int rows) {
+        const FeatureMatrix& prototypes = prototypes_[category];
+        FeatureMatrix view(rows, kSyntheticBins);
+        for (int r = 0; r < rows; ++r) {
+            const auto p = static_cast<Eigen::Index>(rng_.Below(prototypes.rows()));
+            float sum = 0.0f;
+            for (int b = 0; b < kSyntheticBins; ++b) {
+                const float noise = 0.05f * static_cast<float>(rng_.Uniform());
+                view(r, b) = prototypes(p, b) + noise;
+                sum += view(r, b);
+            }
+            view.row(r) /= sum;
+        }
+        return view;
+    }
+
+    std::vector<FeatureMatrix> Views(int category, int count, int rows) {
+        std::vector<FeatureMatrix> views;
+        for (int v = 0; v < count; ++v) views.push_back(View(category, rows));
+        return views;
+    }
+
+    // A pool with `views_per_category` views of every category, stacked. Dim: (n, bins).
+    FeatureMatrix Pool(int views_per_category, int rows) {
+        const int categories = static_cast<int>(prototypes_.size());
+        FeatureMatrix pool(categories * views_per_category * rows, kSyntheticBins);
+        int at = 0;
+        for (int c = 0; c < categories; ++c) {
+            for (int v = 0; v < views_per_category; ++v) {
+                pool.middleRows(at, rows) = View(c, rows);
+                at += rows;
+            }
+        }
+        return pool;
+    }
+
+private:
+    Rng rng_;
+    std::vector<FeatureMatrix> prototypes_;
+};
+
+}  // namespace oe3d::testing

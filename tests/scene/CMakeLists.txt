@@ -1,0 +1,25 @@
+# oe3d_scene_tests: every tests/scene/*_test.cpp (the usual rule, written out because this
+# folder also holds the PCL oracle program).
+file(GLOB scene_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+if(scene_test_sources)
+  add_executable(oe3d_scene_tests ${scene_test_sources})
+  target_link_libraries(oe3d_scene_tests PRIVATE oe3d::scene oe3d_test_support
+    GTest::gtest GTest::gtest_main)
+  oe3d_set_warnings(oe3d_scene_tests)
+  gtest_discover_tests(oe3d_scene_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
+
+# oe3d_scene_pcl_tests: PCL's SACSegmentation and EuclideanClusterExtraction as oracles.
+# Test-only; PCL is never linked into the library or the program.
+if(OE3D_WITH_PCL_TESTS)
+  find_package(PCL 1.13 REQUIRED COMPONENTS common io sample_consensus segmentation search kdtree)
+  file(GLOB scene_pcl_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pcl/*_test.cpp)
+  add_executable(oe3d_scene_pcl_tests ${scene_pcl_sources})
+  target_link_libraries(oe3d_scene_pcl_tests PRIVATE oe3d::scene oe3d_test_support
+    GTest::gtest GTest::gtest_main ${PCL_LIBRARIES})
+  target_include_directories(oe3d_scene_pcl_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(oe3d_scene_pcl_tests PRIVATE ${PCL_DEFINITIONS})
+  gtest_discover_tests(oe3d_scene_pcl_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
