@@ -18,15 +18,25 @@ constexpr Eigen::Index kBlockRows = 512;
     throw InvalidArgument("k-means parameter " + field + ": " + problem);
 }
 
-// Squared distance between two rows, accumulated in double in index order: the exact reference
-// every fast path is checked against.
+// Squared distance between two rows, accumulated in double: the exact reference every fast path
+// is checked against. Eight partial sums in a fixed order (lane i takes coordinates i, i + 8,
+// ...), so the compiler can vectorise it and the result is the same on every run.
 double ExactDistance(const float* a, const float* b, Eigen::Index d) {
-    double sum = 0.0;
-    for (Eigen::Index i = 0; i < d; ++i) {
-        const double diff = static_cast<double>(a[i]) - static_cast<double>(b[i]);
-        sum += diff * diff;
+    constexpr int kLanes = 8;
+    double partial[kLanes] = {};
+    Eigen::Index i = 0;
+    for (; i + kLanes <= d; i += kLanes) {
+        for (int l = 0; l < kLanes; ++l) {
+            const double diff = static_cast<double>(a[i + l]) - static_cast<double>(b[i + l]);
+            partial[l] += diff * diff;
+        }
     }
-    return sum;
+    for (int l = 0; i < d; ++i, ++l) {
+        const double diff = static_cast<double>(a[i]) - static_cast<double>(b[i]);
+        partial[l] += diff * diff;
+    }
+    return ((partial[0] + partial[1]) + (partial[2] + partial[3])) +
+           ((partial[4] + partial[5]) + (partial[6] + partial[7]));
 }
 
 void CheckShapes(const FeatureMatrix& words, const FeatureMatrix& features) {

@@ -1,5 +1,7 @@
 #include "oe3d/features/normals.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>

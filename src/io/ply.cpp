@@ -107,7 +107,9 @@ void Reader::ParseHeader() {
     const std::string_view text(reinterpret_cast<const char*>(bytes_.data()), bytes_.size());
     bool first = true, has_format = false;
     while (true) {
-        if (position_ >= text.size()) Fail("header has no end_header line");
+        if (position_ >= text.size()) {
+            Fail(first ? "not a PLY file (no 'ply' line)" : "header has no end_header line");
+        }
         if (position_ > kMaxHeaderBytes) Fail("no end_header in the first megabyte");
         std::size_t end = text.find('\n', position_);
         const bool last = end == std::string_view::npos;

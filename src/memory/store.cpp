@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
@@ -14,7 +15,6 @@
 #include <system_error>
 
 #include "oe3d/core/error.h"
-#include "oe3d/core/random.h"
 #include "oe3d/memory/memory.h"
 
 namespace oe3d::memory::detail {
@@ -85,7 +85,7 @@ std::string NowUtc() {
     const std::time_t seconds = static_cast<std::time_t>(ms.count() / 1000);
     std::tm tm{};
     gmtime_r(&seconds, &tm);
-    std::array<char, 40> text{};
+    std::array<char, 96> text{};
     std::snprintf(text.data(), text.size(), "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ",
                   tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
                   static_cast<int>(ms.count() % 1000));
@@ -155,12 +155,14 @@ void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, co
         throw IoError(name + ": no such folder: " + dir.string());
     }
     // A temporary name beside the target, unique per process and call.
-    Rng rng(
-        static_cast<std::uint64_t>(::getpid()) ^
-        static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()));
-    const auto temp = (dir.empty() ? std::filesystem::path(".") : dir) /
-                      ("." + path.filename().string() + ".init-" + std::to_string(::getpid()) +
-                       "-" + std::to_string(rng.Next() % 1000000));
+    static std::atomic<int> counter{0};
+    std::string temp_name = ".";
+    temp_name += path.filename().string();
+    temp_name += ".init-";
+    temp_name += std::to_string(::getpid());
+    temp_name += '-';
+    temp_name += std::to_string(counter++);
+    const auto temp = (dir.empty() ? std::filesystem::path(".") : dir) / temp_name;
     try {
         {
             Database db(temp, false, true, 1000);

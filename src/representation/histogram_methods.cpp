@@ -84,11 +84,10 @@ class HistogramMethod final : public Method {
             specific_.emplace_back();
             generic_dirty_.push_back(1);
             specific_dirty_.push_back(1);
-            if (kind_ == Kind::kLocalLda) {
-                local_lda_.emplace_back(LdaParamsFor(categories_created_ + 1));
-            }
+            streams_.push_back(categories_created_ + 1);
+            if (kind_ == Kind::kLocalLda) local_lda_.emplace_back(LdaParamsFor(streams_.back()));
             if (kind_ == Kind::kHybrid) {
-                dictionaries_.emplace_back(KMeansParamsFor(categories_created_ + 1));
+                dictionaries_.emplace_back(KMeansParamsFor(streams_.back()));
             }
             ++categories_created_;
         }
@@ -124,6 +123,7 @@ class HistogramMethod final : public Method {
         erase(instances_);
         erase(words_of_);
         erase(documents_);
+        erase(streams_);
         erase(generic_);
         erase(specific_);
         erase(generic_dirty_);
@@ -182,7 +182,7 @@ class HistogramMethod final : public Method {
             const int cat = static_cast<int>(c);
             Vector own;  // the target as category c describes it
             if (kind_ == Kind::kLocalLda) {
-                Rng rng(HashWords(words, params_.seed + c));
+                Rng rng(HashWords(words, params_.seed + static_cast<std::uint64_t>(streams_[c])));
                 own = local_lda_[c].Infer(words, rng);
             } else if (kind_ == Kind::kHybrid) {
                 own = SpecificHistogram(cat, target);
@@ -213,6 +213,7 @@ class HistogramMethod final : public Method {
         out.Put<std::int64_t>(categories_created_);
         out.Put<std::uint64_t>(instances_.size());
         for (std::size_t c = 0; c < instances_.size(); ++c) {
+            out.Put<std::int64_t>(streams_[c]);
             out.PutArray<std::int64_t>(documents_[c]);
             if (kind_ == Kind::kLocalLda) local_lda_[c].Save(out);
             if (kind_ == Kind::kHybrid) dictionaries_[c].Save(out);
@@ -238,9 +239,11 @@ class HistogramMethod final : public Method {
         instances_.clear();
         words_of_.clear();
         documents_.clear();
+        streams_.clear();
         local_lda_.clear();
         dictionaries_.clear();
         for (std::size_t c = 0; c < categories; ++c) {
+            streams_.push_back(in.Get<std::int64_t>());
             documents_.push_back(in.GetArray<std::int64_t>());
             if (documents_.back().size() != instances[c].size()) {
                 in.Fail("category " + std::to_string(c) + ": instance count mismatch");
@@ -266,6 +269,11 @@ class HistogramMethod final : public Method {
         generic_dirty_.assign(categories, 1);
         specific_dirty_.assign(categories, 1);
         all_generic_dirty_ = true;
+    }
+
+    int SpecificWordCount(int category) const {
+        CheckCategory(name(), category, NumCategories());
+        return kind_ == Kind::kHybrid ? dictionaries_[category].NumWords() : -1;
     }
 
   private:
@@ -410,6 +418,7 @@ class HistogramMethod final : public Method {
     std::vector<std::vector<FeatureMatrix>> instances_;
     std::vector<std::vector<std::vector<int>>> words_of_;
     std::vector<std::vector<topics::DocumentId>> documents_;  // -1 for methods without LDA
+    std::vector<std::int64_t> streams_;  // per category: its creation number, seeds its models
 
     std::optional<topics::Lda> shared_lda_;                    // lda, generic, hybrid
     std::vector<topics::Lda> local_lda_;                       // local-lda, per category
@@ -427,6 +436,11 @@ class HistogramMethod final : public Method {
 };
 
 }  // namespace
+
+int SpecificWords(const Method& method, int category) {
+    const auto* histogram = dynamic_cast<const HistogramMethod*>(&method);
+    return histogram == nullptr ? -1 : histogram->SpecificWordCount(category);
+}
 
 std::unique_ptr<Method> CreateHistogramMethod(const MethodParams& params,
                                               const FeatureMatrix* pool) {

@@ -19,6 +19,10 @@ std::unique_ptr<Method> CreateRace(const MethodParams& params);
 std::unique_ptr<Method> CreateHistogramMethod(const MethodParams& params,
                                               const FeatureMatrix* pool);
 
+// hybrid: the number of words of category `category`'s dictionary (for tests and reports);
+// -1 for other methods.
+int SpecificWords(const Method& method, int category);
+
 // Throws InvalidArgument unless 0 <= category <= num_categories (== adds one) and there is at
 // least one view; InvalidInput for a view whose width is not `bins` (when bins > 0) or that is
 // not finite. Returns the views' width.

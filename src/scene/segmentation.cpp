@@ -157,6 +157,8 @@ void SegmentationParams::Validate() const {
             "plane_distance must be positive, got " + std::to_string(plane_distance));
     Require(ransac_iterations >= 1 && ransac_iterations <= 10'000'000,
             "ransac_iterations must be in [1, 1e7], got " + std::to_string(ransac_iterations));
+    Require(ransac_confidence > 0.0 && ransac_confidence < 1.0,
+            "ransac_confidence must be in (0, 1), got " + std::to_string(ransac_confidence));
     Require(plane_sample_points >= 3,
             "plane_sample_points must be at least 3, got " + std::to_string(plane_sample_points));
     Require(
@@ -212,7 +214,11 @@ Plane FitTablePlane(const io::PointCloud& scene, const SegmentationParams& param
 
     std::optional<Plane> best;
     std::size_t best_count = 0;
-    for (int iteration = 0; iteration < params.ransac_iterations; ++iteration) {
+    // Adaptive termination (Hartley and Zisserman, section 4.7): stop once a sample of three
+    // inliers of the best plane has been drawn with probability ransac_confidence.
+    double needed = static_cast<double>(params.ransac_iterations);
+    for (int iteration = 0; iteration < params.ransac_iterations && iteration < needed;
+         ++iteration) {
         const auto& a = sample[static_cast<std::size_t>(rng.Below(sample.size()))];
         const auto& b = sample[static_cast<std::size_t>(rng.Below(sample.size()))];
         const auto& c = sample[static_cast<std::size_t>(rng.Below(sample.size()))];
@@ -229,6 +235,10 @@ Plane FitTablePlane(const io::PointCloud& scene, const SegmentationParams& param
         if (count > best_count) {
             best_count = count;
             best = Plane{normal, d};
+            const double w = static_cast<double>(count) / static_cast<double>(sample.size());
+            const double miss = 1.0 - w * w * w;
+            if (miss <= 0.0) break;
+            needed = std::log(1.0 - params.ransac_confidence) / std::log(miss);
         }
     }
     if (!best || best_count < 3) {
@@ -319,29 +329,41 @@ std::vector<std::vector<int>> EuclideanClusters(const std::vector<Eigen::Vector3
         }
     }
 
+    // Joins cells a and b when a pair of their points is closer than the tolerance. Points of
+    // a farther from b's cell box than the tolerance are skipped.
     DisjointSets sets(cell_keys.size());
-    for (std::size_t a = 0; a < cell_keys.size(); ++a) {
-        const Eigen::Vector3i& ca = cells[keyed[start[a]].second];
-        for (const auto& offset : offsets) {
-            const std::uint64_t key = key_of(ca + offset);
-            const auto found = std::lower_bound(cell_keys.begin(), cell_keys.end(), key);
-            if (found == cell_keys.end() || *found != key) continue;
-            const auto b = static_cast<std::size_t>(found - cell_keys.begin());
-            const auto ra = sets.Find(static_cast<std::uint32_t>(a));
-            const auto rb = sets.Find(static_cast<std::uint32_t>(b));
-            if (ra == rb) continue;
-            bool joined = false;
-            for (std::uint32_t i = start[a]; i < start[a + 1] && !joined; ++i) {
-                const Eigen::Vector3f& p = points[keyed[i].second];
-                for (std::uint32_t j = start[b]; j < start[b + 1]; ++j) {
-                    if (static_cast<double>((points[keyed[j].second] - p).squaredNorm()) <
-                        tolerance2) {
-                        joined = true;
-                        break;
-                    }
+    const auto join_if_close = [&](std::size_t a, std::size_t b) {
+        const auto ra = sets.Find(static_cast<std::uint32_t>(a));
+        const auto rb = sets.Find(static_cast<std::uint32_t>(b));
+        if (ra == rb) return;
+        const Eigen::Vector3i& cb = cells[keyed[start[b]].second];
+        const Eigen::Vector3d low = cb.cast<double>() * cell;
+        const Eigen::Vector3d high = low + Eigen::Vector3d::Constant(cell);
+        for (std::uint32_t i = start[a]; i < start[a + 1]; ++i) {
+            const Eigen::Vector3f& p = points[keyed[i].second];
+            const Eigen::Vector3d pd = p.cast<double>();
+            const Eigen::Vector3d outside =
+                (low - pd).cwiseMax(pd - high).cwiseMax(Eigen::Vector3d::Zero());
+            if (outside.squaredNorm() >= tolerance2) continue;
+            for (std::uint32_t j = start[b]; j < start[b + 1]; ++j) {
+                if (static_cast<double>((points[keyed[j].second] - p).squaredNorm()) < tolerance2) {
+                    sets.Union(ra, rb);
+                    return;
                 }
             }
-            if (joined) sets.Union(ra, rb);
+        }
+    };
+    // Nearest cells first: most farther pairs are then already joined and cost nothing.
+    for (const bool near : {true, false}) {
+        for (std::size_t a = 0; a < cell_keys.size(); ++a) {
+            const Eigen::Vector3i& ca = cells[keyed[start[a]].second];
+            for (const auto& offset : offsets) {
+                if ((offset.cwiseAbs().maxCoeff() <= 1) != near) continue;
+                const std::uint64_t key = key_of(ca + offset);
+                const auto found = std::lower_bound(cell_keys.begin(), cell_keys.end(), key);
+                if (found == cell_keys.end() || *found != key) continue;
+                join_if_close(a, static_cast<std::size_t>(found - cell_keys.begin()));
+            }
         }
     }
 

@@ -10,7 +10,11 @@
 // value exceeds u * total (u uniform in [0, 1)). Padding lanes must have inv[k] = 0.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <type_traits>
+
+#include "oe3d/core/random.h"
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -103,6 +107,179 @@ inline int SampleTopic(const std::int32_t* doc, const std::int32_t* word, const 
 #else
     return SampleTopicScalar(doc, word, inv, padded, topics, alpha, beta, u, cumulative);
 #endif
+}
+
+// The model's global counts, as the sweep functions update them.
+struct GlobalCounts {
+    std::int32_t* word_topic;  // n[w][k]. Dim: (words, padded)
+    std::int32_t* topic;       // n[k]. Dim: (padded)
+    float* inv;                // 1 / (n[k] + V beta), 0 in padding. Dim: (padded)
+    int padded;
+    int topics;
+    float alpha;
+    float beta;
+    float v_beta;
+};
+
+inline float InverseCount(std::int32_t count, float v_beta) {
+    return 1.0f / (static_cast<float>(count) + v_beta);
+}
+
+// `passes` Gibbs passes over the tokens of one document (a token with topic -1 is not yet
+// counted and is only added), in token order, with the document's counts `doc` (Dim:
+// (padded)). One uniform draw per token from `rng`. Reference implementation.
+inline void SweepDocumentScalar(const GlobalCounts& g, std::int32_t* doc, const std::int32_t* words,
+                                std::int32_t* topics, std::size_t n, int passes, Rng& rng,
+                                float* scratch) {
+    const auto padded = static_cast<std::size_t>(g.padded);
+    for (int pass = 0; pass < passes; ++pass) {
+        for (std::size_t t = 0; t < n; ++t) {
+            std::int32_t* word = g.word_topic + static_cast<std::size_t>(words[t]) * padded;
+            const int old = topics[t];
+            if (old >= 0) {
+                --doc[old];
+                --word[old];
+                --g.topic[old];
+                g.inv[old] = InverseCount(g.topic[old], g.v_beta);
+            }
+            const int k = SampleTopic(doc, word, g.inv, g.padded, g.topics, g.alpha, g.beta,
+                                      rng.Uniform(), scratch);
+            topics[t] = k;
+            ++doc[k];
+            ++word[k];
+            ++g.topic[k];
+            g.inv[k] = InverseCount(g.topic[k], g.v_beta);
+        }
+    }
+}
+
+#if defined(__AVX512F__)
+// As SweepDocumentScalar, with the document's counts and 1 / (n[k] + V beta) held in
+// registers for the whole document (kBlocks blocks of 16 topics): the same float operations
+// in the same order, so the same bits. Only the word's row of n[w][k] is read per token.
+template <int kBlocks>
+void SweepDocumentAvx512(const GlobalCounts& g, std::int32_t* doc, const std::int32_t* words,
+                         std::int32_t* topics, std::size_t n, int passes, Rng& rng) {
+    // Locals, so that stores through the count pointers cannot alias them.
+    std::int32_t* const word_topic = g.word_topic;
+    std::int32_t* const topic = g.topic;
+    const auto padded = static_cast<std::size_t>(g.padded);
+    const int last_topic = g.topics - 1;
+    const float v_beta = g.v_beta;
+    const __m512 alpha_v = _mm512_set1_ps(g.alpha);
+    const __m512 beta_v = _mm512_set1_ps(g.beta);
+    const __m512i last = _mm512_set1_epi32(kLanes - 1);
+    const __m512i one = _mm512_set1_epi32(1);
+    const __m512i minus_one = _mm512_set1_epi32(-1);
+    const __m512i zero = _mm512_setzero_si512();
+    __m512i d[kBlocks];
+    __m512 inv[kBlocks];
+    for (int j = 0; j < kBlocks; ++j) {
+        d[j] = _mm512_loadu_si512(static_cast<const void*>(doc + j * kLanes));
+        inv[j] = _mm512_loadu_ps(g.inv + j * kLanes);
+    }
+    // Lanes shifted up by s with zeros below: (x + shifted) is the Hillis-Steele step, and
+    // x + 0 = x exactly, as the scalar reference leaves those lanes.
+    auto scan_step = [&](__m512 x, auto s) {
+        constexpr int kShift = decltype(s)::value;
+        const __m512i shifted = _mm512_alignr_epi32(_mm512_castps_si512(x), zero, kLanes - kShift);
+        return _mm512_add_ps(x, _mm512_castsi512_ps(shifted));
+    };
+    // Topic k's counts change by delta: the document's (registers), the word's (memory, and
+    // `row` in registers when given) and the topic's (memory) with its inverse (registers).
+    auto change = [&](int k, bool increment, std::int32_t* word, __m512i* row) {
+        const std::int32_t delta = increment ? 1 : -1;
+        word[k] += delta;
+        topic[k] += delta;
+        const __m512 inverse = _mm512_set1_ps(InverseCount(topic[k], v_beta));
+        const __m512i delta_v = increment ? one : minus_one;
+        const int block = k >> 4;
+        const auto bit = static_cast<__mmask16>(1u << (k & 15));
+        for (int j = 0; j < kBlocks; ++j) {
+            const __mmask16 mask = block == j ? bit : __mmask16{0};
+            d[j] = _mm512_mask_add_epi32(d[j], mask, d[j], delta_v);
+            inv[j] = _mm512_mask_mov_ps(inv[j], mask, inverse);
+            if (row != nullptr) row[j] = _mm512_mask_add_epi32(row[j], mask, row[j], delta_v);
+        }
+    };
+    for (int pass = 0; pass < passes; ++pass) {
+        for (std::size_t t = 0; t < n; ++t) {
+            std::int32_t* word = word_topic + static_cast<std::size_t>(words[t]) * padded;
+            const int old = topics[t];
+            // Loaded before the scalar decrement below is stored: no store-to-load stall.
+            __m512i row[kBlocks];
+            for (int j = 0; j < kBlocks; ++j) {
+                row[j] = _mm512_loadu_si512(static_cast<const void*>(word + j * kLanes));
+            }
+            if (old >= 0) change(old, false, word, row);
+            __m512 c[kBlocks];
+            __m512 offset = _mm512_setzero_ps();
+            for (int j = 0; j < kBlocks; ++j) {
+                const __m512 a = _mm512_add_ps(_mm512_cvtepi32_ps(d[j]), alpha_v);
+                const __m512 w = _mm512_add_ps(_mm512_cvtepi32_ps(row[j]), beta_v);
+                __m512 x = _mm512_mul_ps(_mm512_mul_ps(a, w), inv[j]);
+                x = scan_step(x, std::integral_constant<int, 1>{});
+                x = scan_step(x, std::integral_constant<int, 2>{});
+                x = scan_step(x, std::integral_constant<int, 4>{});
+                x = scan_step(x, std::integral_constant<int, 8>{});
+                c[j] = _mm512_add_ps(offset, x);
+                offset = _mm512_add_ps(offset, _mm512_permutexvar_ps(last, x));
+            }
+            const __m512 target =
+                _mm512_set1_ps(DrawTarget(rng.Uniform(), _mm512_cvtss_f32(offset)));
+            // First k with cumulative > target, over up to 4 blocks per 64-bit word.
+            int k = last_topic;
+            for (int j0 = 0; j0 < kBlocks; j0 += 4) {
+                std::uint64_t above = 0;
+                for (int j = j0; j < kBlocks && j < j0 + 4; ++j) {
+                    above |=
+                        static_cast<std::uint64_t>(_mm512_cmp_ps_mask(c[j], target, _CMP_GT_OQ))
+                        << (16 * (j - j0));
+                }
+                if (above != 0) {
+                    k = j0 * kLanes + __builtin_ctzll(above);
+                    break;
+                }
+            }
+            if (k > last_topic) k = last_topic;
+            topics[t] = k;
+            change(k, true, word, nullptr);
+        }
+    }
+    for (int j = 0; j < kBlocks; ++j) {
+        _mm512_storeu_si512(static_cast<void*>(doc + j * kLanes), d[j]);
+        _mm512_storeu_ps(g.inv + j * kLanes, inv[j]);
+    }
+}
+#endif
+
+// The sweep the library uses: registers for up to 128 topics with AVX-512, else the reference.
+inline void SweepDocument(const GlobalCounts& g, std::int32_t* doc, const std::int32_t* words,
+                          std::int32_t* topics, std::size_t n, int passes, Rng& rng,
+                          float* scratch) {
+#if defined(__AVX512F__)
+    switch (g.padded / kLanes) {
+        case 1:
+            return SweepDocumentAvx512<1>(g, doc, words, topics, n, passes, rng);
+        case 2:
+            return SweepDocumentAvx512<2>(g, doc, words, topics, n, passes, rng);
+        case 3:
+            return SweepDocumentAvx512<3>(g, doc, words, topics, n, passes, rng);
+        case 4:
+            return SweepDocumentAvx512<4>(g, doc, words, topics, n, passes, rng);
+        case 5:
+            return SweepDocumentAvx512<5>(g, doc, words, topics, n, passes, rng);
+        case 6:
+            return SweepDocumentAvx512<6>(g, doc, words, topics, n, passes, rng);
+        case 7:
+            return SweepDocumentAvx512<7>(g, doc, words, topics, n, passes, rng);
+        case 8:
+            return SweepDocumentAvx512<8>(g, doc, words, topics, n, passes, rng);
+        default:
+            break;
+    }
+#endif
+    SweepDocumentScalar(g, doc, words, topics, n, passes, rng, scratch);
 }
 
 }  // namespace oe3d::topics::internal

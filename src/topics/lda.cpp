@@ -83,6 +83,23 @@ void Lda::SampleToken(std::int64_t token, std::size_t document) {
     inv_topic_[k] = Inverse(topic_[k], v_beta_);
 }
 
+void Lda::SweepDocument(std::size_t document, int passes) {
+    const auto& doc = documents_[document];
+    if (doc.length == 0 || passes == 0) return;
+    const internal::GlobalCounts counts{word_topic_.data(),
+                                        topic_.data(),
+                                        inv_topic_.data(),
+                                        padded_topics_,
+                                        params_.topics,
+                                        alpha_,
+                                        beta_,
+                                        v_beta_};
+    const auto begin = static_cast<std::size_t>(doc.begin);
+    internal::SweepDocument(counts, doc_topic_.data() + document * padded_topics_,
+                            token_words_.data() + begin, token_topics_.data() + begin,
+                            static_cast<std::size_t>(doc.length), passes, rng_, scratch_.data());
+}
+
 DocumentId Lda::AddDocument(std::span<const int> words) {
     CheckWords(words, params_.words);
     const auto begin = static_cast<std::int64_t>(token_words_.size());
@@ -93,11 +110,8 @@ DocumentId Lda::AddDocument(std::span<const int> words) {
     doc_topic_.resize(doc_topic_.size() + static_cast<std::size_t>(padded_topics_), 0);
     token_words_.insert(token_words_.end(), words.begin(), words.end());
     token_topics_.resize(token_words_.size(), -1);
-    // Sequential initialisation: each token drawn given every token before it.
-    for (std::int64_t i = begin; i < begin + length; ++i) SampleToken(i, document);
-    for (int g = 0; g < params_.gibbs_iterations; ++g) {
-        for (std::int64_t i = begin; i < begin + length; ++i) SampleToken(i, document);
-    }
+    // Sequential initialisation (each token drawn given every token before it), then G sweeps.
+    SweepDocument(document, 1 + params_.gibbs_iterations);
     // Rejuvenation: a bounded uniform sample of earlier tokens is re-sampled.
     if (begin > 0) {
         for (int r = 0; r < params_.rejuvenation_tokens; ++r) {
@@ -124,8 +138,7 @@ void Lda::Sweep(int iterations) {
     if (iterations < 0) throw InvalidArgument("LDA sweep: negative number of iterations");
     for (int g = 0; g < iterations; ++g) {
         for (std::size_t d = 0; d < documents_.size(); ++d) {
-            const auto& doc = documents_[d];
-            for (std::int64_t i = doc.begin; i < doc.begin + doc.length; ++i) SampleToken(i, d);
+            SweepDocument(d, 1);
         }
     }
 }

@@ -182,11 +182,27 @@ TEST(KMeans, EmptyClusterIsReseededFromTheFarthestPoint) {
     EXPECT_NEAR(result.objective, 0.02 + 0.005, 1e-6);
 }
 
+// The fast search must equal a direct loop; where they differ, the two words must be at the
+// same distance up to double rounding (an exact tie summed in another order: these discrete
+// test rows tie often, e.g. a row sharing no bin with two words of equal norm).
+void ExpectBruteForce(const FeatureMatrix& words, const FeatureMatrix& features, int threads) {
+    const auto fast = NearestCentres(words, features, threads);
+    const auto brute = BruteNearest(words, features);
+    ASSERT_EQ(fast.size(), brute.size());
+    for (std::size_t i = 0; i < fast.size(); ++i) {
+        if (fast[i] == brute[i]) continue;
+        const auto row = static_cast<Eigen::Index>(i);
+        const double a = ExactDistance(features, row, words, fast[i]);
+        const double b = ExactDistance(features, row, words, brute[i]);
+        EXPECT_NEAR(a, b, 1e-12 * b) << "row " << i;
+    }
+}
+
 TEST(NearestCentres, EqualsABruteForceLoop) {
     const FeatureMatrix words = SpinLike(90, 153, 21);
     const FeatureMatrix features = SpinLike(5000, 153, 22);
-    EXPECT_EQ(NearestCentres(words, features), BruteNearest(words, features));
-    EXPECT_EQ(NearestCentres(words, features, 2), BruteNearest(words, features));
+    ExpectBruteForce(words, features, 1);
+    ExpectBruteForce(words, features, 2);
     const FeatureMatrix dense_words = RandomMatrix(33, 7, 23);
     const FeatureMatrix dense = RandomMatrix(2000, 7, 24);
     EXPECT_EQ(NearestCentres(dense_words, dense), BruteNearest(dense_words, dense));

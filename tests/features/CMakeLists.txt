@@ -5,6 +5,8 @@ file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(oe3d_features_tests ${sources})
 target_link_libraries(oe3d_features_tests PRIVATE oe3d::features oe3d_test_support
   GTest::gtest GTest::gtest_main)
+# Round like the library (built with -ffp-contract=off) in the brute-force oracles.
+target_compile_options(oe3d_features_tests PRIVATE -ffp-contract=off)
 oe3d_set_warnings(oe3d_features_tests)
 gtest_discover_tests(oe3d_features_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -127,7 +127,7 @@ TEST(ExtractFeatures, EqualsTheFullPipelineWithEveryNormal) {
 }
 
 TEST(ExtractFeatures, IndependentOfThreadCountOnARealView) {
-    const auto path = OE3D_DATA_OR_SKIP("fixtures/objects/milk_color.pcd");
+    const auto path = OE3D_DATA_OR_SKIP("fixtures/objects/good_bottle.pcd");
     const io::PointCloud cloud = io::LoadCloud(path);
     FeatureParams params;
     params.support_angle_cos = 0.3f;  // the path that needs the support points' normals too
@@ -170,8 +170,23 @@ TEST_P(GoldenViews, KeypointCountAndPinnedBins) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Fixtures, GoldenViews,
-                         ::testing::Values(Golden{"milk.pcd", 0, 0, 0, 0.0f}));
+const Golden kGolden[] = {
+    {"milk.pcd", 206, 103, 127, 0.113100812f},
+    {"milk_color.pcd", 206, 103, 127, 0.113100812f},
+    {"good_bottle.pcd", 105, 52, 93, 0.0893997476f},
+    {"good_bowl.pcd", 110, 55, 128, 0.10300108f},
+    {"good_plate.pcd", 125, 62, 76, 0.126853317f},
+    {"good_vase.pcd", 85, 42, 75, 0.0893860385f},
+    {"wrgbd_apple_1_1_1.pcd", 43, 21, 92, 0.100344993f},
+    {"wrgbd_banana_1_1_1.pcd", 44, 22, 59, 0.108188562f},
+};
+
+std::string GoldenName(const ::testing::TestParamInfo<Golden>& param_info) {
+    const std::string file = param_info.param.file;
+    return file.substr(0, file.find('.'));
+}
+
+INSTANTIATE_TEST_SUITE_P(Fixtures, GoldenViews, ::testing::ValuesIn(kGolden), GoldenName);
 
 }  // namespace
 }  // namespace oe3d::features

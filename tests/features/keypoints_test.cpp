@@ -38,9 +38,9 @@ std::vector<std::uint32_t> BruteForceKeypoints(const std::vector<Eigen::Vector3f
         }
         const Eigen::Vector3f t = target.cast<float>();
         std::uint32_t best = 0;
-        float best_d = (points[0] - t).squaredNorm();
+        float best_d = testing::SquaredDistance(points[0], t);
         for (std::uint32_t i = 1; i < points.size(); ++i) {
-            const float d = (points[i] - t).squaredNorm();
+            const float d = testing::SquaredDistance(points[i], t);
             if (d < best_d) {
                 best = i;
                 best_d = d;
@@ -86,9 +86,17 @@ TEST(VoxelKeypoints, MatchesBruteForceOnRandomClouds) {
         for (const float leaf : {0.01f, 0.02f, 0.05f, 0.3f}) {
             for (const auto mode :
                  {KeypointMode::kNearestToCentroid, KeypointMode::kNearestToCentre}) {
-                EXPECT_EQ(VoxelKeypoints(points, index, leaf, mode),
-                          BruteForceKeypoints(points, leaf, mode))
-                    << "seed " << seed << " leaf " << leaf;
+                const auto got = VoxelKeypoints(points, index, leaf, mode);
+                const auto expected = BruteForceKeypoints(points, leaf, mode);
+                ASSERT_EQ(got.size(), expected.size());
+                for (std::size_t k = 0; k < got.size(); ++k) {
+                    if (got[k] != expected[k]) {
+                        ADD_FAILURE() << "seed " << seed << " leaf " << leaf << " mode "
+                                      << static_cast<int>(mode) << " k " << k << " got "
+                                      << points[got[k]].transpose() << " expected "
+                                      << points[expected[k]].transpose();
+                    }
+                }
             }
         }
     }

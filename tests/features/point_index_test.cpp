@@ -9,15 +9,7 @@
 namespace oe3d::features {
 namespace {
 
-float SquaredDistance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-    // nanoflann's and FLANN's order of operations.
-    float sum = 0.0f;
-    for (int d = 0; d < 3; ++d) {
-        const float diff = a[d] - b[d];
-        sum += diff * diff;
-    }
-    return sum;
-}
+using testing::SquaredDistance;
 
 TEST(PointIndex, RadiusSearchMatchesBruteForce) {
     const auto points = testing::RandomBox(3000, 1.0f, 7);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 
@@ -107,7 +108,10 @@ TEST(SpinImages, MatchTheDirectLoopOnRandomClouds) {
             const SpinImageParams params{width, support, 0.0f};
             const FeatureMatrix images = SpinImages(points, normals, index, keypoints, params, 2);
             ASSERT_EQ(images.cols(), params.Bins());
-            EXPECT_LT(MaxDifference(images, points, normals, keypoints, params), 1e-6)
+            // Our bins follow PCL's float arithmetic (alpha from the float cosine); with bins
+            // of 1.3 mm (IW 16, SL 0.03) that is a few 1e-6 from the double textbook value.
+            // The 1e-6 match with PCL itself is checked in pcl/pcl_oracle_test.cpp.
+            EXPECT_LT(MaxDifference(images, points, normals, keypoints, params), 1e-5)
                 << "IW " << width << " SL " << support;
             for (Eigen::Index r = 0; r < images.rows(); ++r) {
                 EXPECT_NEAR(images.row(r).sum(), 1.0f, 1e-5f);
@@ -147,7 +151,9 @@ TEST(SpinImages, NaNNormalPutsEveryPointOnTheAxisAsPcl) {
     for (Eigen::Index r = 0; r < images.rows(); ++r) {
         EXPECT_NEAR(images.row(r).sum(), 1.0f, 1e-5f);
         for (int bin = 0; bin < params.Bins(); ++bin) {
-            if (bin / 17 >= 1 || bin % 17 < 8) EXPECT_EQ(images(r, bin), 0.0f) << bin;
+            if (bin / 17 >= 1 || bin % 17 < 8) {
+                EXPECT_EQ(images(r, bin), 0.0f) << bin;
+            }
         }
     }
 }

@@ -11,6 +11,17 @@
 
 namespace oe3d::features::testing {
 
+// Squared distance in nanoflann's and FLANN's order of operations (the tests are built with
+// -ffp-contract=off, like the library, so this rounds exactly as the kd-tree does).
+inline float SquaredDistance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    float sum = 0.0f;
+    for (int d = 0; d < 3; ++d) {
+        const float diff = a[d] - b[d];
+        sum += diff * diff;
+    }
+    return sum;
+}
+
 // Uniform in [-0.5, 0.5)^3 * size, seeded.
 inline std::vector<Eigen::Vector3f> RandomBox(std::size_t n, float size, std::uint64_t seed) {
     Rng rng(seed);

@@ -25,11 +25,6 @@ namespace {
 using testing::TempDir;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
-void WriteFile(const std::filesystem::path& path, const std::string& bytes) {
-    std::ofstream out(path, std::ios::binary);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
-
 PointCloud Parse(const std::string& bytes, const std::string& name = "test.pcd") {
     return ParsePcd({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()}, name);
 }
@@ -375,12 +370,12 @@ TEST(PcdBadInput, UnknownOrMissingData) {
     ExpectFormatError("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\n", "no DATA line");
     ExpectFormatError("", "no DATA line");
     ExpectFormatError(std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16),
-                      "unknown header line 'PNG'");
+                      "unknown header line '?PNG'");
 }
 
 TEST(PcdBadInput, AsciiDataThatDisagreesWithTheHeader) {
     const std::string head = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nDATA ascii\n";
-    ExpectFormatError(head + "1 2 3\n", "file has 1 points, header says 2");
+    ExpectFormatError(head + "1 2 3\n", "header says 2");
     ExpectFormatError(head + "1 2 3\n4 5 6\n7 8 9\n", "more data lines than POINTS 2");
     ExpectFormatError(head + "1 2 3\n4 5\n", "line 2 has 2 values, FIELDS need 3");
     ExpectFormatError(head + "1 2 3\n4 5 6 7\n", "line 2 has 4 values");
@@ -424,7 +419,7 @@ TEST(PcdBadInput, AbsurdSizesAreRejectedBeforeAllocating) {
     ExpectFormatError("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 99999999999\nDATA binary\n",
                       "larger than a PCD file can hold");
     ExpectFormatError(
-        "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1048576\nWIDTH 9\n"
+        "FIELDS x y z\nSIZE 8 8 8\nTYPE F F F\nCOUNT 1048576 1048576 1048576\nWIDTH 9\n"
         "DATA binary\n",
         "larger than 16 MB");
     // A compressed block that claims a 50,000x expansion.

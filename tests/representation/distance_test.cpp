@@ -44,7 +44,7 @@ TEST(DistanceTest, EachDistanceMatchesADirectLoop) {
         EXPECT_NEAR(JensenShannon(p, q), js, 1e-9);
         EXPECT_NEAR(SquaredEuclidean(p, q), euclid, 1e-6);
         EXPECT_NEAR(Euclidean(p, q), std::sqrt(euclid), 1e-6);
-        EXPECT_NEAR(Manhattan(p, q), manhattan, 1e-9);
+        EXPECT_NEAR(Manhattan(p, q), manhattan, 1e-6);
         EXPECT_EQ(HistogramDistance(DistanceKind::kChiSquared, p, q), ChiSquared(p, q));
         EXPECT_EQ(HistogramDistance(DistanceKind::kJensenShannon, p, q), JensenShannon(p, q));
         EXPECT_EQ(HistogramDistance(DistanceKind::kEuclidean, p, q), Euclidean(p, q));

@@ -13,7 +13,7 @@ namespace oe3d::testing {
 inline constexpr int kSyntheticBins = 45;  // IW = 4: (4 + 1) x (2 * 4 + 1)
 
 class SyntheticCategories {
-public:
+  public:
     // `categories` categories of `patterns` prototypes each.
     SyntheticCategories(int categories, int patterns, std::uint64_t seed) : rng_(seed) {
         for (int c = 0; c < categories; ++c) {
@@ -66,7 +66,7 @@ public:
         return pool;
     }
 
-private:
+  private:
     Rng rng_;
     std::vector<FeatureMatrix> prototypes_;
 };

@@ -36,7 +36,7 @@ struct IncrementalKMeansParams {
     int max_words = 70;  // V^c (the paper's default)
     UpdateRule rule = UpdateRule::kRecluster;
     int max_iterations = 100;  // Lloyd iterations per (re)clustering
-    double tolerance = 1e-6;   // as KMeansParams::tolerance
+    double tolerance = 1e-4;   // as KMeansParams::tolerance
     // kRecluster: fresh k-means++ runs also tried at each re-clustering; the lowest objective
     // wins (ties: the warm start). A warm start alone stays in the local optimum of the first
     // views when later views show new parts of the feature space; 0 = warm start only.

@@ -24,7 +24,7 @@ namespace oe3d::dictionary {
 struct KMeansParams {
     int clusters = 90;         // k: the paper's V for the shared dictionary, V^c per category
     int max_iterations = 100;  // Lloyd iterations at most (0 = only k-means++ and one assignment)
-    double tolerance = 1e-6;   // stop when the objective improves by less than this fraction
+    double tolerance = 1e-4;   // stop when the objective improves by less than this fraction
     std::uint64_t seed = 1;    // k-means++ seeding
     int threads = 1;           // assignment step; 0 = every core
 

@@ -35,13 +35,14 @@ struct SegmentationParams {
     Eigen::Vector3f up = Eigen::Vector3f::Zero();
     float max_plane_angle_deg = 45.0f;  // largest angle between the plane's normal and up
     float plane_distance = 0.01f;       // metres; RANSAC inlier band (each side)
-    int ransac_iterations = 300;
-    int plane_sample_points = 20000;  // the plane is searched on a random sample this large
-    float min_height = 0.01f;         // metres above the plane: object points start here
-    float max_height = 0.5f;          // ... and end here
-    float cluster_tolerance = 0.02f;  // metres
-    int min_cluster_size = 300;       // points
-    int max_cluster_size = 200000;    // points
+    int ransac_iterations = 1000;       // at most; fewer once ransac_confidence is reached
+    double ransac_confidence = 0.999;   // probability of drawing three inliers of the plane
+    int plane_sample_points = 20000;    // the plane is searched on a random sample this large
+    float min_height = 0.006f;          // metres above the plane: object points start here
+    float max_height = 0.5f;            // ... and end here
+    float cluster_tolerance = 0.02f;    // metres
+    int min_cluster_size = 300;         // points
+    int max_cluster_size = 200000;      // points
     std::uint64_t seed = 1;
 
     // Throws InvalidArgument naming the parameter when a value cannot work.

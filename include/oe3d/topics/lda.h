@@ -116,6 +116,8 @@ class Lda {
     std::size_t IndexOf(DocumentId id) const;  // InvalidArgument when unknown
     void RecomputeCounts();
     void SampleToken(std::int64_t token, std::size_t document);
+    // `passes` sweeps over one document's tokens (a token with topic -1 is initialised).
+    void SweepDocument(std::size_t document, int passes);
 
     LdaParams params_;
     int padded_topics_ = 0;  // topics rounded up to a multiple of 16 (SIMD lanes)

@@ -1,0 +1,64 @@
+// Seeded stratified k-fold cross-validation of one agent configuration (Kasaei 2019, section
+// V-B, Table II). Per fold: the shared dictionary's pool is a seeded 75% of the training views
+// (the paper), every training view is taught (one Teach per category, categories in index
+// order), the shared topics are re-learned once (UpdateTopics), and every held-out view is
+// recognised. Folds run in parallel (each fold its own agent, on one thread), so results do not
+// depend on the thread count. Definitions: docs/evaluation.md ("Cross-validation").
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "oe3d/evaluation/labelled_set.h"
+#include "oe3d/evaluation/metrics.h"
+#include "oe3d/evaluation/splits.h"
+#include "oe3d/features/features.h"
+#include "oe3d/learning/agent.h"
+
+namespace oe3d::evaluation {
+
+// Rng stream (Rng(seed).Fork) of fold f's pool: kPoolStream + f.
+inline constexpr std::uint64_t kPoolStream = 1000;
+
+struct CrossValParams {
+    int folds = 10;
+    std::uint64_t seed = 1;  // folds and pools
+    SplitKind split = SplitKind::kView;
+    double pool_fraction = 0.75;
+    int threads = 0;  // folds in parallel; 0 = every core
+
+    void Validate() const;
+};
+
+struct FoldResult {
+    int fold = 0;
+    double accuracy = 0.0;
+    std::size_t train_views = 0, test_views = 0, pool_views = 0;
+    std::uint64_t pool_seed = 0;
+    double seconds = 0.0;  // teach + recognise, this fold
+    ConfusionMatrix confusion;
+};
+
+struct CrossValResult {
+    learning::AgentParams params;
+    CrossValParams cv;
+    std::vector<std::string> categories;
+    std::vector<FoldResult> folds;
+    std::vector<int> fold_of_view;  // per view: the fold that held it out
+    ConfusionMatrix confusion;      // summed over folds
+    MeanStd accuracy;               // over folds
+    double seconds = 0.0;           // wall time of the whole run (features excluded)
+};
+
+// `features[v]` are the features of view v of `set`.
+CrossValResult CrossValidate(const LabelledSet& set,
+                             std::span<const features::ViewFeatures> features,
+                             const learning::AgentParams& params, const CrossValParams& cv);
+
+// The spin images of `views`, stacked. Dim: (sum of keypoints, bins).
+FeatureMatrix StackSpinImages(std::span<const features::ViewFeatures> features,
+                              std::span<const std::size_t> views);
+
+}  // namespace oe3d::evaluation

@@ -1,0 +1,65 @@
+// The open-ended protocol run with real agents: several simulated-teacher runs (see
+// simulated_teacher.h), each with its own agent, in parallel (Kasaei 2019, section V-C,
+// Table III).
+//
+// The shared dictionary's pool: the authors build the dictionary offline, once, before the
+// experiment; here it is a seeded sample of pool_fraction of the whole set
+// (Rng(seed).Fork(kOpenEndedPoolStream)), the same for every run of one seed.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "oe3d/evaluation/labelled_set.h"
+#include "oe3d/evaluation/simulated_teacher.h"
+#include "oe3d/features/features.h"
+#include "oe3d/learning/agent.h"
+
+namespace oe3d::evaluation {
+
+inline constexpr std::uint64_t kOpenEndedPoolStream = 2000;
+
+struct OpenEndedParams {
+    int runs = 10;
+    TeacherParams teacher;  // teacher.seed seeds the runs' shuffles and the pool
+    double pool_fraction = 0.75;
+    int threads = 0;  // runs in parallel; 0 = every core
+
+    void Validate() const;
+};
+
+struct OpenEndedResult {
+    learning::AgentParams params;
+    OpenEndedParams protocol;
+    std::vector<std::string> categories;
+    std::size_t pool_views = 0;
+    std::vector<TeacherRun> runs;
+    std::vector<double> run_seconds;
+    TeacherSummary summary;
+    double seconds = 0.0;
+};
+
+// The teacher's learner backed by a learning::Agent over precomputed features.
+class AgentLearner : public Learner {
+public:
+    AgentLearner(learning::Agent agent, const LabelledSet& set,
+                 std::span<const features::ViewFeatures> features);
+    void Teach(int category, std::span<const std::size_t> views) override;
+    int Ask(std::size_t view) override;
+    void Correct(std::size_t view, int true_category) override;
+    const learning::Agent& agent() const { return agent_; }
+
+private:
+    learning::Agent agent_;
+    const LabelledSet& set_;
+    std::span<const features::ViewFeatures> features_;
+};
+
+OpenEndedResult RunOpenEnded(const LabelledSet& set,
+                             std::span<const features::ViewFeatures> features,
+                             const learning::AgentParams& params,
+                             const OpenEndedParams& protocol);
+
+}  // namespace oe3d::evaluation

@@ -1,0 +1,82 @@
+// Parameter sweeps (Kasaei 2019, Table I: 900 configurations of VS, IW, SL, V, K and V^c).
+//
+// A grid file is a JSON object:
+//   {"fixed": {"method": "hybrid", "folds": 10, "seed": 1, "split": "view"},
+//    "grid":  {"voxel_size": [0.02, 0.04], "image_width": [4, 8], ...}}
+// Its configurations are the cartesian product of the "grid" lists (in the file's order, the
+// last parameter varying fastest), each merged with "fixed". A configuration is identified by
+// ConfigHash (the hash of its canonical JSON, keys sorted) and written, when finished, to
+// DIR/<hash>.json atomically; a sweep skips every configuration whose file is present and
+// readable, so an interrupted sweep resumes where it stopped. --shard i/N keeps configuration
+// k (0-based, in product order) when k % N == i, so N machines split one grid.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace oe3d::evaluation {
+
+struct Grid {
+    nlohmann::json fixed = nlohmann::json::object();
+    // Parameter name -> its values, in the file's order.
+    std::vector<std::pair<std::string, std::vector<nlohmann::json>>> axes;
+
+    std::size_t size() const;  // number of configurations
+};
+
+// FormatError naming `what` when the JSON does not have the shape above (an axis without
+// values, a parameter both fixed and swept, a value that is neither number nor string).
+Grid ParseGrid(std::string_view text, const std::string& what);
+
+// Configuration `index` (0 <= index < grid.size()): fixed + one value per axis.
+nlohmann::json GridConfig(const Grid& grid, std::size_t index);
+
+// 16 hex digits of the hash of config.dump() (nlohmann's objects keep keys sorted).
+std::string ConfigHash(const nlohmann::json& config);
+
+struct Shard {
+    int index = 0;  // 0-based
+    int count = 1;
+    bool Has(std::size_t config) const {
+        return config % static_cast<std::size_t>(count) == static_cast<std::size_t>(index);
+    }
+};
+// "i/N" with 0 <= i < N; InvalidArgument else.
+Shard ParseShard(std::string_view text);
+
+// Evaluates one configuration; returns its result (written under "result").
+using EvaluateConfig = std::function<nlohmann::json(const nlohmann::json& config)>;
+
+struct SweepStats {
+    std::size_t in_shard = 0, skipped = 0, evaluated = 0;
+};
+
+// Runs every configuration of `shard` not yet in `out_dir`, `jobs` at a time (0 = every core),
+// writing DIR/<hash>.json = {"config", "hash", "index", "result"}. The first error thrown by
+// `evaluate` is rethrown after the running configurations finish (finished ones stay written).
+SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shard shard,
+                    int jobs, const EvaluateConfig& evaluate);
+
+// Table I from a sweep folder: for each parameter whose value varies among the finished
+// configurations, the mean of `metric` (a JSON pointer into each result, e.g.
+// "/accuracy/mean") per value; and the best configuration.
+struct SweepSummary {
+    struct Value {
+        nlohmann::json value;
+        double mean = 0.0;
+        std::size_t configs = 0;
+    };
+    std::vector<std::pair<std::string, std::vector<Value>>> parameters;
+    std::size_t configs = 0;
+    nlohmann::json best_config;
+    double best = 0.0;
+};
+SweepSummary SummarizeSweep(const std::filesystem::path& out_dir, const std::string& metric);
+
+}  // namespace oe3d::evaluation

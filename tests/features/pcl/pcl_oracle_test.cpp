@@ -1,0 +1,199 @@
+// PCL 1.13 as the oracle of the features module: on every view of fixtures/objects and on 20
+// views of restaurant20 (the first of each category), compare
+//   - the loaded points (io::LoadCloud vs pcl::io::loadPCDFile without its NaN points),
+//   - the normals (NormalEstimation, radius 0.05 m, over all points): angle and orientation,
+//   - the keypoints (VoxelGrid 0.02 m + the nearest cloud point to each centroid),
+//   - the spin images (SpinImageEstimation 8 / 0.09 m) computed from PCL's own keypoints and
+//     normals, with and without a support angle: maximum absolute bin difference.
+// Built only with OE3D_WITH_PCL_TESTS; PCL is never linked into the library.
+#include <gtest/gtest.h>
+
+#include <pcl/features/normal_3d.h>
+#include <pcl/features/spin_image.h>
+#include <pcl/filters/filter.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "oe3d/features/keypoints.h"
+#include "oe3d/features/normals.h"
+#include "oe3d/features/spin_image.h"
+#include "oe3d/io/cloud_file.h"
+#include "test_data.h"
+
+namespace oe3d::features {
+namespace {
+
+using SpinHistogram = pcl::Histogram<153>;
+
+constexpr double kNormalRadius = 0.05;
+constexpr float kVoxel = 0.02f;
+constexpr float kSupport = 0.09f;
+
+std::vector<std::string> Views() {
+    std::vector<std::string> views = {"fixtures/objects/milk.pcd",
+                                      "fixtures/objects/milk_color.pcd",
+                                      "fixtures/objects/good_bottle.pcd",
+                                      "fixtures/objects/good_bowl.pcd",
+                                      "fixtures/objects/good_plate.pcd",
+                                      "fixtures/objects/good_vase.pcd",
+                                      "fixtures/objects/wrgbd_apple_1_1_1.pcd",
+                                      "fixtures/objects/wrgbd_banana_1_1_1.pcd"};
+    for (const char* category :
+         {"bowl",      "classicBowl", "soupbowl", "cup",   "mug",   "fatmug", "highmug",
+          "flowermug", "mixmug",      "cocacola", "pepsi", "fanta", "sprite", "juice",
+          "milk",      "yogurt",      "fork",     "knife", "spoon", "plate"}) {
+        views.push_back(std::string("restaurant20/") + category + "/" + category + "_0.pcd");
+    }
+    return views;
+}
+
+double Angle(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    return std::atan2(static_cast<double>(a.cross(b).norm()), static_cast<double>(a.dot(b)));
+}
+
+class PclOracle : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PclOracle, PointsNormalsKeypointsAndSpinImages) {
+    const auto path = OE3D_DATA_OR_SKIP(GetParam());
+    // Loaded points: ours drop non-finite points, PCL keeps them as NaN.
+    const io::PointCloud cloud = io::LoadCloud(path);
+    auto pcl_cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    ASSERT_EQ(pcl::io::loadPCDFile(path.string(), *pcl_cloud), 0);
+    {
+        pcl::Indices kept;
+        pcl::removeNaNFromPointCloud(*pcl_cloud, *pcl_cloud, kept);
+    }
+    ASSERT_EQ(cloud.size(), pcl_cloud->size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        ASSERT_EQ(cloud.points[i], (*pcl_cloud)[i].getVector3fMap()) << "point " << i;
+    }
+    const Eigen::Vector3f viewpoint = pcl_cloud->sensor_origin_.head<3>();
+    EXPECT_EQ(cloud.sensor_origin, viewpoint);
+
+    // Normals at every point.
+    auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> normal_estimation;
+    normal_estimation.setInputCloud(pcl_cloud);
+    normal_estimation.setSearchMethod(tree);
+    normal_estimation.setRadiusSearch(kNormalRadius);
+    auto pcl_normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
+    normal_estimation.compute(*pcl_normals);
+    ASSERT_EQ(pcl_normals->size(), cloud.size());
+
+    const PointIndex index(cloud.points);
+    std::vector<std::uint32_t> all(cloud.size());
+    std::iota(all.begin(), all.end(), 0u);
+    const auto normals = EstimateNormals(cloud.points, index, all, kNormalRadius, viewpoint, 2);
+    double worst_angle = 0.0;
+    std::size_t nan_count = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        const Eigen::Vector3f theirs = (*pcl_normals)[i].getNormalVector3fMap();
+        const bool their_nan = theirs.array().isNaN().any();
+        ASSERT_EQ(normals[i].array().isNaN().any(), their_nan) << "normal " << i;
+        if (their_nan) {
+            ++nan_count;
+            continue;
+        }
+        const double angle = Angle(normals[i], theirs);
+        worst_angle = std::max(worst_angle, angle);
+        EXPECT_LT(angle, 1e-3) << "normal " << i << ": ours " << normals[i].transpose() << ", PCL "
+                               << theirs.transpose();
+    }
+    RecordProperty("worst_normal_angle", std::to_string(worst_angle));
+
+    // Keypoints: VoxelGrid, then the nearest cloud point to each centroid.
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setInputCloud(pcl_cloud);
+    grid.setLeafSize(kVoxel, kVoxel, kVoxel);
+    pcl::PointCloud<pcl::PointXYZ> centroids;
+    grid.filter(centroids);
+    pcl::KdTreeFLANN<pcl::PointXYZ> flann;
+    flann.setInputCloud(pcl_cloud);
+    std::vector<std::uint32_t> pcl_keypoints;
+    pcl::Indices nearest(1);
+    std::vector<float> distances(1);
+    for (const auto& c : centroids) {
+        ASSERT_EQ(flann.nearestKSearch(c, 1, nearest, distances), 1);
+        pcl_keypoints.push_back(static_cast<std::uint32_t>(nearest[0]));
+    }
+    const auto keypoints =
+        VoxelKeypoints(cloud.points, index, kVoxel, KeypointMode::kNearestToCentroid);
+    ASSERT_EQ(keypoints.size(), pcl_keypoints.size());
+    std::size_t ties = 0;
+    for (std::size_t k = 0; k < keypoints.size(); ++k) {
+        if (keypoints[k] == pcl_keypoints[k]) continue;
+        // A different point is only acceptable at the same distance from PCL's centroid (two
+        // points equidistant from the centroid, which PCL's float sum breaks either way).
+        const Eigen::Vector3f c = centroids[k].getVector3fMap();
+        const double ours = (cloud.points[keypoints[k]] - c).norm();
+        const double theirs = (cloud.points[pcl_keypoints[k]] - c).norm();
+        EXPECT_NEAR(ours, theirs, 1e-6) << "keypoint " << k;
+        ++ties;
+    }
+    EXPECT_LE(ties, keypoints.size() / 20 + 1);
+
+    // Spin images from PCL's keypoints and normals, without and with a support angle.
+    std::vector<Eigen::Vector3f> their_normals(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        their_normals[i] = (*pcl_normals)[i].getNormalVector3fMap();
+    }
+    auto pcl_indices = std::make_shared<pcl::Indices>(pcl_keypoints.begin(), pcl_keypoints.end());
+    double worst_bins[2] = {0.0, 0.0};
+    for (const float support_angle : {0.0f, 0.5f}) {
+        pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, SpinHistogram> spin(8, support_angle,
+                                                                                 0);
+        spin.setInputCloud(pcl_cloud);
+        spin.setIndices(pcl_indices);
+        spin.setInputNormals(pcl_normals);
+        spin.setSearchMethod(tree);
+        spin.setRadiusSearch(kSupport);
+        pcl::PointCloud<SpinHistogram> pcl_images;
+        spin.compute(pcl_images);
+        ASSERT_EQ(pcl_images.size(), pcl_keypoints.size());
+
+        const FeatureMatrix images = SpinImages(cloud.points, their_normals, index, pcl_keypoints,
+                                                {8, kSupport, support_angle}, 2);
+        double worst = 0.0;
+        for (std::size_t k = 0; k < pcl_keypoints.size(); ++k) {
+            for (int b = 0; b < 153; ++b) {
+                const float theirs = pcl_images[k].histogram[b];
+                const float ours = images(static_cast<Eigen::Index>(k), b);
+                // PCL divides 0 by 0 when nothing is in the cylinder; we keep zeros.
+                const double difference =
+                    std::isnan(theirs) ? std::abs(ours) : std::abs(ours - theirs);
+                worst = std::max(worst, difference);
+            }
+        }
+        EXPECT_LT(worst, 1e-6) << "support angle " << support_angle;
+        worst_bins[support_angle > 0.0f ? 1 : 0] = worst;
+    }
+    std::printf(
+        "%s: %zu points, %zu NaN normals, worst normal angle %.3g rad, %zu keypoints"
+        " (%zu ties)\n",
+        GetParam().c_str(), cloud.size(), nan_count, worst_angle, keypoints.size(), ties);
+}
+
+INSTANTIATE_TEST_SUITE_P(Views, PclOracle, ::testing::ValuesIn(Views()),
+                         [](const ::testing::TestParamInfo<std::string>& param_info) {
+                             std::string name =
+                                 std::filesystem::path(param_info.param).stem().string();
+                             if (param_info.param.rfind("restaurant20", 0) == 0)
+                                 name = "r20_" + name;
+                             for (char& c : name) {
+                                 if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                             }
+                             return name;
+                         });
+
+}  // namespace
+}  // namespace oe3d::features

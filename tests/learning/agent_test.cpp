@@ -1,0 +1,305 @@
+#include "oe3d/learning/agent.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <limits>
+#include <thread>
+
+#include "../representation/synthetic_data.h"
+#include "oe3d/core/error.h"
+#include "oe3d/representation/distance.h"
+
+namespace oe3d::learning {
+namespace {
+
+using oe3d::testing::SyntheticCategories;
+
+constexpr int kRows = 30;
+
+AgentParams SmallParams(const std::string& method) {
+    AgentParams params;
+    params.features.image_width = 4;  // 45 bins, as the synthetic data
+    params.method.method = method;
+    params.method.shared_words = 20;
+    params.method.topics = 8;
+    params.method.specific_words = 10;
+    params.method.gibbs_iterations = 20;
+    params.method.rejuvenation_tokens = 200;
+    params.method.kmeans_iterations = 30;
+    return params;
+}
+
+features::ViewFeatures ToView(FeatureMatrix spins, Vector colour = {}) {
+    features::ViewFeatures view;
+    view.spin_images = std::move(spins);
+    view.colour = std::move(colour);
+    return view;
+}
+
+std::vector<features::ViewFeatures> ToViews(std::vector<FeatureMatrix> spins) {
+    std::vector<features::ViewFeatures> views;
+    for (auto& s : spins) views.push_back(ToView(std::move(s)));
+    return views;
+}
+
+class AgentTest : public ::testing::Test {
+  protected:
+    AgentTest() : data_(3, 4, 17), pool_(data_.Pool(6, kRows)) {}
+
+    Agent Taught(const AgentParams& params) {
+        Agent agent(params, pool_);
+        const char* names[] = {"mug", "bowl", "plate"};
+        SyntheticCategories views(3, 4, 17);
+        (void)views.Pool(6, kRows);
+        for (int c = 0; c < 3; ++c) agent.Teach(names[c], ToViews(views.Views(c, 3, kRows)));
+        return agent;
+    }
+
+    SyntheticCategories data_;
+    FeatureMatrix pool_;
+};
+
+TEST_F(AgentTest, UnknownWithNoCategory) {
+    Agent agent(SmallParams("bow"), pool_);
+    const auto result = agent.Recognize(ToView(data_.View(0, kRows)));
+    EXPECT_EQ(result.category, kUnknown);
+    EXPECT_TRUE(result.ranking.empty());
+    EXPECT_EQ(agent.TotalInstances(), 0);
+}
+
+TEST_F(AgentTest, RecognisesAndRanksEveryCategory) {
+    for (const auto& method : representation::MethodNames()) {
+        Agent agent = Taught(SmallParams(method));
+        const char* names[] = {"mug", "bowl", "plate"};
+        for (int c = 0; c < 3; ++c) {
+            const auto view = ToView(data_.View(c, kRows));
+            const auto result = agent.Recognize(view);
+            EXPECT_EQ(result.category, names[c]) << method;
+            ASSERT_EQ(result.ranking.size(), 3u);
+            EXPECT_EQ(result.ranking.front().category, result.category);
+            EXPECT_EQ(result.ranking.front().distance, result.distance);
+            for (std::size_t r = 1; r < 3; ++r) {
+                EXPECT_LE(result.ranking[r - 1].distance, result.ranking[r].distance);
+            }
+            // The OCD is the least distance to the category's instances.
+            const auto d = agent.method().Distances(view.spin_images);
+            const auto names_now = agent.Categories();
+            for (const auto& score : result.ranking) {
+                const auto index = std::find(names_now.begin(), names_now.end(), score.category) -
+                                   names_now.begin();
+                EXPECT_EQ(score.distance, *std::min_element(d[index].begin(), d[index].end()));
+            }
+        }
+    }
+}
+
+TEST_F(AgentTest, KNearestIsTheMeanOfTheKLeast) {
+    auto params = SmallParams("bow");
+    params.k = 2;
+    Agent agent = Taught(params);
+    const auto view = ToView(data_.View(1, kRows));
+    const auto result = agent.Recognize(view);
+    auto d = agent.method().Distances(view.spin_images);
+    const auto names = agent.Categories();
+    for (const auto& score : result.ranking) {
+        const auto c = std::find(names.begin(), names.end(), score.category) - names.begin();
+        std::sort(d[c].begin(), d[c].end());
+        EXPECT_DOUBLE_EQ(score.distance, (d[c][0] + d[c][1]) / 2.0);
+    }
+}
+
+TEST_F(AgentTest, CorrectForgetAndRename) {
+    Agent agent = Taught(SmallParams("hybrid"));
+    EXPECT_EQ(agent.InstanceCount("bowl"), 3);
+    agent.Correct(ToView(data_.View(1, kRows)), "bowl");
+    EXPECT_EQ(agent.InstanceCount("bowl"), 4);
+    agent.Correct(ToView(data_.View(2, kRows)), "cup");
+    EXPECT_EQ(agent.Categories(), (std::vector<std::string>{"mug", "bowl", "plate", "cup"}));
+    EXPECT_EQ(agent.TotalInstances(), 11);
+    agent.Forget("mug");
+    EXPECT_EQ(agent.Categories(), (std::vector<std::string>{"bowl", "plate", "cup"}));
+    EXPECT_EQ(agent.InstanceCount("mug"), 0);
+    agent.Rename("plate", "dish");
+    EXPECT_EQ(agent.Categories(), (std::vector<std::string>{"bowl", "dish", "cup"}));
+    EXPECT_EQ(agent.Recognize(ToView(data_.View(1, kRows))).category, "bowl");
+    EXPECT_THROW(agent.Forget("mug"), InvalidArgument);
+    EXPECT_THROW(agent.Rename("dish", "bowl"), InvalidArgument);
+    EXPECT_THROW(agent.Rename("nothing", "x"), InvalidArgument);
+    EXPECT_THROW(agent.Teach("bowl", {}), InvalidArgument);
+    EXPECT_THROW(agent.Teach(kUnknown, ToViews(data_.Views(0, 1, kRows))), InvalidArgument);
+    agent.UpdateTopics();
+    EXPECT_EQ(agent.Recognize(ToView(data_.View(1, kRows))).category, "bowl");
+}
+
+TEST_F(AgentTest, ColourScalesMatchADirectComputation) {
+    auto params = SmallParams("bow");
+    params.colour_weight = 0.3;
+    Agent agent(params, pool_);
+    Rng rng(5);
+    auto colour = [&rng]() {
+        Vector h(12);
+        for (auto& v : h) v = static_cast<float>(rng.Uniform());
+        return Vector(h / h.sum());
+    };
+    std::vector<std::vector<Vector>> colours(2);
+    for (int c = 0; c < 2; ++c) {
+        std::vector<features::ViewFeatures> views;
+        for (int i = 0; i < 4; ++i) {
+            // One view without colour: it contributes no colour term.
+            views.push_back(ToView(data_.View(c, kRows), i == 3 ? Vector() : colour()));
+            colours[c].push_back(views.back().colour);
+        }
+        agent.Teach(c == 0 ? "a" : "b", views);
+    }
+    // Direct: the median within-category nearest-neighbour distance of each channel.
+    const auto& method = agent.method();
+    std::vector<double> shape_nn, colour_nn;
+    for (int c = 0; c < 2; ++c) {
+        for (int i = 0; i < 4; ++i) {
+            const auto d = method.Distances(method.InstanceFeatures(c, i));
+            double best_shape = std::numeric_limits<double>::infinity();
+            double best_colour = best_shape;
+            for (int j = 0; j < 4; ++j) {
+                if (j == i) continue;
+                best_shape = std::min(best_shape, d[c][j]);
+                const Vector& a = colours[c][i];
+                const Vector& b = colours[c][j];
+                if (a.size() > 0 && b.size() > 0) {
+                    best_colour = std::min(
+                        best_colour, representation::ChiSquared({a.data(), 12}, {b.data(), 12}));
+                }
+            }
+            shape_nn.push_back(best_shape);
+            if (std::isfinite(best_colour)) colour_nn.push_back(best_colour);
+        }
+    }
+    auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        const std::size_t n = v.size();
+        return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    };
+    const double s_shape = median(shape_nn);
+    const double s_colour = median(colour_nn);
+    ASSERT_GT(s_shape, 0.0);
+    ASSERT_GT(s_colour, 0.0);
+    const auto target = ToView(data_.View(0, kRows), colour());
+    const auto result = agent.Recognize(target);
+    const auto d = method.Distances(target.spin_images);
+    for (const auto& score : result.ranking) {
+        const int c = score.category == "a" ? 0 : 1;
+        double best = std::numeric_limits<double>::infinity();
+        for (int i = 0; i < 4; ++i) {
+            double value = d[c][i] / s_shape;
+            if (colours[c][i].size() > 0) {
+                value += 0.3 *
+                         representation::ChiSquared({target.colour.data(), 12},
+                                                    {colours[c][i].data(), 12}) /
+                         s_colour;
+            }
+            best = std::min(best, value);
+        }
+        EXPECT_NEAR(score.distance, best, 1e-12);
+    }
+}
+
+TEST_F(AgentTest, UnknownThresholdRejectsFarTargets) {
+    auto params = SmallParams("bow");
+    params.unknown_threshold = 3.0;
+    Agent agent(params, pool_);
+    agent.Teach("a", ToViews(data_.Views(0, 4, kRows)));
+    // A known-looking target is accepted; a category never taught is rejected.
+    EXPECT_EQ(agent.Recognize(ToView(data_.View(0, kRows))).category, "a");
+    const auto far = agent.Recognize(ToView(data_.View(2, kRows)));
+    EXPECT_EQ(far.category, kUnknown);
+    ASSERT_EQ(far.ranking.size(), 1u);
+    EXPECT_EQ(far.ranking[0].category, "a");
+}
+
+TEST_F(AgentTest, SaveLoadRoundTripIsExact) {
+    for (const auto& method : representation::MethodNames()) {
+        auto params = SmallParams(method);
+        params.k = 2;
+        params.colour_weight = 0.1;
+        Agent agent = Taught(params);
+        ByteWriter out;
+        agent.Save(out);
+        std::vector<std::vector<features::ViewFeatures>> views(3);
+        for (int c = 0; c < 3; ++c) {
+            for (int i = 0; i < agent.method().NumInstances(c); ++i) {
+                views[c].push_back(ToView(agent.method().InstanceFeatures(c, i)));
+            }
+        }
+        ByteReader in(out.bytes(), "test agent");
+        Agent loaded = Agent::Load(in, views);
+        EXPECT_TRUE(in.AtEnd()) << method;
+        EXPECT_EQ(loaded.Categories(), agent.Categories());
+        EXPECT_EQ(loaded.params().Fields(), agent.params().Fields());
+        for (int c = 0; c < 3; ++c) {
+            const auto view = ToView(data_.View(c, kRows));
+            const auto a = agent.Recognize(view);
+            const auto b = loaded.Recognize(view);
+            ASSERT_EQ(a.ranking.size(), b.ranking.size());
+            for (std::size_t r = 0; r < a.ranking.size(); ++r) {
+                EXPECT_EQ(a.ranking[r].category, b.ranking[r].category) << method;
+                EXPECT_EQ(a.ranking[r].distance, b.ranking[r].distance) << method;
+            }
+        }
+        // Mismatched instances are a FormatError.
+        views.pop_back();
+        ByteReader again(out.bytes(), "test agent");
+        EXPECT_THROW(Agent::Load(again, views), FormatError);
+    }
+}
+
+TEST_F(AgentTest, ConcurrentReadersAgree) {
+    Agent agent = Taught(SmallParams("hybrid"));
+    agent.Teach("mug", ToViews(data_.Views(0, 2, kRows)));  // leaves representations dirty
+    const auto view = ToView(data_.View(2, kRows));
+    std::vector<Recognition> results(4);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t) {
+        threads.emplace_back([&, t] { results[t] = agent.Recognize(view); });
+    }
+    for (auto& thread : threads) thread.join();
+    for (int t = 1; t < 4; ++t) {
+        EXPECT_EQ(results[t].category, results[0].category);
+        EXPECT_EQ(results[t].distance, results[0].distance);
+    }
+}
+
+TEST(AgentParamsTest, FieldsRoundTripAndBadValuesThrow) {
+    AgentParams params;
+    params.features.voxel_size = 0.013f;
+    params.features.keypoint_mode = features::KeypointMode::kNearestToCentre;
+    params.method.method = "race";
+    params.k = 3;
+    params.colour_weight = 0.1;
+    AgentParams copy;
+    for (const auto& [name, value] : params.Fields()) copy.Set(name, value);
+    EXPECT_EQ(copy.Fields(), params.Fields());
+    EXPECT_EQ(copy.features.voxel_size, 0.013f);
+    EXPECT_NO_THROW(copy.Validate());
+    copy.Set("threads", "2");
+    EXPECT_EQ(copy.features.threads, 2);
+    EXPECT_EQ(copy.method.threads, 2);
+
+    EXPECT_THROW(copy.Set("k", "two"), InvalidArgument);
+    EXPECT_THROW(copy.Set("keypoint_mode", "random"), InvalidArgument);
+    EXPECT_THROW(copy.Set("nonsense", "1"), InvalidArgument);
+    auto invalid = [](const char* name, const char* value) {
+        AgentParams p;
+        p.Set(name, value);
+        EXPECT_THROW(p.Validate(), InvalidArgument) << name << "=" << value;
+        EXPECT_THROW(Agent(p, FeatureMatrix()), InvalidArgument) << name << "=" << value;
+    };
+    invalid("k", "0");
+    invalid("colour_weight", "-1");
+    invalid("unknown_threshold", "-0.5");
+    invalid("voxel_size", "0");
+    invalid("image_width", "0");
+    invalid("topics", "0");
+}
+
+}  // namespace
+}  // namespace oe3d::learning

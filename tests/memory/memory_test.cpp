@@ -1,0 +1,285 @@
+#include "oe3d/memory/memory.h"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <atomic>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <thread>
+
+#include "oe3d/core/error.h"
+#include "synthetic_views.h"
+#include "test_data.h"
+
+namespace oe3d::memory {
+namespace {
+
+using testing::SmallParams;
+using testing::SyntheticPool;
+using testing::SyntheticView;
+
+std::vector<char> ReadBytes(const std::filesystem::path& path) {
+    std::ifstream file(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(file), {}};
+}
+
+void WriteBytes(const std::filesystem::path& path, const std::vector<char>& bytes) {
+    std::ofstream file(path, std::ios::binary | std::ios::trunc);
+    file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+void ExpectSameRecognition(const learning::Recognition& a, const learning::Recognition& b) {
+    EXPECT_EQ(a.category, b.category);
+    EXPECT_TRUE(SameBits(a.distance, b.distance)) << a.distance << " vs " << b.distance;
+    ASSERT_EQ(a.ranking.size(), b.ranking.size());
+    for (std::size_t i = 0; i < a.ranking.size(); ++i) {
+        EXPECT_EQ(a.ranking[i].category, b.ranking[i].category);
+        EXPECT_TRUE(SameBits(a.ranking[i].distance, b.ranking[i].distance));
+    }
+}
+
+// A memory with three categories of three views each.
+Memory MakeTaught(const std::filesystem::path& path, const std::string& method) {
+    Memory memory = Memory::Create(path, SmallParams(method), SyntheticPool(3, 3), "synthetic");
+    const char* names[] = {"cup", "bowl", "fork"};
+    for (int c = 0; c < 3; ++c) {
+        std::vector<features::ViewFeatures> views;
+        std::vector<std::string> sources;
+        for (int v = 0; v < 3; ++v) {
+            views.push_back(SyntheticView(c, v));
+            sources.push_back(std::string(names[c]) + "_" + std::to_string(v) + ".pcd");
+        }
+        const auto result = memory.Teach(names[c], views, sources);
+        EXPECT_TRUE(result.created);
+        EXPECT_EQ(result.category_instances, 3);
+        EXPECT_EQ(result.instance_ids.size(), 3u);
+    }
+    return memory;
+}
+
+class RoundTrip : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RoundTrip, ReopenedMemoryRecognizesBitForBit) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "kitchen.oe3d";
+    std::vector<learning::Recognition> before;
+    {
+        Memory memory = MakeTaught(path, GetParam());
+        for (int q = 0; q < 4; ++q)
+            before.push_back(memory.Recognize(SyntheticView(q % 3, 50 + q)));
+        // Learning worked at all: better than chance (4/3) with these tiny parameters.
+        int right = 0;
+        const char* names[] = {"cup", "bowl", "fork"};
+        for (int q = 0; q < 4; ++q) right += before[q].category == names[q % 3];
+        EXPECT_GE(right, 2) << GetParam();
+    }
+    for (const Mode mode : {Mode::kRead, Mode::kWrite}) {
+        Memory reopened = Memory::Open(path, mode);
+        EXPECT_EQ(reopened.params().method.method, GetParam());
+        for (int q = 0; q < 4; ++q) {
+            ExpectSameRecognition(before[q], reopened.Recognize(SyntheticView(q % 3, 50 + q)));
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryMethod, RoundTrip, ::testing::ValuesIn(representation::MethodNames()),
+                         [](const auto& param_info) {
+                             std::string name = param_info.param;
+                             for (auto& c : name) c = c == '-' ? '_' : c;
+                             return name;
+                         });
+
+TEST(Memory, EditsPersistAndMatchAFreshAgent) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "m.oe3d";
+    {
+        Memory memory = MakeTaught(path, "hybrid");
+        memory.Correct(SyntheticView(1, 9), "bowl", "bowl_9.pcd");
+        memory.Rename("fork", "spoon");
+        memory.Forget("cup");
+        memory.UpdateTopics();
+        EXPECT_THROW(memory.Forget("cup"), InvalidInput);
+        EXPECT_THROW(memory.Rename("bowl", "spoon"), InvalidInput);
+        EXPECT_THROW(memory.Teach("unknown", std::vector{SyntheticView(0, 0)}), InvalidArgument);
+        EXPECT_THROW(memory.Teach("", std::vector{SyntheticView(0, 0)}), InvalidArgument);
+    }
+    Memory memory = Memory::Open(path, Mode::kRead);
+    const auto categories = memory.Categories();
+    ASSERT_EQ(categories.size(), 2u);
+    EXPECT_EQ(categories[0].name, "bowl");
+    EXPECT_EQ(categories[0].instances, 4);
+    EXPECT_EQ(categories[1].name, "spoon");
+    EXPECT_EQ(categories[1].instances, 3);
+    EXPECT_EQ(memory.agent().TotalInstances(), 7);
+    const auto info = memory.Info();
+    EXPECT_EQ(info.method, "hybrid");
+    EXPECT_EQ(info.instances, 7);
+    EXPECT_EQ(info.generation, 7);  // 3 teaches, correct, rename, forget, update-topics
+    EXPECT_EQ(info.pool, "synthetic");
+    EXPECT_GT(info.state_bytes, 0);
+    EXPECT_EQ(memory.Recognize(SyntheticView(2, 77)).category, "spoon");
+    EXPECT_THROW(memory.Teach("x", std::vector{SyntheticView(0, 0)}), InvalidArgument);
+}
+
+TEST(Memory, RefusesBadViewsBeforeWriting) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "m.oe3d";
+    Memory memory = MakeTaught(path, "bow");
+    const auto bytes = ReadBytes(path);
+    features::ViewFeatures wrong_bins = SyntheticView(0, 0, 10, 100);
+    features::ViewFeatures empty;
+    empty.spin_images.resize(0, 153);
+    EXPECT_THROW(memory.Teach("cup", std::vector{SyntheticView(0, 1), wrong_bins}),
+                 InvalidArgument);
+    EXPECT_THROW(memory.Teach("cup", std::vector{empty}), InvalidInput);
+    EXPECT_THROW(memory.Recognize(wrong_bins), InvalidArgument);
+    EXPECT_EQ(ReadBytes(path), bytes);
+}
+
+TEST(Memory, CreateNeverOverwritesAndOpenNeverCreates) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "m.oe3d";
+    WriteBytes(path, {'h', 'i'});
+    EXPECT_THROW(Memory::Create(path, SmallParams("race"), {}), InvalidInput);
+    EXPECT_EQ(ReadBytes(path), (std::vector<char>{'h', 'i'}));
+    EXPECT_THROW(Memory::Open(dir / "missing.oe3d", Mode::kWrite), IoError);
+    EXPECT_FALSE(std::filesystem::exists(dir / "missing.oe3d"));
+    auto bad = SmallParams("hybrid");
+    bad.method.topics = 0;
+    EXPECT_THROW(Memory::Create(dir / "n.oe3d", bad, SyntheticPool(3, 3)), InvalidArgument);
+    EXPECT_FALSE(std::filesystem::exists(dir / "n.oe3d"));
+    // Only the one file remains beside it: no temporary or journal left over.
+    Memory::Create(dir / "ok.oe3d", SmallParams("race"), {});
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 2);
+}
+
+// Each bad file is refused with a one-line FormatError (or IoError) and left byte for byte.
+TEST(Memory, BadFilesAreRefusedAndLeftUntouched) {
+    oe3d::testing::TempDir dir;
+    const auto good = dir / "good.oe3d";
+    MakeTaught(good, "hybrid");
+    const auto good_bytes = ReadBytes(good);
+    ASSERT_GT(good_bytes.size(), 8192u);
+
+    std::vector<std::pair<std::string, std::vector<char>>> cases;
+    cases.push_back({"empty", {}});
+    cases.push_back({"text", std::vector<char>{'n', 'o', 't', ' ', 'a', ' ', 'd', 'b', '\n'}});
+    cases.push_back({"truncated_header", {good_bytes.begin(), good_bytes.begin() + 60}});
+    cases.push_back(
+        {"truncated_half", {good_bytes.begin(), good_bytes.begin() + good_bytes.size() / 2}});
+    {
+        auto newer = good_bytes;
+        newer[63] = static_cast<char>(kSchemaVersion + 1);  // user_version, big-endian
+        cases.push_back({"newer_schema", newer});
+    }
+    {
+        auto other = good_bytes;
+        other[68] = 0;  // application_id
+        cases.push_back({"other_application", other});
+    }
+    {
+        auto corrupted = good_bytes;
+        for (std::size_t i = corrupted.size() / 4; i < corrupted.size() * 3 / 4; i += 7) {
+            corrupted[i] = static_cast<char>(corrupted[i] ^ 0x5a);
+        }
+        cases.push_back({"corrupted", corrupted});
+    }
+    for (const auto& [name, bytes] : cases) {
+        SCOPED_TRACE(name);
+        const auto path = dir / (name + ".oe3d");
+        WriteBytes(path, bytes);
+        for (const Mode mode : {Mode::kRead, Mode::kWrite}) {
+            try {
+                Memory memory = Memory::Open(path, mode);
+                memory.Recognize(SyntheticView(0, 5));
+                if (mode == Mode::kWrite) memory.Teach("cup", std::vector{SyntheticView(0, 6)});
+                ADD_FAILURE() << "accepted";
+            } catch (const FormatError& error) {
+                const std::string message = error.what();
+                EXPECT_EQ(message.find('\n'), std::string::npos);
+                EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+            }
+        }
+        EXPECT_EQ(ReadBytes(path), bytes);
+        EXPECT_FALSE(std::filesystem::exists(path.string() + "-journal"));
+    }
+}
+
+TEST(Memory, SecondWriterGetsBusyErrorAfterTimeout) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "m.oe3d";
+    MakeTaught(path, "race");
+    sqlite3* holder = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(path.c_str(), &holder, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(holder, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+    Memory memory = Memory::Open(path, Mode::kWrite, std::chrono::milliseconds(200));
+    const auto start = std::chrono::steady_clock::now();
+    try {
+        memory.Teach("cup", std::vector{SyntheticView(0, 7)});
+        ADD_FAILURE() << "no BusyError";
+    } catch (const BusyError& error) {
+        EXPECT_NE(std::string(error.what()).find("busy"), std::string::npos);
+    }
+    const auto waited = std::chrono::steady_clock::now() - start;
+    EXPECT_GE(waited, std::chrono::milliseconds(150));
+    EXPECT_LT(waited, std::chrono::seconds(5));
+    // Readers still see the committed state while a writer holds the reserved lock.
+    EXPECT_EQ(memory.Recognize(SyntheticView(1, 70)).category, "bowl");
+    sqlite3_exec(holder, "ROLLBACK", nullptr, nullptr, nullptr);
+    sqlite3_close(holder);
+    EXPECT_EQ(memory.Teach("cup", std::vector{SyntheticView(0, 7)}).category_instances, 4);
+}
+
+// Two writers and a reader on separate connections: every teach lands exactly once, the
+// reader always sees a consistent state, and the writers see each other's changes.
+TEST(Memory, TwoWritersAndAReader) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "m.oe3d";
+    MakeTaught(path, "bow");
+    constexpr int kTeaches = 8;
+    std::atomic<bool> done{false};
+    std::atomic<int> reads{0};
+    std::string failure;
+    auto writer = [&](int category, const std::string& name) {
+        try {
+            Memory memory = Memory::Open(path, Mode::kWrite, std::chrono::seconds(30));
+            for (int i = 0; i < kTeaches; ++i) {
+                memory.Teach(name, std::vector{SyntheticView(category, 100 + i)});
+            }
+        } catch (const std::exception& error) {
+            failure = error.what();
+        }
+    };
+    std::thread reader([&] {
+        try {
+            Memory memory = Memory::Open(path, Mode::kRead, std::chrono::seconds(30));
+            while (!done) {
+                const auto answer = memory.Recognize(SyntheticView(0, 60));
+                EXPECT_EQ(answer.ranking.size(), 3u);
+                EXPECT_EQ(memory.agent().Categories().size(), 3u);
+                ++reads;
+            }
+        } catch (const std::exception& error) {
+            failure = error.what();
+        }
+    });
+    std::thread a(writer, 0, "cup");
+    std::thread b(writer, 1, "bowl");
+    a.join();
+    b.join();
+    done = true;
+    reader.join();
+    EXPECT_EQ(failure, "");
+    EXPECT_GT(reads.load(), 0);
+    Memory memory = Memory::Open(path, Mode::kRead);
+    EXPECT_EQ(memory.agent().InstanceCount("cup"), 3 + kTeaches);
+    EXPECT_EQ(memory.agent().InstanceCount("bowl"), 3 + kTeaches);
+    EXPECT_EQ(memory.Info().generation, 3 + 2 * kTeaches);
+}
+
+}  // namespace
+}  // namespace oe3d::memory

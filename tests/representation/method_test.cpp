@@ -1,0 +1,382 @@
+#include "oe3d/representation/method.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <limits>
+
+#include "../../src/representation/methods.h"
+#include "oe3d/core/error.h"
+#include "oe3d/dictionary/kmeans.h"
+#include "oe3d/representation/distance.h"
+#include "synthetic_data.h"
+
+namespace oe3d::representation {
+namespace {
+
+using oe3d::testing::SyntheticCategories;
+
+constexpr int kRows = 30;  // spin images per synthetic view
+
+// Small but complete settings, so each test runs in milliseconds.
+MethodParams SmallParams(const std::string& method) {
+    MethodParams params;
+    params.method = method;
+    params.shared_words = 20;
+    params.topics = 8;
+    params.specific_words = 10;
+    params.gibbs_iterations = 20;
+    params.rejuvenation_tokens = 200;
+    params.kmeans_iterations = 30;
+    params.seed = 11;
+    return params;
+}
+
+using Distances = std::vector<std::vector<double>>;
+
+int Nearest(const Distances& d) {
+    int best = -1;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < d.size(); ++c) {
+        for (double v : d[c]) {
+            if (v < best_distance) {
+                best_distance = v;
+                best = static_cast<int>(c);
+            }
+        }
+    }
+    return best;
+}
+
+class EveryMethodTest : public ::testing::TestWithParam<std::string> {
+  protected:
+    EveryMethodTest() : data_(3, 4, 5), pool_(data_.Pool(6, kRows)) {
+        for (int c = 0; c < 3; ++c) {
+            first_.push_back(data_.Views(c, 3, kRows));
+            later_.push_back(data_.Views(c, 2, kRows));
+            test_.push_back(data_.Views(c, 4, kRows));
+        }
+    }
+
+    std::unique_ptr<Method> Build(const MethodParams& params) {
+        auto method = CreateMethod(params, pool_);
+        for (int c = 0; c < 3; ++c) method->AddInstances(c, first_[c]);
+        return method;
+    }
+
+    static void AddLater(Method& method, const std::vector<std::vector<FeatureMatrix>>& later) {
+        for (int c = 0; c < 3; ++c) {
+            for (const auto& view : later[c]) method.AddInstances(c, {&view, 1});
+        }
+    }
+
+    SyntheticCategories data_;
+    FeatureMatrix pool_;
+    std::vector<std::vector<FeatureMatrix>> first_, later_, test_;
+};
+
+TEST_P(EveryMethodTest, RecognisesClearlyDifferentCategories) {
+    auto method = Build(SmallParams(GetParam()));
+    EXPECT_EQ(method->name(), GetParam());
+    ASSERT_EQ(method->NumCategories(), 3);
+    EXPECT_EQ(method->NumInstances(1), 3);
+    int correct = 0;
+    for (int c = 0; c < 3; ++c) {
+        for (const auto& view : test_[c]) {
+            const auto d = method->Distances(view);
+            ASSERT_EQ(d.size(), 3u);
+            ASSERT_EQ(d[c].size(), 3u);
+            for (const auto& row : d) {
+                for (double v : row) EXPECT_TRUE(std::isfinite(v) && v >= 0.0);
+            }
+            correct += Nearest(d) == c ? 1 : 0;
+        }
+    }
+    EXPECT_GE(correct, 11) << "of 12";
+}
+
+TEST_P(EveryMethodTest, SameSeedGivesBitIdenticalDistancesAndThreadsDoNotMatter) {
+    auto params = SmallParams(GetParam());
+    auto a = Build(params);
+    auto b = Build(params);
+    params.threads = 2;
+    auto c = Build(params);
+    AddLater(*a, later_);
+    AddLater(*b, later_);
+    AddLater(*c, later_);
+    for (const auto& view : test_[0]) {
+        const auto da = a->Distances(view);
+        EXPECT_EQ(da, b->Distances(view));
+        EXPECT_EQ(da, c->Distances(view));
+    }
+}
+
+TEST_P(EveryMethodTest, LazyRecomputationEqualsEager) {
+    auto params = SmallParams(GetParam());
+    auto lazy = Build(params);
+    auto eager = Build(params);
+    AddLater(*lazy, later_);
+    // The eager one recomputes after every change.
+    for (int c = 0; c < 3; ++c) {
+        for (const auto& view : later_[c]) {
+            eager->AddInstances(c, {&view, 1});
+            (void)eager->Distances(test_[0][0]);
+        }
+    }
+    lazy->UpdateTopics();
+    (void)eager->Distances(test_[1][0]);
+    eager->UpdateTopics();
+    for (const auto& view : test_[2]) EXPECT_EQ(lazy->Distances(view), eager->Distances(view));
+}
+
+TEST_P(EveryMethodTest, SaveLoadIsExactAndContinuesIdentically) {
+    auto params = SmallParams(GetParam());
+    auto method = Build(params);
+    (void)method->Distances(test_[0][0]);
+    ByteWriter out;
+    method->Save(out);
+    std::vector<std::vector<FeatureMatrix>> instances(3);
+    for (int c = 0; c < 3; ++c) {
+        for (int i = 0; i < method->NumInstances(c); ++i) {
+            instances[c].push_back(method->InstanceFeatures(c, i));
+        }
+    }
+    auto loaded = CreateEmptyMethod(params);
+    ByteReader in(out.bytes(), "test method");
+    loaded->Load(in, instances);
+    EXPECT_TRUE(in.AtEnd());
+    for (const auto& view : test_[1]) EXPECT_EQ(method->Distances(view), loaded->Distances(view));
+    AddLater(*method, later_);
+    AddLater(*loaded, later_);
+    method->UpdateTopics();
+    loaded->UpdateTopics();
+    for (const auto& view : test_[2]) EXPECT_EQ(method->Distances(view), loaded->Distances(view));
+
+    // A truncated state is a FormatError, never a crash.
+    std::vector<std::uint8_t> truncated(out.bytes().begin(),
+                                        out.bytes().begin() + out.bytes().size() / 2);
+    ByteReader short_in(truncated, "truncated");
+    auto empty = CreateEmptyMethod(params);
+    EXPECT_THROW(empty->Load(short_in, instances), FormatError);
+}
+
+TEST_P(EveryMethodTest, RemoveCategoryMovesLaterCategoriesDown) {
+    auto params = SmallParams(GetParam());
+    auto method = Build(params);
+    const auto before = method->Distances(test_[2][0]);
+    method->RemoveCategory(1);
+    ASSERT_EQ(method->NumCategories(), 2);
+    const auto after = method->Distances(test_[2][0]);
+    ASSERT_EQ(after.size(), 2u);
+    if (GetParam() == "race" || GetParam() == "bow" || GetParam() == "local-lda") {
+        // Nothing shared changes: the remaining distances are the same.
+        EXPECT_EQ(after[0], before[0]);
+        EXPECT_EQ(after[1], before[2]);
+    }
+    EXPECT_EQ(Nearest(after), 1);
+    EXPECT_THROW(method->RemoveCategory(2), InvalidArgument);
+}
+
+TEST_P(EveryMethodTest, BadCallsThrow) {
+    auto method = Build(SmallParams(GetParam()));
+    EXPECT_THROW(method->AddInstances(5, first_[0]), InvalidArgument);
+    EXPECT_THROW(method->AddInstances(0, {}), InvalidArgument);
+    const FeatureMatrix wrong = FeatureMatrix::Constant(4, 7, 0.1f);
+    EXPECT_THROW(method->AddInstances(0, {&wrong, 1}), InvalidInput);
+    EXPECT_THROW((void)method->Distances(wrong), InvalidInput);
+    EXPECT_THROW((void)method->InstanceFeatures(0, 99), InvalidArgument);
+    // A view without spin images is allowed and gives finite distances.
+    const FeatureMatrix none(0, oe3d::testing::kSyntheticBins);
+    method->AddInstances(0, {&none, 1});
+    for (const auto& row : method->Distances(none)) {
+        for (double v : row) EXPECT_FALSE(std::isnan(v));
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, EveryMethodTest, ::testing::ValuesIn(MethodNames()),
+                         [](const ::testing::TestParamInfo<std::string>& param_info) {
+                             std::string name = param_info.param;
+                             std::replace(name.begin(), name.end(), '-', '_');
+                             return name;
+                         });
+
+TEST(RaceTest, MatchesABruteForceSetDistance) {
+    SyntheticCategories data(2, 3, 9);
+    auto method = CreateMethod(SmallParams("race"), FeatureMatrix());
+    method->AddInstances(0, data.Views(0, 3, 12));
+    method->AddInstances(1, data.Views(1, 2, 17));
+    const FeatureMatrix target = data.View(0, 9);
+    const auto d = method->Distances(target);
+    for (int c = 0; c < 2; ++c) {
+        for (int i = 0; i < method->NumInstances(c); ++i) {
+            const auto& object = method->InstanceFeatures(c, i);
+            double sum = 0.0;
+            for (int r = 0; r < target.rows(); ++r) {
+                double best = std::numeric_limits<double>::infinity();
+                for (int o = 0; o < object.rows(); ++o) {
+                    double s = 0.0;
+                    for (int b = 0; b < target.cols(); ++b) {
+                        const double diff = double(target(r, b)) - double(object(o, b));
+                        s += diff * diff;
+                    }
+                    best = std::min(best, s);
+                }
+                sum += best;
+            }
+            EXPECT_NEAR(d[c][i], sum / double(target.rows()), 1e-6);
+        }
+    }
+}
+
+TEST(BowTest, DistanceIsChiSquaredOfWordHistograms) {
+    SyntheticCategories data(2, 3, 4);
+    const FeatureMatrix pool = data.Pool(5, kRows);
+    auto params = SmallParams("bow");
+    auto method = CreateMethod(params, pool);
+    method->AddInstances(0, data.Views(0, 2, kRows));
+    dictionary::KMeansParams kmeans;
+    kmeans.clusters = params.shared_words;
+    kmeans.max_iterations = params.kmeans_iterations;
+    kmeans.seed = params.seed;
+    const FeatureMatrix words = dictionary::KMeans(pool, kmeans).centres;
+    const FeatureMatrix target = data.View(1, kRows);
+    const Vector t = dictionary::WordHistogram(words, target);
+    const auto d = method->Distances(target);
+    for (int i = 0; i < 2; ++i) {
+        const Vector s = dictionary::WordHistogram(words, method->InstanceFeatures(0, i));
+        EXPECT_DOUBLE_EQ(d[0][i], ChiSquared({t.data(), std::size_t(t.size())},
+                                             {s.data(), std::size_t(s.size())}));
+    }
+}
+
+TEST(HybridTest, DistanceIsTheWeightedSumOfItsHalves) {
+    SyntheticCategories data(2, 3, 21);
+    const FeatureMatrix pool = data.Pool(5, kRows);
+    auto build = [&](const std::string& name, double w) {
+        SyntheticCategories views(2, 3, 21);
+        (void)views.Pool(5, kRows);
+        auto params = SmallParams(name);
+        params.specific_weight = w;
+        auto method = CreateMethod(params, pool);
+        for (int c = 0; c < 2; ++c) method->AddInstances(c, views.Views(c, 3, kRows));
+        return method;
+    };
+    auto generic = build("generic", 0.5);
+    auto only_generic = build("hybrid", 0.0);
+    auto only_specific = build("hybrid", 1.0);
+    auto half = build("hybrid", 0.5);
+    auto quarter = build("hybrid", 0.25);
+    const FeatureMatrix target = data.View(1, kRows);
+    const auto g = generic->Distances(target);
+    const auto h0 = only_generic->Distances(target);
+    const auto h1 = only_specific->Distances(target);
+    const auto h5 = half->Distances(target);
+    const auto h25 = quarter->Distances(target);
+    for (int c = 0; c < 2; ++c) {
+        for (int i = 0; i < 3; ++i) {
+            EXPECT_NEAR(h0[c][i], g[c][i], 1e-7);
+            EXPECT_NEAR(h5[c][i], 0.5 * h0[c][i] + 0.5 * h1[c][i], 1e-6);
+            EXPECT_NEAR(h25[c][i], 0.75 * h0[c][i] + 0.25 * h1[c][i], 1e-6);
+        }
+    }
+}
+
+void AddOne(Method& method, const FeatureMatrix& view) { method.AddInstances(0, {&view, 1}); }
+
+TEST(HybridTest, CategoryDictionariesGrowPerTheRules) {
+    SyntheticCategories data(2, 3, 8);
+    const FeatureMatrix pool = data.Pool(5, kRows);
+    for (auto update : {DictionaryUpdate::kRecluster, DictionaryUpdate::kSequential}) {
+        auto params = SmallParams("hybrid");
+        params.specific_words = 10;
+        params.dictionary_update = update;
+        auto method = CreateMethod(params, pool);
+        // 6 features: k = min(V^c, features) = 6 words.
+        AddOne(*method, data.View(0, 6));
+        EXPECT_EQ(detail::SpecificWords(*method, 0), 6);
+        // 3 more features: grows to 9; then capped at V^c = 10.
+        AddOne(*method, data.View(0, 3));
+        EXPECT_EQ(detail::SpecificWords(*method, 0), 9);
+        AddOne(*method, data.View(0, 20));
+        EXPECT_EQ(detail::SpecificWords(*method, 0), 10);
+        // A new category taught with many views: V^c words at once.
+        method->AddInstances(1, data.Views(1, 2, kRows));
+        EXPECT_EQ(detail::SpecificWords(*method, 1), 10);
+        EXPECT_EQ(detail::SpecificWords(*method, 0), 10);
+    }
+}
+
+TEST(MethodParamsTest, DefaultsAreThePapersAndValid) {
+    MethodParams params;
+    EXPECT_NO_THROW(params.Validate());
+    EXPECT_EQ(params.shared_words, 90);
+    EXPECT_EQ(params.topics, 70);
+    EXPECT_EQ(params.specific_words, 70);
+    EXPECT_EQ(params.gibbs_iterations, 50);
+    EXPECT_EQ(params.alpha, 1.0);
+    EXPECT_EQ(params.beta, 0.1);
+}
+
+TEST(MethodParamsTest, FieldsRoundTripThroughSet) {
+    MethodParams params;
+    params.method = "local-lda";
+    params.alpha = 0.37;
+    params.specific_weight = 0.1 + 0.2;  // not exactly representable in short decimal
+    params.topic_assignment = TopicAssignment::kMostProbableTopic;
+    params.dictionary_update = DictionaryUpdate::kSequential;
+    params.distance = DistanceKind::kJensenShannon;
+    params.seed = 18446744073709551615ull;
+    MethodParams copy;
+    for (const auto& [name, value] : params.Fields()) copy.Set(name, value);
+    EXPECT_EQ(copy.Fields(), params.Fields());
+    EXPECT_EQ(copy.specific_weight, params.specific_weight);
+    EXPECT_EQ(copy.seed, params.seed);
+}
+
+TEST(MethodParamsTest, BadValuesAreInvalidArgument) {
+    auto bad = [](const char* name, const char* value) {
+        MethodParams params;
+        try {
+            params.Set(name, value);
+        } catch (const InvalidArgument&) {
+            return true;
+        }
+        try {
+            params.Validate();
+        } catch (const InvalidArgument&) {
+            return true;
+        }
+        return false;
+    };
+    EXPECT_TRUE(bad("method", "svm"));
+    EXPECT_TRUE(bad("shared_words", "0"));
+    EXPECT_TRUE(bad("shared_words", "ten"));
+    EXPECT_TRUE(bad("topics", "-3"));
+    EXPECT_TRUE(bad("alpha", "0"));
+    EXPECT_TRUE(bad("beta", "nan"));
+    EXPECT_TRUE(bad("specific_weight", "1.5"));
+    EXPECT_TRUE(bad("topic_assignment", "random"));
+    EXPECT_TRUE(bad("dictionary_update", "never"));
+    EXPECT_TRUE(bad("distance", "cosine"));
+    EXPECT_TRUE(bad("threads", "-1"));
+    EXPECT_TRUE(bad("no_such_field", "1"));
+    EXPECT_TRUE(bad("seed", "12x"));
+    EXPECT_FALSE(bad("specific_words", "40"));
+}
+
+TEST(FactoryTest, NamesPoolsAndErrors) {
+    EXPECT_EQ(MethodNames().size(), 6u);
+    EXPECT_FALSE(NeedsPool("race"));
+    EXPECT_TRUE(NeedsPool("hybrid"));
+    MethodParams params;
+    params.method = "svm";
+    EXPECT_THROW(CreateMethod(params, FeatureMatrix()), InvalidArgument);
+    EXPECT_THROW(CreateEmptyMethod(params), InvalidArgument);
+    params.method = "bow";
+    EXPECT_THROW(CreateMethod(params, FeatureMatrix::Constant(10, 45, 0.1f)), InvalidInput);
+    params.method = "race";
+    EXPECT_NO_THROW(CreateMethod(params, FeatureMatrix()));
+}
+
+}  // namespace
+}  // namespace oe3d::representation
