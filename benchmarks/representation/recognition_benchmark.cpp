@@ -1,6 +1,6 @@
 // One recognition per method with 20 categories of 10 stored instances each (restaurant20),
 // on one core: BM_Recognize/<method> includes the features of the target view (load excluded),
-// BM_RecognizeFeatures/<method> is the recognition alone. The stored instances' representations
+// BM_RecognizeOnly/<method> is the recognition alone. The stored instances' representations
 // are up to date before timing (a first Recognize does the lazy recomputation).
 #include <benchmark/benchmark.h>
 
@@ -94,7 +94,7 @@ const bool kRegistered = [] {
     for (const auto& method : oe3d::representation::MethodNames()) {
         benchmark::RegisterBenchmark(("BM_Recognize/" + method).c_str(), BM_Recognize, method, true)
             ->Unit(benchmark::kMillisecond);
-        benchmark::RegisterBenchmark(("BM_RecognizeFeatures/" + method).c_str(), BM_Recognize,
+        benchmark::RegisterBenchmark(("BM_RecognizeOnly/" + method).c_str(), BM_Recognize,
                                      method, false)
             ->Unit(benchmark::kMillisecond);
     }

@@ -95,8 +95,12 @@ FeatureCache::FeatureCache(std::filesystem::path dir, std::string params_key)
 }
 
 std::filesystem::path FeatureCache::EntryPath(const std::string& content_hash) const {
-    const std::string key = "v" + std::to_string(kFeatureCacheVersion) + "\n" + params_key_ +
-                            "\n" + content_hash;
+    std::string key = "v";
+    key += std::to_string(kFeatureCacheVersion);
+    key += '\n';
+    key += params_key_;
+    key += '\n';
+    key += content_hash;
     return dir_ / (ContentHash(AsBytes(key)) + ".oe3f");
 }
 

@@ -347,7 +347,29 @@ class HistogramMethod final : public Method {
         if (dictionary.empty() || features.rows() == 0) {
             return Vector::Zero(std::max(1, dictionary.NumWords()));
         }
-        return dictionary::WordHistogram(dictionary.words(), features);
+        if (params_.specific_neighbours <= 1) {
+            return dictionary::WordHistogram(dictionary.words(), features);
+        }
+        return SoftHistogram(dictionary.words(), features, params_.specific_neighbours);
+    }
+
+    // Each row of `features` votes 1 / m for each of its m nearest words (ties: lower index);
+    // normalised to sum to 1. Dim: words (k, d), features (n, d) -> (k).
+    static Vector SoftHistogram(const FeatureMatrix& words, const FeatureMatrix& features,
+                                int neighbours) {
+        const int k = static_cast<int>(words.rows());
+        const int m = std::min(neighbours, k);
+        const Vector word_norms = words.rowwise().squaredNorm();
+        // Dim: (n, k); |x - c|^2 up to the row's constant |x|^2.
+        const Eigen::MatrixXf cross = features * words.transpose();
+        Vector histogram = Vector::Zero(k);
+        std::vector<std::pair<float, int>> row(static_cast<std::size_t>(k));
+        for (Eigen::Index r = 0; r < features.rows(); ++r) {
+            for (int j = 0; j < k; ++j) row[j] = {word_norms[j] - 2.0f * cross(r, j), j};
+            std::partial_sort(row.begin(), row.begin() + m, row.end());
+            for (int j = 0; j < m; ++j) histogram[row[j].second] += 1.0f;
+        }
+        return histogram / histogram.sum();
     }
 
     // The hybrid representation: [(1 - w) generic, w specific], w = specific_weight. With

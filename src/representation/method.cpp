@@ -78,6 +78,9 @@ void MethodParams::Validate() const {
         Bad("kmeans_iterations", "must be in 1..100000");
     }
     if (threads < 0) Bad("threads", "must be >= 0 (0 = every core)");
+    if (specific_neighbours < 1 || specific_neighbours > 1000) {
+        Bad("specific_neighbours", "must be in 1..1000");
+    }
 }
 
 std::vector<std::pair<std::string, std::string>> MethodParams::Fields() const {
@@ -97,6 +100,7 @@ std::vector<std::pair<std::string, std::string>> MethodParams::Fields() const {
         {"kmeans_iterations", std::to_string(kmeans_iterations)},
         {"seed", std::to_string(seed)},
         {"threads", std::to_string(threads)},
+        {"specific_neighbours", std::to_string(specific_neighbours)},
     };
 }
 
@@ -143,6 +147,8 @@ void MethodParams::Set(std::string_view name, std::string_view value) {
         seed = ParseNumber<std::uint64_t>(name, value);
     } else if (name == "threads") {
         threads = ParseNumber<int>(name, value);
+    } else if (name == "specific_neighbours") {
+        specific_neighbours = ParseNumber<int>(name, value);
     } else {
         Bad(name, "no such parameter");
     }

@@ -114,6 +114,9 @@ struct GlobalCounts {
     std::int32_t* word_topic;  // n[w][k]. Dim: (words, padded)
     std::int32_t* topic;       // n[k]. Dim: (padded)
     float* inv;                // 1 / (n[k] + V beta), 0 in padding. Dim: (padded)
+    // inverse_table[c] = InverseCount(c, v_beta) for every count c a topic can reach (0 up to
+    // the number of tokens): a load instead of a division on the sampler's dependency chain.
+    const float* inverse_table;
     int padded;
     int topics;
     float alpha;
@@ -157,6 +160,14 @@ inline void SweepDocumentScalar(const GlobalCounts& g, std::int32_t* doc, const 
 // As SweepDocumentScalar, with the document's counts and 1 / (n[k] + V beta) held in
 // registers for the whole document (kBlocks blocks of 16 topics): the same float operations
 // in the same order, so the same bits. Only the word's row of n[w][k] is read per token.
+// Lanes shifted up by kShift with zeros below: x + shifted is the Hillis-Steele step, and
+// x + 0 = x exactly for the non-negative values here, as the scalar reference leaves those lanes.
+template <int kShift>
+inline __m512 ScanStep(__m512 x, __m512i zero) {
+    const __m512i shifted = _mm512_alignr_epi32(_mm512_castps_si512(x), zero, kLanes - kShift);
+    return _mm512_add_ps(x, _mm512_castsi512_ps(shifted));
+}
+
 template <int kBlocks>
 void SweepDocumentAvx512(const GlobalCounts& g, std::int32_t* doc, const std::int32_t* words,
                          std::int32_t* topics, std::size_t n, int passes, Rng& rng) {
@@ -165,12 +176,11 @@ void SweepDocumentAvx512(const GlobalCounts& g, std::int32_t* doc, const std::in
     std::int32_t* const topic = g.topic;
     const auto padded = static_cast<std::size_t>(g.padded);
     const int last_topic = g.topics - 1;
-    const float v_beta = g.v_beta;
+    const float* const inverse_table = g.inverse_table;
     const __m512 alpha_v = _mm512_set1_ps(g.alpha);
     const __m512 beta_v = _mm512_set1_ps(g.beta);
     const __m512i last = _mm512_set1_epi32(kLanes - 1);
     const __m512i one = _mm512_set1_epi32(1);
-    const __m512i minus_one = _mm512_set1_epi32(-1);
     const __m512i zero = _mm512_setzero_si512();
     __m512i d[kBlocks];
     __m512 inv[kBlocks];
@@ -178,30 +188,6 @@ void SweepDocumentAvx512(const GlobalCounts& g, std::int32_t* doc, const std::in
         d[j] = _mm512_loadu_si512(static_cast<const void*>(doc + j * kLanes));
         inv[j] = _mm512_loadu_ps(g.inv + j * kLanes);
     }
-    // Lanes shifted up by s with zeros below: (x + shifted) is the Hillis-Steele step, and
-    // x + 0 = x exactly, as the scalar reference leaves those lanes.
-    auto scan_step = [&](__m512 x, auto s) {
-        constexpr int kShift = decltype(s)::value;
-        const __m512i shifted = _mm512_alignr_epi32(_mm512_castps_si512(x), zero, kLanes - kShift);
-        return _mm512_add_ps(x, _mm512_castsi512_ps(shifted));
-    };
-    // Topic k's counts change by delta: the document's (registers), the word's (memory, and
-    // `row` in registers when given) and the topic's (memory) with its inverse (registers).
-    auto change = [&](int k, bool increment, std::int32_t* word, __m512i* row) {
-        const std::int32_t delta = increment ? 1 : -1;
-        word[k] += delta;
-        topic[k] += delta;
-        const __m512 inverse = _mm512_set1_ps(InverseCount(topic[k], v_beta));
-        const __m512i delta_v = increment ? one : minus_one;
-        const int block = k >> 4;
-        const auto bit = static_cast<__mmask16>(1u << (k & 15));
-        for (int j = 0; j < kBlocks; ++j) {
-            const __mmask16 mask = block == j ? bit : __mmask16{0};
-            d[j] = _mm512_mask_add_epi32(d[j], mask, d[j], delta_v);
-            inv[j] = _mm512_mask_mov_ps(inv[j], mask, inverse);
-            if (row != nullptr) row[j] = _mm512_mask_add_epi32(row[j], mask, row[j], delta_v);
-        }
-    };
     for (int pass = 0; pass < passes; ++pass) {
         for (std::size_t t = 0; t < n; ++t) {
             std::int32_t* word = word_topic + static_cast<std::size_t>(words[t]) * padded;
@@ -211,17 +197,29 @@ void SweepDocumentAvx512(const GlobalCounts& g, std::int32_t* doc, const std::in
             for (int j = 0; j < kBlocks; ++j) {
                 row[j] = _mm512_loadu_si512(static_cast<const void*>(word + j * kLanes));
             }
-            if (old >= 0) change(old, false, word, row);
+            if (old >= 0) {
+                --word[old];
+                --topic[old];
+                const __m512 inverse = _mm512_set1_ps(inverse_table[topic[old]]);
+                const int block = old >> 4;
+                const auto bit = static_cast<__mmask16>(1u << (old & 15));
+                for (int j = 0; j < kBlocks; ++j) {
+                    const __mmask16 mask = block == j ? bit : __mmask16{0};
+                    d[j] = _mm512_mask_sub_epi32(d[j], mask, d[j], one);
+                    row[j] = _mm512_mask_sub_epi32(row[j], mask, row[j], one);
+                    inv[j] = _mm512_mask_mov_ps(inv[j], mask, inverse);
+                }
+            }
             __m512 c[kBlocks];
             __m512 offset = _mm512_setzero_ps();
             for (int j = 0; j < kBlocks; ++j) {
                 const __m512 a = _mm512_add_ps(_mm512_cvtepi32_ps(d[j]), alpha_v);
                 const __m512 w = _mm512_add_ps(_mm512_cvtepi32_ps(row[j]), beta_v);
                 __m512 x = _mm512_mul_ps(_mm512_mul_ps(a, w), inv[j]);
-                x = scan_step(x, std::integral_constant<int, 1>{});
-                x = scan_step(x, std::integral_constant<int, 2>{});
-                x = scan_step(x, std::integral_constant<int, 4>{});
-                x = scan_step(x, std::integral_constant<int, 8>{});
+                x = ScanStep<1>(x, zero);
+                x = ScanStep<2>(x, zero);
+                x = ScanStep<4>(x, zero);
+                x = ScanStep<8>(x, zero);
                 c[j] = _mm512_add_ps(offset, x);
                 offset = _mm512_add_ps(offset, _mm512_permutexvar_ps(last, x));
             }
@@ -243,7 +241,16 @@ void SweepDocumentAvx512(const GlobalCounts& g, std::int32_t* doc, const std::in
             }
             if (k > last_topic) k = last_topic;
             topics[t] = k;
-            change(k, true, word, nullptr);
+            ++word[k];
+            ++topic[k];
+            const __m512 inverse = _mm512_set1_ps(inverse_table[topic[k]]);
+            const int block = k >> 4;
+            const auto bit = static_cast<__mmask16>(1u << (k & 15));
+            for (int j = 0; j < kBlocks; ++j) {
+                const __mmask16 mask = block == j ? bit : __mmask16{0};
+                d[j] = _mm512_mask_add_epi32(d[j], mask, d[j], one);
+                inv[j] = _mm512_mask_mov_ps(inv[j], mask, inverse);
+            }
         }
     }
     for (int j = 0; j < kBlocks; ++j) {

@@ -86,14 +86,16 @@ void Lda::SampleToken(std::int64_t token, std::size_t document) {
 void Lda::SweepDocument(std::size_t document, int passes) {
     const auto& doc = documents_[document];
     if (doc.length == 0 || passes == 0) return;
-    const internal::GlobalCounts counts{word_topic_.data(),
-                                        topic_.data(),
-                                        inv_topic_.data(),
-                                        padded_topics_,
-                                        params_.topics,
-                                        alpha_,
-                                        beta_,
-                                        v_beta_};
+    internal::GlobalCounts counts;
+    counts.word_topic = word_topic_.data();
+    counts.topic = topic_.data();
+    counts.inv = inv_topic_.data();
+    counts.inverse_table = inverse_table_.data();
+    counts.padded = padded_topics_;
+    counts.topics = params_.topics;
+    counts.alpha = alpha_;
+    counts.beta = beta_;
+    counts.v_beta = v_beta_;
     const auto begin = static_cast<std::size_t>(doc.begin);
     internal::SweepDocument(counts, doc_topic_.data() + document * padded_topics_,
                             token_words_.data() + begin, token_topics_.data() + begin,
@@ -110,6 +112,7 @@ DocumentId Lda::AddDocument(std::span<const int> words) {
     doc_topic_.resize(doc_topic_.size() + static_cast<std::size_t>(padded_topics_), 0);
     token_words_.insert(token_words_.end(), words.begin(), words.end());
     token_topics_.resize(token_words_.size(), -1);
+    GrowInverseTable();
     // Sequential initialisation (each token drawn given every token before it), then G sweeps.
     SweepDocument(document, 1 + params_.gibbs_iterations);
     // Rejuvenation: a bounded uniform sample of earlier tokens is re-sampled.
@@ -196,7 +199,16 @@ void Lda::RemoveDocuments(std::span<const DocumentId> ids) {
     RecomputeCounts();
 }
 
+void Lda::GrowInverseTable() {
+    // Every count a topic can reach: 0 .. number of tokens.
+    while (inverse_table_.size() <= token_words_.size()) {
+        inverse_table_.push_back(
+            Inverse(static_cast<std::int32_t>(inverse_table_.size()), v_beta_));
+    }
+}
+
 void Lda::RecomputeCounts() {
+    GrowInverseTable();
     const auto padded = static_cast<std::size_t>(padded_topics_);
     std::fill(word_topic_.begin(), word_topic_.end(), 0);
     std::fill(topic_.begin(), topic_.end(), 0);

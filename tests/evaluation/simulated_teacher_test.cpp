@@ -13,10 +13,17 @@
 namespace oe3d::evaluation {
 namespace {
 
+// prefix + number (written so, GCC 12's -Wrestrict misfires on "literal" + std::string at -O3).
+std::string Name(const char* prefix, std::size_t number) {
+    std::string name(prefix);
+    name += std::to_string(number);
+    return name;
+}
+
 LabelledSet MakeSet(const std::vector<int>& views_per_category) {
     LabelledSet set;
     for (std::size_t c = 0; c < views_per_category.size(); ++c) {
-        set.category_names.push_back("c" + std::to_string(c));
+        set.category_names.push_back(Name("c", c));
         for (int v = 0; v < views_per_category[c]; ++v) {
             set.category.push_back(static_cast<int>(c));
             set.instance.push_back(kNoInstance);

@@ -14,12 +14,19 @@ namespace {
 // restaurant20's layout in small: `categories` x `instances` objects x `views` views, object of
 // view i = i % instances (interleaved along the file index, as data/README.md describes), plus
 // one irregular category when `ragged`.
+// prefix + number (written so, GCC 12's -Wrestrict misfires on "literal" + std::string at -O3).
+std::string Name(const char* prefix, int number) {
+    std::string name(prefix);
+    name += std::to_string(number);
+    return name;
+}
+
 LabelledSet MakeSet(int categories, int instances, int views, bool ragged = false) {
     LabelledSet set;
     for (int c = 0; c < categories; ++c) {
-        set.category_names.push_back("c" + std::to_string(c));
+        set.category_names.push_back(Name("c", c));
         for (int o = 0; o < instances; ++o) {
-            set.instance_names.push_back("c" + std::to_string(c) + "_" + std::to_string(o));
+            set.instance_names.push_back(Name("c", c) + Name("_", o));
         }
         for (int i = 0; i < instances * views; ++i) {
             set.category.push_back(c);
@@ -32,7 +39,7 @@ LabelledSet MakeSet(int categories, int instances, int views, bool ragged = fals
         const std::vector<int> counts = {1, 4, 9};
         for (int o = 0; o < 3; ++o) {
             const int id = static_cast<int>(set.instance_names.size());
-            set.instance_names.push_back("ragged_" + std::to_string(o));
+            set.instance_names.push_back(Name("ragged_", o));
             for (int v = 0; v < counts[static_cast<std::size_t>(o)]; ++v) {
                 set.category.push_back(c);
                 set.instance.push_back(id);

@@ -82,6 +82,7 @@ TEST(MemoryCrash, KillNineAtRandomMomentsLosesNothingAcknowledged) {
         // Restart from what the memory holds (a teach may have committed unacknowledged).
         std::string integrity;
         const int first = static_cast<int>(StoredSources(path, integrity).size());
+        acknowledged = first;  // checked below to be the acknowledged count or one more
         const pid_t child = ::fork();
         ASSERT_GE(child, 0);
         if (child == 0) {

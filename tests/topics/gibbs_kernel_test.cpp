@@ -94,6 +94,84 @@ TEST(GibbsKernel, Avx512PathGivesTheScalarBits) {
         }
     }
 }
+
+// A random but consistent sampler state: tokens of one document over `words` words, with the
+// global counts of other (virtual) documents added on top.
+struct State {
+    int topics = 0, padded = 0, words = 0;
+    std::vector<std::int32_t> word_topic, topic, doc, token_words, token_topics;
+    std::vector<float> inv, table;
+    GlobalCounts Counts() {
+        GlobalCounts g;
+        g.word_topic = word_topic.data();
+        g.topic = topic.data();
+        g.inv = inv.data();
+        g.inverse_table = table.data();
+        g.padded = padded;
+        g.topics = topics;
+        g.alpha = 1.0f;
+        g.beta = 0.1f;
+        g.v_beta = static_cast<float>(words) * 0.1f;
+        return g;
+    }
+};
+
+State RandomState(int topics, int words, int tokens, Rng& rng) {
+    State s;
+    s.topics = topics;
+    s.padded = (topics + kLanes - 1) / kLanes * kLanes;
+    s.words = words;
+    s.word_topic.assign(static_cast<std::size_t>(words * s.padded), 0);
+    s.topic.assign(s.padded, 0);
+    s.doc.assign(s.padded, 0);
+    s.inv.assign(s.padded, 0.0f);
+    for (int i = 0; i < 20 * tokens; ++i) {  // other documents' tokens
+        const auto w = static_cast<int>(rng.Below(static_cast<std::uint64_t>(words)));
+        const auto k = static_cast<int>(rng.Below(static_cast<std::uint64_t>(topics)));
+        ++s.word_topic[w * s.padded + k];
+        ++s.topic[k];
+    }
+    for (int i = 0; i < tokens; ++i) {
+        const auto w = static_cast<int>(rng.Below(static_cast<std::uint64_t>(words)));
+        s.token_words.push_back(w);
+        // Half the tokens are new (topic -1, not counted yet).
+        const int k = rng.Below(2) == 0
+                          ? -1
+                          : static_cast<int>(rng.Below(static_cast<std::uint64_t>(topics)));
+        s.token_topics.push_back(k);
+        if (k >= 0) {
+            ++s.word_topic[w * s.padded + k];
+            ++s.topic[k];
+            ++s.doc[k];
+        }
+    }
+    const float v_beta = static_cast<float>(words) * 0.1f;
+    for (int k = 0; k < topics; ++k) s.inv[k] = InverseCount(s.topic[k], v_beta);
+    for (int c = 0; c <= 21 * tokens; ++c) s.table.push_back(InverseCount(c, v_beta));
+    return s;
+}
+
+TEST(GibbsKernel, RegisterSweepGivesTheScalarSweepsBits) {
+    Rng rng(4);
+    for (int topics : {3, 16, 20, 70, 128}) {
+        for (int trial = 0; trial < 5; ++trial) {
+            State a = RandomState(topics, 90, 77, rng);
+            State b = a;
+            Rng ra(trial), rb(trial);
+            std::vector<float> scratch(a.padded);
+            SweepDocumentScalar(a.Counts(), a.doc.data(), a.token_words.data(),
+                                a.token_topics.data(), a.token_words.size(), 6, ra, scratch.data());
+            SweepDocument(b.Counts(), b.doc.data(), b.token_words.data(), b.token_topics.data(),
+                          b.token_words.size(), 6, rb, scratch.data());
+            ASSERT_EQ(a.token_topics, b.token_topics) << topics << " topics";
+            ASSERT_EQ(a.doc, b.doc);
+            ASSERT_EQ(a.word_topic, b.word_topic);
+            ASSERT_EQ(a.topic, b.topic);
+            ASSERT_EQ(a.inv, b.inv);
+            ASSERT_EQ(ra.State(), rb.State());
+        }
+    }
+}
 #else
 TEST(GibbsKernel, Avx512PathGivesTheScalarBits) {
     GTEST_SKIP() << "built without AVX-512 (configure with -DOE3D_NATIVE=ON on such a CPU)";

@@ -46,20 +46,23 @@ enum class DictionaryUpdate {
 // paper's (alpha 1.0, beta 0.1, G 50, V 90, K 70, V^c 70).
 struct MethodParams {
     std::string method = "hybrid";
-    int shared_words = 90;          // V
-    int topics = 70;                // K
-    int specific_words = 70;        // V^c
-    double alpha = 1.0;             // symmetric Dirichlet prior on topic proportions
-    double beta = 0.1;              // symmetric Dirichlet prior on topic-word distributions
-    int gibbs_iterations = 50;      // G
-    int rejuvenation_tokens = 2000; // incremental LDA: earlier tokens re-sampled per new object
-    double specific_weight = 0.5;   // hybrid: weight of the category-specific half (generic: 1-w)
+    int shared_words = 90;           // V
+    int topics = 70;                 // K
+    int specific_words = 70;         // V^c
+    double alpha = 1.0;              // symmetric Dirichlet prior on topic proportions
+    double beta = 0.1;               // symmetric Dirichlet prior on topic-word distributions
+    int gibbs_iterations = 50;       // G
+    int rejuvenation_tokens = 2000;  // incremental LDA: earlier tokens re-sampled per new object
+    double specific_weight = 0.5;    // hybrid: weight of the category-specific half (generic: 1-w)
     TopicAssignment topic_assignment = TopicAssignment::kNearestTopicVector;
     DictionaryUpdate dictionary_update = DictionaryUpdate::kRecluster;
     DistanceKind distance = DistanceKind::kChiSquared;
     int kmeans_iterations = 100;
     std::uint64_t seed = 1;
-    int threads = 1;                // 0 = every core
+    int threads = 1;  // 0 = every core
+    // hybrid (an addition to the paper, 1 = the paper): each spin image votes 1/m for each of
+    // its m nearest category-specific words, which smooths the sparse specific histograms.
+    int specific_neighbours = 1;
 
     // Throws InvalidArgument naming the field when a value cannot work.
     void Validate() const;
@@ -71,7 +74,7 @@ struct MethodParams {
 };
 
 class Method {
-public:
+  public:
     virtual ~Method() = default;
 
     virtual std::string_view name() const = 0;

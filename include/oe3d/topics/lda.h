@@ -115,6 +115,7 @@ class Lda {
 
     std::size_t IndexOf(DocumentId id) const;  // InvalidArgument when unknown
     void RecomputeCounts();
+    void GrowInverseTable();
     void SampleToken(std::int64_t token, std::size_t document);
     // `passes` sweeps over one document's tokens (a token with topic -1 is initialised).
     void SweepDocument(std::size_t document, int passes);
@@ -131,8 +132,9 @@ class Lda {
     std::vector<std::int32_t> doc_topic_;     // n[d][k]. Dim: (documents, padded_topics_)
     std::vector<std::int32_t> word_topic_;    // n[w][k]. Dim: (words, padded_topics_)
     std::vector<std::int32_t> topic_;         // n[k]. Dim: (padded_topics_)
-    std::vector<float> inv_topic_;  // 1 / (n[k] + V beta), 0 in padding. Dim: (padded_topics_)
-    std::vector<float> scratch_;    // the sampler's cumulative sums. Dim: (padded_topics_)
+    std::vector<float> inv_topic_;      // 1 / (n[k] + V beta), 0 in padding. Dim: (padded_topics_)
+    std::vector<float> inverse_table_;  // 1 / (c + V beta) for c = 0 .. tokens. Dim: (tokens + 1)
+    std::vector<float> scratch_;        // the sampler's cumulative sums. Dim: (padded_topics_)
     Rng rng_;
 };
 

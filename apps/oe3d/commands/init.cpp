@@ -1,0 +1,98 @@
+// oe3d init MEMORY --method M --pool DIR_OR_LIST [--<parameter> VALUE ...]: creates a memory.
+#include <cstdio>
+#include <map>
+
+#include "command.h"
+#include "memory_common.h"
+#include "oe3d/core/error.h"
+#include "oe3d/io/dataset.h"
+
+namespace oe3d::cli {
+namespace {
+
+std::string OptionName(std::string field) {
+    for (auto& c : field) c = c == '_' ? '-' : c;
+    return "--" + field;
+}
+
+struct InitOptions {
+    MemoryOptions common;
+    std::string pool;
+    std::map<std::string, std::string> fields;  // AgentParams field -> text given
+};
+
+int RunInit(const InitOptions& options) {
+    learning::AgentParams params;
+    for (const auto& [name, value] : options.fields) {
+        if (!value.empty()) params.Set(name, value);
+    }
+    params.Validate();
+    const bool needs_pool = representation::NeedsPool(params.method.method);
+    if (needs_pool && options.pool.empty()) {
+        throw InvalidArgument("init: method " + params.method.method +
+                              " needs --pool DIR_OR_LIST (the views its shared dictionary is "
+                              "learned from)");
+    }
+    if (std::filesystem::exists(options.common.memory)) {
+        throw InvalidInput(options.common.memory + ": already exists; refusing to overwrite it");
+    }
+    FeatureMatrix pool;
+    std::size_t pool_views = 0;
+    if (!options.pool.empty()) {
+        const io::Dataset dataset = std::filesystem::is_directory(options.pool)
+                                        ? io::LoadDataset(options.pool)
+                                        : io::LoadViewList(options.pool);
+        std::vector<std::string> paths;
+        for (const auto& view : dataset.views) paths.push_back(view.path.string());
+        const auto views = LoadViews(paths, params.features, params.method.threads);
+        Eigen::Index rows = 0;
+        for (const auto& view : views) rows += view.spin_images.rows();
+        pool.resize(rows, params.features.Bins());
+        Eigen::Index at = 0;
+        for (const auto& view : views) {
+            pool.middleRows(at, view.spin_images.rows()) = view.spin_images;
+            at += view.spin_images.rows();
+        }
+        pool_views = views.size();
+    }
+    memory::Memory memory = memory::Memory::Create(
+        options.common.memory, params, pool, options.pool.empty() ? std::string() : options.pool,
+        options.common.Timeout());
+    if (options.common.json) {
+        nlohmann::json params_json = nlohmann::json::object();
+        for (const auto& [name, value] : params.Fields()) params_json[name] = value;
+        PrintJson({{"memory", options.common.memory},
+                   {"method", params.method.method},
+                   {"pool_views", pool_views},
+                   {"pool_spin_images", pool.rows()},
+                   {"params", params_json}});
+    } else {
+        std::printf("created %s: method %s, pool of %zu views (%ld spin images)\n",
+                    options.common.memory.c_str(), params.method.method.c_str(), pool_views,
+                    static_cast<long>(pool.rows()));
+    }
+    return 0;
+}
+
+std::function<int()> SetupInit(CLI::App& app) {
+    auto options = std::make_shared<InitOptions>();
+    AddMemoryOptions(app, options->common);
+    app.add_option("--pool", options->pool,
+                   "Dataset folder or list file of the views the shared dictionary is learned "
+                   "from (not needed for race)");
+    // Every agent parameter is an option, with the paper's default.
+    for (const auto& [name, value] : learning::AgentParams{}.Fields()) {
+        auto* option = app.add_option(OptionName(name), options->fields[name],
+                                      "Agent parameter " + name + " (default " + value + ")");
+        option->type_name("VALUE");
+    }
+    SetExample(app,
+               "oe3d init kitchen.oe3d --method hybrid --pool restaurant20 --specific-words 70");
+    return [options] { return RunInit(*options); };
+}
+
+}  // namespace
+
+OE3D_COMMAND("init", "Create a new memory file with a method and its parameters", SetupInit);
+
+}  // namespace oe3d::cli

@@ -1,0 +1,66 @@
+// What the memory commands (init, teach, recognize, correct, categories, info, forget, rename,
+// update-topics) share: the MEMORY argument, --timeout and --json options, loading and
+// describing views, progress lines, and the JSON forms of results.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "oe3d/features/features.h"
+#include "oe3d/learning/agent.h"
+#include "oe3d/memory/memory.h"
+
+namespace oe3d::cli {
+
+// Options every memory command has.
+struct MemoryOptions {
+    std::string memory;     // the memory file
+    double timeout = 10.0;  // seconds to wait for the write lock
+    bool json = false;
+
+    std::chrono::milliseconds Timeout() const;
+};
+
+// Adds MEMORY (positional, required), --timeout and --json.
+void AddMemoryOptions(CLI::App& app, MemoryOptions& options, bool with_timeout = true);
+
+// Adds the "Example:" footer to a command's --help.
+void SetExample(CLI::App& app, const std::string& example);
+
+// Loads every view and runs the feature pipeline on it (in parallel over views), before anything
+// is written; a view that cannot be read or has too few points is an error naming its file.
+std::vector<features::ViewFeatures> LoadViews(const std::vector<std::string>& paths,
+                                              const features::FeatureParams& params, int threads);
+
+// A progress line on stderr ("label 12/40"), shown only when stderr is a terminal and the work
+// has lasted over a second; erased by Done().
+class Progress {
+  public:
+    Progress(std::string label, std::size_t total);
+    ~Progress();
+    void Step(std::size_t done);
+    void Done();
+
+  private:
+    std::string label_;
+    std::size_t total_;
+    std::chrono::steady_clock::time_point start_;
+    bool shown_ = false;
+    bool enabled_;
+};
+
+nlohmann::json ToJson(const learning::Recognition& recognition);
+nlohmann::json ToJson(const memory::TeachResult& result);
+
+// Prints `json` (one document, indented) to stdout.
+void PrintJson(const nlohmann::json& json);
+
+// "0.123456" style distance text for human-readable output.
+std::string DistanceText(double distance);
+
+}  // namespace oe3d::cli

@@ -1,0 +1,460 @@
+// `oe3d scene ...`: table-top scenes (Kasaei IROS 2019, section V-C).
+//
+//   oe3d scene segment SCENE --out DIR [--json] [--image OUT.png]
+//       one PCD per object (DIR/object_<i>.pcd) and a summary of each object
+//   oe3d scene recognize MEMORY SCENE [--json] [--image OUT.png] [--unknown-threshold T]
+//       every object's category (or unknown) and distance
+//   oe3d scene teach MEMORY SCENE --labels "0=mug,320x240=bowl" [--json] [--image OUT.png]
+//       teaches the named objects of the scene to the memory
+//   oe3d scene evaluate SCENE... [--json]
+//       segmentation quality against the scenes' labels (mOSD: label / 10 = object)
+//
+// Objects are numbered largest first, the same way by every sub-command (same parameters,
+// same seed), so the indices `segment` prints are the ones `teach --labels` takes.
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "oe3d/core/error.h"
+#include "oe3d/features/features.h"
+#include "oe3d/io/cloud_file.h"
+#include "oe3d/io/pcd.h"
+#include "oe3d/memory/memory.h"
+#include "oe3d/scene/evaluation.h"
+#include "oe3d/scene/recognition.h"
+#include "oe3d/scene/render.h"
+#include "oe3d/scene/segmentation.h"
+
+namespace oe3d::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Options {
+    std::string memory;
+    std::vector<std::string> scenes;
+    std::string out;
+    std::string image;
+    std::string labels;
+    std::string up;
+    bool json = false;
+    double unknown_threshold = 0.0;
+    double min_iou = 0.5;
+    int threads = 1;
+    scene::SegmentationParams segmentation;
+};
+
+void AddSegmentationOptions(CLI::App& app, Options& options) {
+    auto& p = options.segmentation;
+    app.add_option("--up", options.up,
+                   "Up axis 'x,y,z' in the cloud's frame (default: the camera's vertical)");
+    app.add_option("--max-plane-angle", p.max_plane_angle_deg,
+                   "Largest angle between the table's normal and the up axis, degrees")
+        ->capture_default_str();
+    app.add_option("--plane-distance", p.plane_distance, "Table inlier band, metres")
+        ->capture_default_str();
+    app.add_option("--min-height", p.min_height, "Object points start this high, metres")
+        ->capture_default_str();
+    app.add_option("--max-height", p.max_height, "Object points end this high, metres")
+        ->capture_default_str();
+    app.add_option("--cluster-tolerance", p.cluster_tolerance, "Clustering distance, metres")
+        ->capture_default_str();
+    app.add_option("--min-cluster-size", p.min_cluster_size, "Smallest object, points")
+        ->capture_default_str();
+    app.add_option("--max-cluster-size", p.max_cluster_size, "Largest object, points")
+        ->capture_default_str();
+    app.add_option("--seed", p.seed, "RANSAC seed")->capture_default_str();
+}
+
+void Prepare(Options& options) {
+    if (!options.up.empty()) {
+        std::vector<float> values;
+        std::stringstream stream(options.up);
+        std::string item;
+        while (std::getline(stream, item, ',')) {
+            try {
+                std::size_t used = 0;
+                values.push_back(std::stof(item, &used));
+                if (used != item.size()) throw std::invalid_argument(item);
+            } catch (const std::exception&) {
+                throw InvalidArgument("--up " + options.up + ": expected three numbers x,y,z");
+            }
+        }
+        if (values.size() != 3) {
+            throw InvalidArgument("--up " + options.up + ": expected three numbers x,y,z");
+        }
+        options.segmentation.up = Eigen::Vector3f(values[0], values[1], values[2]);
+        if (!options.segmentation.up.allFinite() || options.segmentation.up.norm() == 0.0f) {
+            throw InvalidArgument("--up " + options.up + ": must be a finite non-zero vector");
+        }
+    }
+    options.segmentation.Validate();
+    if (options.threads < 0 || options.threads > 1024) {
+        throw InvalidArgument("--threads " + std::to_string(options.threads) +
+                              ": must be in 0..1024");
+    }
+}
+
+struct LoadedScene {
+    std::string path;
+    io::PointCloud cloud;
+    scene::Segmentation segmentation;
+};
+
+LoadedScene Segment(const std::string& path, const Options& options) {
+    LoadedScene loaded{path, io::LoadCloud(path), {}};
+    try {
+        loaded.segmentation = scene::SegmentTableTop(loaded.cloud, options.segmentation);
+    } catch (const InvalidInput& error) {
+        throw InvalidInput(path + ": " + error.what());
+    }
+    return loaded;
+}
+
+json Vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+std::string BoxText(const std::optional<scene::ImageBox>& box) {
+    if (!box) return "-";
+    return std::to_string(box->col_min) + "," + std::to_string(box->row_min) + "-" +
+           std::to_string(box->col_max) + "," + std::to_string(box->row_max);
+}
+
+json ObjectJson(const scene::SegmentedObject& object, std::size_t index) {
+    json j = {{"index", index},
+              {"points", object.indices.size()},
+              {"centroid", Vec(object.centroid)},
+              {"size", Vec(object.max - object.min)},
+              {"height", object.height}};
+    if (object.box) {
+        j["box"] = {object.box->col_min, object.box->row_min, object.box->col_max,
+                    object.box->row_max};
+    } else {
+        j["box"] = nullptr;
+    }
+    return j;
+}
+
+json SceneJson(const LoadedScene& loaded) {
+    const auto& s = loaded.segmentation;
+    return {{"scene", loaded.path},
+            {"points", loaded.cloud.size()},
+            {"organized", loaded.cloud.organized()},
+            {"width", loaded.cloud.width},
+            {"height", loaded.cloud.height},
+            {"plane", {{"normal", Vec(s.plane.normal)}, {"d", s.plane.d}}},
+            {"table_points", s.table_indices.size()}};
+}
+
+void PrintSceneLine(const LoadedScene& loaded) {
+    const auto& s = loaded.segmentation;
+    std::printf("%s: %zu points%s, table n=(%.3f, %.3f, %.3f) d=%.3f (%zu points), %zu objects\n",
+                loaded.path.c_str(), loaded.cloud.size(),
+                loaded.cloud.organized() ? (", organized " + std::to_string(loaded.cloud.width) +
+                                            "x" + std::to_string(loaded.cloud.height))
+                                               .c_str()
+                                         : "",
+                s.plane.normal.x(), s.plane.normal.y(), s.plane.normal.z(), s.plane.d,
+                s.table_indices.size(), s.objects.size());
+}
+
+void PrintJson(const json& j) { std::printf("%s\n", j.dump(2).c_str()); }
+
+int RunSegment(Options& options) {
+    Prepare(options);
+    const LoadedScene loaded = Segment(options.scenes.at(0), options);
+    const fs::path out = options.out;
+    std::error_code error;
+    fs::create_directories(out, error);
+    if (error) throw IoError(out.string() + ": cannot create folder: " + error.message());
+    json objects = json::array();
+    const auto& segmentation = loaded.segmentation;
+    for (std::size_t o = 0; o < segmentation.objects.size(); ++o) {
+        const fs::path file = out / ("object_" + std::to_string(o) + ".pcd");
+        io::SavePcd(file, segmentation.objects[o].cloud);
+        json j = ObjectJson(segmentation.objects[o], o);
+        j["file"] = file.string();
+        objects.push_back(std::move(j));
+    }
+    if (!options.image.empty()) scene::RenderScene(loaded.cloud, segmentation, {}, options.image);
+    if (options.json) {
+        json j = SceneJson(loaded);
+        j["objects"] = std::move(objects);
+        PrintJson(j);
+        return 0;
+    }
+    PrintSceneLine(loaded);
+    std::printf("%-6s %7s %25s %22s %7s  %-17s %s\n", "object", "points", "centroid (m)",
+                "size (m)", "height", "image box", "file");
+    for (std::size_t o = 0; o < segmentation.objects.size(); ++o) {
+        const auto& object = segmentation.objects[o];
+        const Eigen::Vector3f size = object.max - object.min;
+        std::printf("%-6zu %7zu %8.3f %8.3f %8.3f %6.3f %6.3f %6.3f %7.3f  %-17s %s\n", o,
+                    object.indices.size(), object.centroid.x(), object.centroid.y(),
+                    object.centroid.z(), size.x(), size.y(), size.z(), object.height,
+                    BoxText(object.box).c_str(), objects[o]["file"].get<std::string>().c_str());
+    }
+    return 0;
+}
+
+int RunRecognize(Options& options) {
+    Prepare(options);
+    auto memory = memory::Memory::Open(options.memory, memory::Mode::kRead);
+    const LoadedScene loaded = Segment(options.scenes.at(0), options);
+    const auto& segmentation = loaded.segmentation;
+    const auto views =
+        scene::ObjectFeatures(segmentation, memory.params().features, options.threads);
+    const learning::Agent& agent = memory.agent();
+    const scene::UnknownRule rule(agent, options.unknown_threshold);
+    json objects = json::array();
+    std::vector<scene::ObjectLabel> labels;
+    for (std::size_t o = 0; o < segmentation.objects.size(); ++o) {
+        learning::Recognition recognition;
+        if (views[o].keypoints.rows() > 0) recognition = rule.Apply(memory.Recognize(views[o]));
+        json j = ObjectJson(segmentation.objects[o], o);
+        j["category"] = recognition.category;
+        j["distance"] = recognition.ranking.empty() ? json(nullptr) : json(recognition.distance);
+        if (rule.threshold() > 0.0) j["normalised_distance"] = rule.Normalised(recognition);
+        if (!recognition.ranking.empty()) j["nearest"] = recognition.ranking.front().category;
+        objects.push_back(std::move(j));
+        char text[160];
+        if (recognition.ranking.empty()) {
+            std::snprintf(text, sizeof text, "%zu %s", o, recognition.category.c_str());
+        } else {
+            std::snprintf(text, sizeof text, "%zu %s %.3f", o, recognition.category.c_str(),
+                          recognition.distance);
+        }
+        labels.push_back({text, recognition.category == learning::kUnknown});
+    }
+    if (!options.image.empty()) {
+        scene::RenderScene(loaded.cloud, segmentation, labels, options.image);
+    }
+    if (options.json) {
+        json j = SceneJson(loaded);
+        j["memory"] = options.memory;
+        j["unknown_threshold"] =
+            rule.threshold() > 0.0 ? rule.threshold() : agent.params().unknown_threshold;
+        j["objects"] = std::move(objects);
+        PrintJson(j);
+        return 0;
+    }
+    PrintSceneLine(loaded);
+    std::printf("%-6s %-16s %9s %10s %-16s %7s  %s\n", "object", "category", "distance",
+                "normalised", "nearest", "points", "image box");
+    for (const auto& j : objects) {
+        const std::string distance =
+            j["distance"].is_null() ? "-" : std::to_string(j["distance"].get<double>());
+        const std::string normalised = j.contains("normalised_distance")
+                                           ? std::to_string(j["normalised_distance"].get<double>())
+                                           : "-";
+        const std::optional<scene::ImageBox> box =
+            segmentation.objects[j["index"].get<std::size_t>()].box;
+        std::printf("%-6zu %-16s %9.9s %10.10s %-16s %7zu  %s\n", j["index"].get<std::size_t>(),
+                    j["category"].get<std::string>().c_str(), distance.c_str(), normalised.c_str(),
+                    j.value("nearest", std::string("-")).c_str(), j["points"].get<std::size_t>(),
+                    BoxText(box).c_str());
+    }
+    return 0;
+}
+
+int RunTeach(Options& options) {
+    Prepare(options);
+    const LoadedScene loaded = Segment(options.scenes.at(0), options);
+    const auto& segmentation = loaded.segmentation;
+    const auto named = scene::ResolveLabels(options.labels, segmentation);
+    auto memory = memory::Memory::Open(options.memory, memory::Mode::kWrite);
+    const auto views =
+        scene::ObjectFeatures(segmentation, memory.params().features, options.threads);
+    // One Teach per category, the objects in index order.
+    std::map<std::string, std::vector<int>> by_category;
+    for (const auto& [object, category] : named) {
+        if (views[static_cast<std::size_t>(object)].keypoints.rows() == 0) {
+            throw InvalidInput(loaded.path + ": object " + std::to_string(object) +
+                               " has too few points to teach");
+        }
+        by_category[category].push_back(object);
+    }
+    json taught = json::array();
+    for (const auto& [category, objects] : by_category) {
+        std::vector<features::ViewFeatures> category_views;
+        std::vector<std::string> sources;
+        for (int o : objects) {
+            category_views.push_back(views[static_cast<std::size_t>(o)]);
+            sources.push_back(loaded.path + "#" + std::to_string(o));
+        }
+        const auto result = memory.Teach(category, category_views, sources);
+        taught.push_back({{"category", category},
+                          {"objects", objects},
+                          {"created", result.created},
+                          {"instances", result.category_instances}});
+    }
+    if (!options.image.empty()) {
+        std::vector<scene::ObjectLabel> labels;
+        for (std::size_t o = 0; o < segmentation.objects.size(); ++o) {
+            const auto it = named.find(static_cast<int>(o));
+            labels.push_back(it == named.end()
+                                 ? scene::ObjectLabel{std::to_string(o), true}
+                                 : scene::ObjectLabel{std::to_string(o) + " " + it->second, false});
+        }
+        scene::RenderScene(loaded.cloud, segmentation, labels, options.image);
+    }
+    if (options.json) {
+        json j = SceneJson(loaded);
+        j["memory"] = options.memory;
+        j["taught"] = std::move(taught);
+        json objects = json::array();
+        for (std::size_t o = 0; o < segmentation.objects.size(); ++o) {
+            objects.push_back(ObjectJson(segmentation.objects[o], o));
+        }
+        j["objects"] = std::move(objects);
+        PrintJson(j);
+        return 0;
+    }
+    PrintSceneLine(loaded);
+    for (const auto& t : taught) {
+        std::string list;
+        for (int o : t["objects"]) list += (list.empty() ? "" : ",") + std::to_string(o);
+        std::printf("taught object%s %s as %s (%s category, %d instances)\n",
+                    t["objects"].size() > 1 ? "s" : "", list.c_str(),
+                    t["category"].get<std::string>().c_str(),
+                    t["created"].get<bool>() ? "new" : "existing", t["instances"].get<int>());
+    }
+    return 0;
+}
+
+int RunEvaluate(Options& options) {
+    Prepare(options);
+    if (!(options.min_iou > 0.0 && options.min_iou <= 1.0)) {
+        throw InvalidArgument("--min-iou must be in (0, 1]");
+    }
+    json rows = json::array();
+    int labelled = 0, recovered = 0, segmented = 0, matched = 0;
+    if (!options.json) {
+        std::printf("%-28s %8s %9s %9s %10s %7s\n", "scene", "objects", "segments", "IoU>=min",
+                    "precision", "recall");
+    }
+    for (const auto& path : options.scenes) {
+        const LoadedScene loaded = Segment(path, options);
+        scene::SegmentationScore score;
+        try {
+            score = scene::ScoreSegmentation(loaded.cloud, loaded.segmentation, options.min_iou);
+        } catch (const InvalidInput& error) {
+            throw InvalidInput(path + ": " + error.what());
+        }
+        labelled += score.labelled;
+        recovered += score.recovered;
+        segmented += score.segmented;
+        matched += score.matched;
+        json ious = json::array();
+        for (const auto& object : score.objects) {
+            ious.push_back({{"object", object.object},
+                            {"points", object.points},
+                            {"segment", object.segment},
+                            {"iou", object.iou}});
+        }
+        rows.push_back({{"scene", path},
+                        {"objects", score.labelled},
+                        {"segments", score.segmented},
+                        {"recovered", score.recovered},
+                        {"precision", score.precision},
+                        {"recall", score.recall},
+                        {"labelled_objects", std::move(ious)}});
+        if (!options.json) {
+            std::printf("%-28s %8d %9d %9d %10.2f %7.2f\n", fs::path(path).filename().c_str(),
+                        score.labelled, score.segmented, score.recovered, score.precision,
+                        score.recall);
+        }
+    }
+    const double precision = segmented > 0 ? static_cast<double>(matched) / segmented : 1.0;
+    const double recall = labelled > 0 ? static_cast<double>(recovered) / labelled : 1.0;
+    if (options.json) {
+        PrintJson({{"min_iou", options.min_iou},
+                   {"scenes", std::move(rows)},
+                   {"total",
+                    {{"objects", labelled},
+                     {"segments", segmented},
+                     {"recovered", recovered},
+                     {"precision", precision},
+                     {"recall", recall}}}});
+    } else {
+        std::printf("%-28s %8d %9d %9d %10.2f %7.2f\n", "all", labelled, segmented, recovered,
+                    precision, recall);
+    }
+    return 0;
+}
+
+std::function<int()> Setup(CLI::App& app) {
+    auto options = std::make_shared<Options>();
+    app.require_subcommand(1);
+
+    CLI::App* segment = app.add_subcommand("segment", "One PCD per object of a table-top scene");
+    segment->add_option("SCENE", options->scenes, "Scene point cloud (.pcd or .ply)")
+        ->required()
+        ->expected(1);
+    segment->add_option("--out", options->out, "Folder for object_<i>.pcd")->required();
+    segment->add_flag("--json", options->json, "Summary as JSON");
+    segment->add_option("--image", options->image, "PNG of the scene with the objects outlined");
+    AddSegmentationOptions(*segment, *options);
+
+    CLI::App* recognize =
+        app.add_subcommand("recognize", "The category (or unknown) of every object of a scene");
+    recognize->add_option("MEMORY", options->memory, "Memory file")->required();
+    recognize->add_option("SCENE", options->scenes, "Scene point cloud")->required()->expected(1);
+    recognize->add_flag("--json", options->json, "Results as JSON");
+    recognize->add_option("--image", options->image, "PNG with each object outlined and named");
+    recognize
+        ->add_option("--unknown-threshold", options->unknown_threshold,
+                     "Answer unknown when the distance over the category's spread "
+                     "exceeds this (0 = the memory's own setting)")
+        ->capture_default_str();
+    recognize->add_option("--threads", options->threads, "Threads (0 = all cores)")
+        ->capture_default_str();
+    AddSegmentationOptions(*recognize, *options);
+
+    CLI::App* teach = app.add_subcommand("teach", "Teach the named objects of a scene");
+    teach->add_option("MEMORY", options->memory, "Memory file")->required();
+    teach->add_option("SCENE", options->scenes, "Scene point cloud")->required()->expected(1);
+    teach
+        ->add_option("--labels", options->labels,
+                     "Objects to teach: INDEX=CATEGORY or COLxROW=CATEGORY, comma-separated")
+        ->required();
+    teach->add_flag("--json", options->json, "Results as JSON");
+    teach->add_option("--image", options->image, "PNG with the taught objects named");
+    teach->add_option("--threads", options->threads, "Threads (0 = all cores)")
+        ->capture_default_str();
+    AddSegmentationOptions(*teach, *options);
+
+    CLI::App* evaluate = app.add_subcommand(
+        "evaluate", "Segmentation precision and recall against labelled scenes (mOSD)");
+    evaluate->add_option("SCENE", options->scenes, "Labelled scenes")->required();
+    evaluate->add_flag("--json", options->json, "Results as JSON");
+    evaluate->add_option("--min-iou", options->min_iou, "IoU for an object to count as found")
+        ->capture_default_str();
+    AddSegmentationOptions(*evaluate, *options);
+
+    return [options, segment, recognize, teach, evaluate]() {
+        if (segment->parsed()) return RunSegment(*options);
+        if (recognize->parsed()) return RunRecognize(*options);
+        if (teach->parsed()) return RunTeach(*options);
+        if (evaluate->parsed()) return RunEvaluate(*options);
+        return 2;
+    };
+}
+
+}  // namespace
+
+OE3D_COMMAND("scene", "Table-top scenes: segment, recognize and teach objects (paper section V-C)",
+             Setup);
+
+}  // namespace oe3d::cli

@@ -1,0 +1,60 @@
+// Recognizing and teaching the objects of a segmented scene (Kasaei IROS 2019, section V-C:
+// the system starts knowing nothing and answers Unknown; a person teaches categories with the
+// objects of one scene; objects in scenes seen from other viewpoints are then recognized).
+//
+// Unknown objects: an answer is rejected when its object-category distance divided by the
+// category's spread (the mean distance of its instances to their nearest other instance, as
+// learning::Agent and RACE normalise it) exceeds a threshold. The agent does this when its
+// AgentParams::unknown_threshold is set; UnknownRule applies another threshold to an agent
+// created without one, with the same spreads.
+//
+// Threading: pure functions; UnknownRule is immutable after construction.
+#pragma once
+
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "oe3d/features/features.h"
+#include "oe3d/learning/agent.h"
+#include "oe3d/scene/segmentation.h"
+
+namespace oe3d::scene {
+
+// The features of every segmented object (objects[i] -> result[i]), computed in parallel over
+// the objects with one thread each, so the result does not depend on `threads`. Objects too
+// small for the pipeline get empty features (no keypoints).
+std::vector<features::ViewFeatures> ObjectFeatures(const Segmentation& segmentation,
+                                                   const features::FeatureParams& params,
+                                                   int threads);
+
+class UnknownRule {
+  public:
+    // The spreads of every category of `agent` (shape distances: agents with colour_weight
+    // > 0 are InvalidArgument, their distances having another scale). threshold 0 = off.
+    UnknownRule(const learning::Agent& agent, double threshold);
+
+    // The nearest category's distance over its spread (a single-instance category takes the
+    // mean spread of the others); 0 when nothing is known or no spread exists.
+    double Normalised(const learning::Recognition& recognition) const;
+    // `recognition` with its category set to learning::kUnknown when rejected.
+    learning::Recognition Apply(learning::Recognition recognition) const;
+
+    double threshold() const { return threshold_; }
+    const std::map<std::string, double>& spreads() const { return spreads_; }
+
+  private:
+    double threshold_ = 0.0;
+    std::map<std::string, double> spreads_;
+    double mean_spread_ = 0.0;
+};
+
+// A teacher's labels for the objects of a scene: "0=mug,2=bowl" (object indices) or
+// "320x240=mug" (the object whose image box contains that pixel, the smallest such box, else
+// the box nearest to it; organized scenes only), mixed freely. Returns object index ->
+// category. InvalidArgument for malformed text, an index out of range, a pixel position in
+// an unorganized scene, or one object given two names.
+std::map<int, std::string> ResolveLabels(std::string_view text, const Segmentation& segmentation);
+
+}  // namespace oe3d::scene

@@ -1,0 +1,70 @@
+// Replays the inputs the fuzzers (fuzz/, scripts/fuzz) found crashing, kept in
+// tests/io/regressions/<format>/, and the fuzzers' seed corpus: each must load or throw an
+// oe3d::Error, and a loaded cloud must keep the PointCloud data contract.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "oe3d/core/error.h"
+#include "oe3d/io/pcd.h"
+#include "oe3d/io/ply.h"
+
+namespace oe3d::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::uint8_t> ReadAll(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void ExpectContract(const PointCloud& cloud) {
+    for (const std::size_t n : {cloud.colours.size(), cloud.normals.size(), cloud.labels.size(),
+                                cloud.image_coords.size()}) {
+        EXPECT_TRUE(n == 0 || n == cloud.size());
+    }
+    if (cloud.organized()) {
+        EXPECT_EQ(cloud.pixel.size(), cloud.size());
+    }
+    for (const auto& point : cloud.points) EXPECT_TRUE(point.allFinite());
+}
+
+// Returns how many files were replayed; `must_load` for the seed corpus.
+int Replay(const fs::path& folder, bool pcd, bool must_load) {
+    int files = 0;
+    if (!fs::is_directory(folder)) return 0;
+    for (const auto& entry : fs::directory_iterator(folder)) {
+        if (!entry.is_regular_file()) continue;
+        SCOPED_TRACE(entry.path().string());
+        const auto bytes = ReadAll(entry.path());
+        ++files;
+        try {
+            ExpectContract(pcd ? ParsePcd(bytes, entry.path().string())
+                               : ParsePly(bytes, entry.path().string()));
+        } catch (const Error& error) {
+            if (must_load) ADD_FAILURE() << error.what();
+            EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos);
+        }
+    }
+    return files;
+}
+
+TEST(FuzzRegressions, CrashInputsNowLoadOrFailCleanly) {
+    const fs::path dir = OE3D_IO_REGRESSIONS_DIR;
+    EXPECT_GE(Replay(dir / "pcd", true, false), 2);
+    EXPECT_GE(Replay(dir / "ply", false, false), 1);
+}
+
+TEST(FuzzRegressions, SeedCorpusLoads) {
+    const fs::path dir = OE3D_IO_FUZZ_CORPUS_DIR;
+    EXPECT_GE(Replay(dir / "pcd", true, true), 6);
+    EXPECT_GE(Replay(dir / "ply", false, true), 3);
+}
+
+}  // namespace
+}  // namespace oe3d::io
