@@ -143,11 +143,33 @@ FeatureMatrix KMeansPlusPlus(const FeatureMatrix& data, const FeatureMatrix& exi
     }
     FeatureMatrix chosen(count, data.cols());
     if (count == 0) return chosen;
-    // min_d2[i] = squared distance of row i to the nearest centre so far (float, vectorised).
+    // min_d2[i] = squared distance (float) of row i to its nearest centre so far, owner[i].
+    // A new centre c cannot be nearer to row i than its owner o when d(c, o) >= 2 d(i, o)
+    // (triangle inequality), so such rows are skipped without being read (Elkan 2003's bound,
+    // with a margin of 1e-4 for rounding): the result is that of the full scan, much faster
+    // once the centres spread out.
     Eigen::VectorXf min_d2 = Eigen::VectorXf::Constant(n, std::numeric_limits<float>::infinity());
+    std::vector<int> owner(static_cast<std::size_t>(n), -1);
+    std::vector<Eigen::RowVectorXf> centres;  // every centre so far, existing first
+    std::vector<float> centre_d2;
     auto absorb = [&](const auto& centre) {
-        const Eigen::VectorXf d2 = (data.rowwise() - centre).rowwise().squaredNorm();
-        for (Eigen::Index i = 0; i < n; ++i) min_d2[i] = std::min(min_d2[i], d2[i]);
+        const int index = static_cast<int>(centres.size());
+        centre_d2.resize(centres.size());
+        for (std::size_t j = 0; j < centres.size(); ++j) {
+            centre_d2[j] = (centres[j] - centre).squaredNorm();
+        }
+        centres.emplace_back(centre);
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const int o = owner[static_cast<std::size_t>(i)];
+            if (o >= 0 && 4.0f * min_d2[i] * 1.0001f < centre_d2[static_cast<std::size_t>(o)]) {
+                continue;
+            }
+            const float d2 = (data.row(i) - centre).squaredNorm();
+            if (d2 < min_d2[i]) {
+                min_d2[i] = d2;
+                owner[static_cast<std::size_t>(i)] = index;
+            }
+        }
     };
     for (Eigen::Index e = 0; e < existing.rows(); ++e) absorb(existing.row(e));
     for (int c = 0; c < count; ++c) {

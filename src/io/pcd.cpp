@@ -329,6 +329,14 @@ void Reader::ReadRecords(PointCloud& cloud, const std::vector<const std::uint8_t
         const Field& field = fields[static_cast<std::size_t>(f)];
         return ValueAt(at(f, i), field.type, field.size);
     };
+    // n_ was checked against the bytes present, so reserving it is bounded by the file size.
+    const auto n = static_cast<std::size_t>(n_);
+    cloud.points.reserve(n);
+    if (rgb_ >= 0) cloud.colours.reserve(n);
+    if (nx_ >= 0) cloud.normals.reserve(n);
+    if (label_ >= 0) cloud.labels.reserve(n);
+    if (imx_ >= 0) cloud.image_coords.reserve(n);
+    if (cloud.organized()) cloud.pixel.reserve(n);
     for (std::uint64_t i = 0; i < n_; ++i) {
         const Eigen::Vector3f p(static_cast<float>(value(x_, i)), static_cast<float>(value(y_, i)),
                                 static_cast<float>(value(z_, i)));
@@ -489,6 +497,16 @@ void Reader::ReadAscii(PointCloud& cloud) {
             if (f < 0) continue;
             const Field& field = header_.fields[static_cast<std::size_t>(f)];
             const std::string_view token = tokens[field.token];
+            if (f == rgb_ && field.type == 'F') {
+                // Some writers put the packed colour of a float rgb field as an integer
+                // ("4278850590"); a packed float is never an integer other than 0.
+                if (const auto packed = detail::ParseUnsigned(token);
+                    packed && *packed <= std::numeric_limits<std::uint32_t>::max()) {
+                    const auto bits = static_cast<std::uint32_t>(*packed);
+                    std::memcpy(record + field.offset, &bits, 4);
+                    continue;
+                }
+            }
             if (!EncodeAscii(token, field, record + field.offset)) {
                 Fail("DATA ascii line " + std::to_string(line_number) + ": '" +
                      detail::Printable(token) + "' is not a valid " + field.name + " value");

@@ -12,6 +12,9 @@ gtest_discover_tests(oe3d_features_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
 if(OE3D_WITH_PCL_TESTS)
+  # Debian's PCL io pulls in VTK, whose targets link MPI::MPI_C: find MPI (a C package) first.
+  enable_language(C)
+  find_package(MPI COMPONENTS C)
   find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters kdtree search)
   add_executable(oe3d_features_pcl_tests ${CMAKE_CURRENT_SOURCE_DIR}/pcl/pcl_oracle_test.cpp)
   target_include_directories(oe3d_features_pcl_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

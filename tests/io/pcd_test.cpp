@@ -299,6 +299,13 @@ TEST(Pcd, AsciiPackedFloatRgbKeepsItsBits) {
     ASSERT_EQ(cloud.size(), 1u);
     EXPECT_EQ(cloud.colours[0], (std::array<std::uint8_t, 3>{49, 30, 23}));
     EXPECT_EQ(cloud.points[0].x(), -0.0077637597f);
+    // The packed value as integer text, under TYPE F (older writers) and TYPE U (PCL 1.13).
+    for (const char* type : {"F", "U"}) {
+        const PointCloud integer =
+            Parse(std::string("FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F ") + type +
+                  "\nWIDTH 1\nDATA ascii\n1 2 3 4278850590\n");
+        EXPECT_EQ(integer.colours[0], (std::array<std::uint8_t, 3>{10, 20, 30})) << type;
+    }
 }
 
 // --- Bad input -------------------------------------------------------------------------------

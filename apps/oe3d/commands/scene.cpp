@@ -27,8 +27,10 @@
 
 #include "command.h"
 #include "oe3d/core/error.h"
+#include "oe3d/core/parallel.h"
 #include "oe3d/features/features.h"
 #include "oe3d/io/cloud_file.h"
+#include "oe3d/io/dataset.h"
 #include "oe3d/io/pcd.h"
 #include "oe3d/memory/memory.h"
 #include "oe3d/scene/evaluation.h"
@@ -53,6 +55,10 @@ struct Options {
     double unknown_threshold = 0.0;
     double min_iou = 0.5;
     int threads = 1;
+    bool create = false;
+    std::string method;
+    std::vector<std::string> settings;
+    std::string pool;
     scene::SegmentationParams segmentation;
 };
 
@@ -268,14 +274,82 @@ int RunRecognize(Options& options) {
     return 0;
 }
 
+// Stacks the spin images of `views` into one pool matrix. Dim: (spin images, bins).
+FeatureMatrix StackSpinImages(const std::vector<features::ViewFeatures>& views) {
+    Eigen::Index rows = 0;
+    Eigen::Index cols = 0;
+    for (const auto& view : views) {
+        rows += view.spin_images.rows();
+        if (view.spin_images.rows() > 0) cols = view.spin_images.cols();
+    }
+    FeatureMatrix pool(rows, cols);
+    Eigen::Index row = 0;
+    for (const auto& view : views) {
+        if (view.spin_images.rows() == 0) continue;
+        pool.middleRows(row, view.spin_images.rows()) = view.spin_images;
+        row += view.spin_images.rows();
+    }
+    return pool;
+}
+
+// The parameters of a new memory for `teach --create`: the agent's defaults, --method and
+// --set NAME=VALUE.
+learning::AgentParams CreateParams(const Options& options) {
+    learning::AgentParams params;
+    if (!options.method.empty()) params.method.method = options.method;
+    for (const auto& setting : options.settings) {
+        const auto equals = setting.find('=');
+        if (equals == std::string::npos) {
+            throw InvalidArgument("--set " + setting + ": expected NAME=VALUE");
+        }
+        params.Set(setting.substr(0, equals), setting.substr(equals + 1));
+    }
+    params.Validate();
+    return params;
+}
+
+// The shared dictionary's pool: the views of --pool (a dataset folder or a view list), else
+// every object of the teaching scene (the system starts knowing nothing).
+FeatureMatrix CreatePool(const Options& options, const learning::AgentParams& params,
+                         const std::vector<features::ViewFeatures>& scene_views) {
+    if (options.pool.empty()) return StackSpinImages(scene_views);
+    const io::Dataset dataset = fs::is_directory(options.pool) ? io::LoadDataset(options.pool)
+                                                               : io::LoadViewList(options.pool);
+    std::vector<features::ViewFeatures> views(dataset.views.size());
+    features::FeatureParams one = params.features;
+    one.threads = 1;
+    ParallelForDynamic(views.size(), options.threads, [&](std::size_t v) {
+        try {
+            views[v] = features::ExtractFeatures(io::LoadCloud(dataset.views[v].path), one);
+        } catch (const InvalidInput& error) {
+            throw InvalidInput(dataset.views[v].path.string() + ": " + error.what());
+        }
+    });
+    return StackSpinImages(views);
+}
+
 int RunTeach(Options& options) {
     Prepare(options);
+    if (!options.create &&
+        (!options.method.empty() || !options.settings.empty() || !options.pool.empty())) {
+        throw InvalidArgument("--method, --set and --pool need --create");
+    }
     const LoadedScene loaded = Segment(options.scenes.at(0), options);
     const auto& segmentation = loaded.segmentation;
     const auto named = scene::ResolveLabels(options.labels, segmentation);
-    auto memory = memory::Memory::Open(options.memory, memory::Mode::kWrite);
-    const auto views =
-        scene::ObjectFeatures(segmentation, memory.params().features, options.threads);
+    std::optional<memory::Memory> memory;
+    std::vector<features::ViewFeatures> views;
+    if (options.create && !fs::exists(options.memory)) {
+        const learning::AgentParams params = CreateParams(options);
+        views = scene::ObjectFeatures(segmentation, params.features, options.threads);
+        const std::string source =
+            options.pool.empty() ? options.scenes.at(0) + " (its objects)" : options.pool;
+        memory.emplace(memory::Memory::Create(options.memory, params,
+                                              CreatePool(options, params, views), source));
+    } else {
+        memory.emplace(memory::Memory::Open(options.memory, memory::Mode::kWrite));
+        views = scene::ObjectFeatures(segmentation, memory->params().features, options.threads);
+    }
     // One Teach per category, the objects in index order.
     std::map<std::string, std::vector<int>> by_category;
     for (const auto& [object, category] : named) {
@@ -293,7 +367,7 @@ int RunTeach(Options& options) {
             category_views.push_back(views[static_cast<std::size_t>(o)]);
             sources.push_back(loaded.path + "#" + std::to_string(o));
         }
-        const auto result = memory.Teach(category, category_views, sources);
+        const auto result = memory->Teach(category, category_views, sources);
         taught.push_back({{"category", category},
                           {"objects", objects},
                           {"created", result.created},
@@ -429,6 +503,14 @@ std::function<int()> Setup(CLI::App& app) {
         ->add_option("--labels", options->labels,
                      "Objects to teach: INDEX=CATEGORY or COLxROW=CATEGORY, comma-separated")
         ->required();
+    teach->add_flag("--create", options->create,
+                    "Create the memory when it does not exist (an empty agent)");
+    teach->add_option("--method", options->method, "With --create: the method (default hybrid)");
+    teach->add_option("--set", options->settings,
+                      "With --create: an agent parameter NAME=VALUE (repeatable)");
+    teach->add_option("--pool", options->pool,
+                      "With --create: dataset folder or view list for the shared dictionary "
+                      "(default: the scene's objects)");
     teach->add_flag("--json", options->json, "Results as JSON");
     teach->add_option("--image", options->image, "PNG with the taught objects named");
     teach->add_option("--threads", options->threads, "Threads (0 = all cores)")

@@ -38,9 +38,10 @@ struct IncrementalKMeansParams {
     int max_iterations = 100;  // Lloyd iterations per (re)clustering
     double tolerance = 1e-4;   // as KMeansParams::tolerance
     // kRecluster: fresh k-means++ runs also tried at each re-clustering; the lowest objective
-    // wins (ties: the warm start). A warm start alone stays in the local optimum of the first
-    // views when later views show new parts of the feature space; 0 = warm start only.
-    int restarts = 1;
+    // wins (ties: the warm start). A warm start alone can stay in the local optimum of the
+    // first views when later views show new parts of the feature space (see the tests);
+    // 0 = warm start only, as the paper describes (the default).
+    int restarts = 0;
     std::uint64_t seed = 1;
     int threads = 1;  // assignment step; 0 = every core; results do not depend on it
 

@@ -145,5 +145,28 @@ TEST(PcdAgainstPcl, FilesWeWriteReadTheSameInPcl) {
     }
 }
 
+TEST(PcdAgainstPcl, FilesPclWritesReadTheSameInOurs) {
+    const auto source = OE3D_DATA_OR_SKIP("fixtures/scenes/mosd_test43.pcd");
+    pcl::PCLPointCloud2 blob;
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    ASSERT_EQ(pcl::io::loadPCDFile(source.string(), blob, origin, orientation), 0);
+    testing::TempDir dir;
+    pcl::PCDWriter writer;
+    ASSERT_EQ(writer.writeASCII((dir / "a.pcd").string(), blob, origin, orientation), 0);
+    ASSERT_EQ(writer.writeBinary((dir / "b.pcd").string(), blob, origin, orientation), 0);
+    ASSERT_EQ(writer.writeBinaryCompressed((dir / "c.pcd").string(), blob, origin, orientation), 0);
+    const PointCloud original = LoadPcd(source);
+    for (const char* name : {"a.pcd", "b.pcd", "c.pcd"}) {
+        ExpectSameAsPcl(dir / name);
+        const PointCloud copy = LoadPcd(dir / name);
+        EXPECT_EQ(copy.labels, original.labels) << name;
+        EXPECT_EQ(copy.colours, original.colours) << name;
+    }
+    // Binary and compressed copies are exact; ascii keeps PCL's printed precision only.
+    EXPECT_EQ(LoadPcd(dir / "b.pcd").points, original.points);
+    EXPECT_EQ(LoadPcd(dir / "c.pcd").points, original.points);
+}
+
 }  // namespace
 }  // namespace oe3d::io

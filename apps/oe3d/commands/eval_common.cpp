@@ -1,0 +1,87 @@
+#include "eval_common.h"
+
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+
+#include "command.h"
+#include "oe3d/core/error.h"
+#include "oe3d/evaluation/dataset_views.h"
+#include "oe3d/io/dataset.h"
+#include "oe3d/representation/method.h"
+
+namespace oe3d::cli {
+
+void AgentOptions::Add(CLI::App& app) {
+    const learning::AgentParams defaults;
+    for (const auto& [name, value] : defaults.Fields()) {
+        if (name == "method" || name == "threads") continue;
+        std::string flag = name == "seed" ? "method-seed" : name;
+        for (auto& ch : flag) ch = ch == '_' ? '-' : ch;
+        const std::string field = name;
+        app.add_option_function<std::string>(
+               "--" + flag, [this, field](const std::string& text) { values_[field] = text; },
+               "agent parameter " + field + " (default " + value + ")")
+            ->group("Agent parameters");
+    }
+}
+
+learning::AgentParams AgentOptions::Params() const {
+    learning::AgentParams params;
+    for (const auto& [name, value] : values_) params.Set(name, value);
+    return params;
+}
+
+void CacheOptions::Add(CLI::App& app) {
+    app.add_option("--cache", dir, "feature cache folder (default $XDG_CACHE_HOME/oe3d/features)");
+    app.add_flag("--no-cache", off, "compute every view's features, cache nothing");
+}
+
+std::filesystem::path CacheOptions::Resolve() const {
+    if (off) return {};
+    if (!dir.empty()) return dir;
+    return evaluation::DefaultCacheDir();
+}
+
+EvaluationData LoadEvaluationData(const std::filesystem::path& root,
+                                  const features::FeatureParams& params,
+                                  const std::filesystem::path& cache_dir, int threads) {
+    const auto start = std::chrono::steady_clock::now();
+    EvaluationData data;
+    data.root = root;
+    data.set = evaluation::FromDataset(io::LoadDataset(root));
+    Progress("features of " + std::to_string(data.set.size()) + " views of " + root.string());
+    data.features = evaluation::LoadFeatures(data.set.files, params, cache_dir, threads,
+                                             evaluation::PipelineFeatures(params), &data.cache);
+    data.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return data;
+}
+
+std::vector<std::string> ParseMethods(const std::string& single, const std::string& list) {
+    std::vector<std::string> methods;
+    if (!list.empty()) {
+        std::stringstream in(list);
+        std::string name;
+        while (std::getline(in, name, ',')) {
+            if (!name.empty()) methods.push_back(name);
+        }
+    } else {
+        methods.push_back(single);
+    }
+    const auto known = representation::MethodNames();
+    for (const auto& m : methods) {
+        if (std::find(known.begin(), known.end(), m) == known.end()) {
+            throw InvalidArgument("--method: unknown method '" + m +
+                                  "' (bow, lda, local-lda, generic, hybrid, race)");
+        }
+    }
+    if (methods.empty()) throw InvalidArgument("--methods: no method named");
+    return methods;
+}
+
+void Progress(const std::string& line) {
+    if (StderrIsTerminal()) std::fprintf(stderr, "oe3d: %s\n", line.c_str());
+}
+
+}  // namespace oe3d::cli

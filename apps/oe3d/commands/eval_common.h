@@ -1,0 +1,58 @@
+// Shared by the evaluation commands (evaluate, sweep): agent options, dataset and features.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "oe3d/evaluation/feature_cache.h"
+#include "oe3d/evaluation/labelled_set.h"
+#include "oe3d/learning/agent.h"
+
+namespace oe3d::cli {
+
+// One --<name-with-dashes> option per AgentParams field (from AgentParams::Fields), except
+// method (--method), threads (the commands' --threads) and seed (--method-seed).
+class AgentOptions {
+public:
+    void Add(CLI::App& app);
+    // Defaults with every option given on the command line applied (InvalidArgument if bad).
+    learning::AgentParams Params() const;
+
+private:
+    std::map<std::string, std::string> values_;  // field name -> text given
+};
+
+struct CacheOptions {
+    std::string dir;  // empty = DefaultCacheDir()
+    bool off = false;
+    void Add(CLI::App& app);
+    std::filesystem::path Resolve() const;  // empty path = no cache
+};
+
+// A dataset with its views' features.
+struct EvaluationData {
+    std::filesystem::path root;
+    evaluation::LabelledSet set;
+    std::vector<features::ViewFeatures> features;
+    evaluation::CacheStats cache;
+    double seconds = 0.0;
+};
+
+// Lists the dataset (io::LoadDataset) and loads every view's features through the cache.
+EvaluationData LoadEvaluationData(const std::filesystem::path& root,
+                                  const features::FeatureParams& params,
+                                  const std::filesystem::path& cache_dir, int threads);
+
+// "a,b,c" -> {"a", "b", "c"}; every name must be a known method (InvalidArgument).
+std::vector<std::string> ParseMethods(const std::string& single, const std::string& list);
+
+// A one-line note on standard error when it is a terminal.
+void Progress(const std::string& line);
+
+}  // namespace oe3d::cli

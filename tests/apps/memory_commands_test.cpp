@@ -1,0 +1,209 @@
+// The memory commands through the built program, on real restaurant20 views.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "test_data.h"
+
+namespace {
+
+struct Result {
+    int code = -1;
+    std::string out;
+    std::string err;
+};
+
+std::string Slurp(const std::filesystem::path& path) {
+    std::ifstream file(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(file), {}};
+}
+
+std::string Quote(const std::string& text) {
+    std::string quoted = "'";
+    for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return quoted + "'";
+}
+
+class Cli : public ::testing::Test {
+  protected:
+    Result Run(const std::vector<std::string>& args) {
+        std::string command = Quote(OE3D_CLI_PATH);
+        for (const auto& arg : args) command += " " + Quote(arg);
+        const auto out = dir_ / "stdout";
+        const auto err = dir_ / "stderr";
+        command += " > " + Quote(out.string()) + " 2> " + Quote(err.string()) + " < /dev/null";
+        const int status = std::system(command.c_str());
+        Result result;
+        result.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        result.out = Slurp(out);
+        result.err = Slurp(err);
+        return result;
+    }
+
+    static void ExpectOneLineError(const Result& result, int code, const std::string& needle) {
+        EXPECT_EQ(result.code, code) << result.err;
+        ASSERT_FALSE(result.err.empty());
+        EXPECT_EQ(result.err.find('\n'), result.err.size() - 1) << result.err;
+        EXPECT_NE(result.err.find(needle), std::string::npos) << result.err;
+    }
+
+    std::string View(const std::filesystem::path& data, const std::string& category, int i) {
+        return (data / category / (category + "_" + std::to_string(i) + ".pcd")).string();
+    }
+
+    oe3d::testing::TempDir dir_;
+};
+
+TEST_F(Cli, EveryMemoryCommandHasHelpWithAnExample) {
+    for (const char* command : {"init", "teach", "recognize", "correct", "categories", "info",
+                                "forget", "rename", "update-topics"}) {
+        const auto result = Run({command, "--help"});
+        EXPECT_EQ(result.code, 0) << command;
+        EXPECT_NE(result.out.find("Example:"), std::string::npos) << command;
+        EXPECT_NE(result.out.find(std::string("oe3d ") + command), std::string::npos) << command;
+    }
+}
+
+TEST_F(Cli, TeachRecognizeAndEditARaceMemory) {
+    const auto data = OE3D_DATA_OR_SKIP("restaurant20");
+    const auto memory = (dir_ / "kitchen.oe3d").string();
+    ASSERT_EQ(Run({"init", memory, "--method", "race"}).code, 0);
+    ExpectOneLineError(Run({"init", memory, "--method", "race"}), 1, "already exists");
+
+    auto taught = Run({"teach", memory, "--category", "plate", View(data, "plate", 0),
+                       View(data, "plate", 1), View(data, "plate", 2), "--json"});
+    ASSERT_EQ(taught.code, 0) << taught.err;
+    const auto json = nlohmann::json::parse(taught.out);
+    EXPECT_EQ(json["category"], "plate");
+    EXPECT_EQ(json["created"], true);
+    EXPECT_EQ(json["category_instances"], 3);
+    ASSERT_EQ(Run({"teach", memory, "--category", "cup", View(data, "cup", 0), View(data, "cup", 1),
+                   View(data, "cup", 2)})
+                  .code,
+              0);
+
+    const auto recognized =
+        Run({"recognize", memory, View(data, "cup", 5), View(data, "plate", 5), "--json"});
+    ASSERT_EQ(recognized.code, 0) << recognized.err;
+    const auto answers = nlohmann::json::parse(recognized.out)["results"];
+    ASSERT_EQ(answers.size(), 2u);
+    EXPECT_EQ(answers[0]["category"], "cup");
+    EXPECT_EQ(answers[1]["category"], "plate");
+    EXPECT_EQ(answers[0]["ranking"].size(), 2u);
+    EXPECT_LE(answers[0]["distance"].get<double>(),
+              answers[0]["ranking"][1]["distance"].get<double>());
+    // The same question twice gives the same bits (reopened memory, fresh process).
+    EXPECT_EQ(
+        Run({"recognize", memory, View(data, "cup", 5), View(data, "plate", 5), "--json"}).out,
+        recognized.out);
+    const auto text = Run({"recognize", memory, View(data, "cup", 5)});
+    EXPECT_EQ(text.out.find(View(data, "cup", 5) + ": cup (distance "), 0u) << text.out;
+
+    ASSERT_EQ(Run({"correct", memory, "--category", "mug", View(data, "mug", 0)}).code, 0);
+    ASSERT_EQ(Run({"rename", memory, "mug", "beaker"}).code, 0);
+    ExpectOneLineError(Run({"rename", memory, "mug", "beaker"}), 1, "no category 'mug'");
+    ASSERT_EQ(Run({"forget", memory, "--category", "plate"}).code, 0);
+    ExpectOneLineError(Run({"forget", memory, "--category", "plate"}), 1, "no category");
+    ASSERT_EQ(Run({"update-topics", memory}).code, 0);
+    EXPECT_EQ(Run({"categories", memory}).out, "cup\t3\nbeaker\t1\n");
+    const auto info = nlohmann::json::parse(Run({"info", memory, "--json"}).out);
+    EXPECT_EQ(info["method"], "race");
+    EXPECT_EQ(info["instances"], 4);
+    EXPECT_EQ(info["params"]["method"], "race");
+}
+
+TEST_F(Cli, HybridMemoryWithAPoolAndParameterOptions) {
+    const auto data = OE3D_DATA_OR_SKIP("restaurant20");
+    // A small pool: a few real views, linked into a dataset folder of our own.
+    const auto pool = dir_ / "pool";
+    for (const char* category : {"bowl", "fork", "plate"}) {
+        std::filesystem::create_directories(pool / category);
+        for (int i = 0; i < 3; ++i) {
+            std::filesystem::create_symlink(View(data, category, 10 + i),
+                                            pool / category / (std::to_string(i) + ".pcd"));
+        }
+    }
+    const auto memory = (dir_ / "h.oe3d").string();
+    const auto init = Run({"init", memory, "--method", "hybrid", "--pool", pool.string(),
+                           "--shared-words", "20", "--topics", "8", "--specific-words", "6",
+                           "--gibbs-iterations", "5", "--seed", "3", "--json"});
+    ASSERT_EQ(init.code, 0) << init.err;
+    EXPECT_EQ(nlohmann::json::parse(init.out)["pool_views"], 9);
+    const auto info = nlohmann::json::parse(Run({"info", memory, "--json"}).out);
+    EXPECT_EQ(info["params"]["shared_words"], "20");
+    EXPECT_EQ(info["params"]["topics"], "8");
+    EXPECT_EQ(info["params"]["seed"], "3");
+    ASSERT_EQ(
+        Run({"teach", memory, "--category", "bowl", View(data, "bowl", 0), View(data, "bowl", 1)})
+            .code,
+        0);
+    ASSERT_EQ(
+        Run({"teach", memory, "--category", "fork", View(data, "fork", 0), View(data, "fork", 1)})
+            .code,
+        0);
+    const auto answer = Run({"recognize", memory, View(data, "fork", 7), "--json"});
+    ASSERT_EQ(answer.code, 0) << answer.err;
+    EXPECT_EQ(nlohmann::json::parse(answer.out)["results"][0]["category"], "fork");
+    ExpectOneLineError(Run({"init", dir_ / "x.oe3d", "--method", "hybrid"}), 2, "--pool");
+}
+
+TEST_F(Cli, BadInputIsAOneLineErrorAndLeavesTheMemoryUntouched) {
+    const auto data = OE3D_DATA_OR_SKIP("restaurant20");
+    const auto memory = (dir_ / "m.oe3d").string();
+    ASSERT_EQ(Run({"init", memory, "--method", "race"}).code, 0);
+    ASSERT_EQ(Run({"teach", memory, "--category", "cup", View(data, "cup", 0)}).code, 0);
+    const std::string before = Slurp(memory);
+
+    std::ofstream(dir_ / "junk.pcd") << "this is not a point cloud\n";
+    // One bad view among good ones: nothing is written.
+    ExpectOneLineError(Run({"teach", memory, "--category", "cup", View(data, "cup", 1),
+                            (dir_ / "junk.pcd").string()}),
+                       1, "junk.pcd");
+    ExpectOneLineError(Run({"teach", memory, "--category", "cup", (dir_ / "none.pcd").string()}), 1,
+                       "none.pcd");
+    ExpectOneLineError(Run({"recognize", memory, (dir_ / "none.pcd").string()}), 1, "none.pcd");
+    ExpectOneLineError(Run({"teach", memory, "--category", "unknown", View(data, "cup", 1)}), 2,
+                       "reserved");
+    ExpectOneLineError(
+        Run({"teach", memory, "--category", "cup", "--timeout", "-1", View(data, "cup", 1)}), 2,
+        "--timeout");
+    EXPECT_EQ(Run({"teach", memory, "--no-such-option"}).code, 2);
+    EXPECT_EQ(Run({"recognize", memory}).code, 2);
+    EXPECT_EQ(Slurp(memory), before);
+
+    // Files that are not memories are refused, and stay as they were.
+    ExpectOneLineError(Run({"info", (dir_ / "junk.pcd").string()}), 1, "not an oe3d memory");
+    ExpectOneLineError(Run({"categories", (dir_ / "missing.oe3d").string()}), 1, "no such");
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "missing.oe3d"));
+    std::ofstream(dir_ / "empty.oe3d").flush();
+    ExpectOneLineError(
+        Run({"teach", (dir_ / "empty.oe3d").string(), "--category", "cup", View(data, "cup", 1)}),
+        1, "empty file");
+    EXPECT_EQ(std::filesystem::file_size(dir_ / "empty.oe3d"), 0u);
+}
+
+TEST_F(Cli, ASecondWriterExitsThreeAfterTheTimeout) {
+    const auto data = OE3D_DATA_OR_SKIP("restaurant20");
+    const auto memory = (dir_ / "m.oe3d").string();
+    ASSERT_EQ(Run({"init", memory, "--method", "race"}).code, 0);
+    sqlite3* holder = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(memory.c_str(), &holder, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(holder, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+    ExpectOneLineError(
+        Run({"teach", memory, "--category", "cup", "--timeout", "0.3", View(data, "cup", 0)}), 3,
+        "busy");
+    // Readers are not blocked by a writer that has not started committing.
+    EXPECT_EQ(Run({"categories", memory}).code, 0);
+    sqlite3_exec(holder, "ROLLBACK", nullptr, nullptr, nullptr);
+    sqlite3_close(holder);
+    EXPECT_EQ(Run({"teach", memory, "--category", "cup", View(data, "cup", 0)}).code, 0);
+}
+
+}  // namespace
