@@ -53,14 +53,21 @@ void CheckShapes(const FeatureMatrix& words, const FeatureMatrix& features) {
 // Fast path: ||x||^2 - 2 x.c + ||c||^2 from one matrix product per block of rows; every word
 // whose approximate distance lies within twice the rounding bound of the smallest is then
 // compared exactly, so the answer is the brute-force one (ties: lowest index).
+//
+// When `second` is given, second[i] is a lower bound of the squared distance from row i to
+// every word other than its nearest (+infinity with one word).
 void Assign(const FeatureMatrix& words, const FeatureMatrix& features, int threads,
-            std::vector<int>& nearest, std::vector<double>& distance) {
+            std::vector<int>& nearest, std::vector<double>& distance,
+            std::vector<double>* second = nullptr) {
     CheckShapes(words, features);
     const Eigen::Index n = features.rows();
     const Eigen::Index k = words.rows();
     const Eigen::Index d = features.cols();
     nearest.assign(static_cast<std::size_t>(n), 0);
     distance.assign(static_cast<std::size_t>(n), 0.0);
+    if (second != nullptr) {
+        second->assign(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
+    }
     if (n == 0) return;
     const Eigen::VectorXf word_norms = words.rowwise().squaredNorm();
     const float max_word_norm = word_norms.maxCoeff();
@@ -104,6 +111,17 @@ void Assign(const FeatureMatrix& words, const FeatureMatrix& features, int threa
             }
             nearest[static_cast<std::size_t>(begin + r)] = static_cast<int>(winner);
             distance[static_cast<std::size_t>(begin + r)] = best_exact;
+            if (second != nullptr) {
+                // Each approximate distance is within margin / 2 of the true one.
+                double runner_up = std::numeric_limits<double>::infinity();
+                for (Eigen::Index j = 0; j < k; ++j) {
+                    if (j == winner) continue;
+                    runner_up =
+                        std::min(runner_up, static_cast<double>(word_norms[j]) - 2.0 * p[j]);
+                }
+                (*second)[static_cast<std::size_t>(begin + r)] =
+                    static_cast<double>(row_norms[r]) + runner_up - margin;
+            }
         }
     });
 }
@@ -217,16 +235,27 @@ KMeansResult Lloyd(const FeatureMatrix& data, FeatureMatrix initial, const KMean
     }
     KMeansResult result;
     result.centres = std::move(initial);
-    std::vector<double> distance;
-    Assign(result.centres, data, params.threads, result.assignment, distance);
+    std::vector<double> distance, second;
+    Assign(result.centres, data, params.threads, result.assignment, distance, &second);
     result.objective = Sum(distance);
+    // lower[i]: a lower bound of the distance (not squared) from row i to every centre but its
+    // own (Hamerly 2010). A row whose exact distance to its own centre is below it keeps its
+    // centre without a search; the result is the full search's.
+    std::vector<double> lower(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) {
+        lower[i] = std::sqrt(std::max(0.0, second[static_cast<std::size_t>(i)]));
+    }
 
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> sums(k, d);
     std::vector<std::int64_t> sizes(static_cast<std::size_t>(k));
     std::vector<int> previous;
     std::vector<char> taken(static_cast<std::size_t>(n));
+    std::vector<Eigen::Index> search;
+    std::vector<int> sub_nearest;
+    std::vector<double> sub_distance, sub_second;
     for (int iteration = 0; iteration < params.max_iterations; ++iteration) {
         // Update: each centre is the mean of its rows (double sums, in row order).
+        const FeatureMatrix old_centres = result.centres;
         sums.setZero();
         std::fill(sizes.begin(), sizes.end(), 0);
         for (Eigen::Index i = 0; i < n; ++i) {
@@ -254,8 +283,51 @@ KMeansResult Lloyd(const FeatureMatrix& data, FeatureMatrix initial, const KMean
             taken[static_cast<std::size_t>(far)] = 1;
             result.centres.row(j) = data.row(far);
         }
-        previous.swap(result.assignment);
-        Assign(result.centres, data, params.threads, result.assignment, distance);
+        // The two largest centre moves: a row's other centres came at most the largest move of
+        // a centre other than its own nearer.
+        double max_move = 0.0, second_move = 0.0;
+        Eigen::Index max_mover = -1;
+        for (Eigen::Index j = 0; j < k; ++j) {
+            const double move = std::sqrt(
+                ExactDistance(old_centres.row(j).data(), result.centres.row(j).data(), d));
+            if (move > max_move) {
+                second_move = max_move;
+                max_move = move;
+                max_mover = j;
+            } else if (move > second_move) {
+                second_move = move;
+            }
+        }
+        previous = result.assignment;
+        search.clear();
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const auto row = static_cast<std::size_t>(i);
+            const int own_centre = result.assignment[row];
+            lower[row] -= own_centre == max_mover ? second_move : max_move;
+            const double own =
+                ExactDistance(data.row(i).data(), result.centres.row(own_centre).data(), d);
+            distance[row] = own;
+            if (!(std::sqrt(own) < lower[row] * (1.0 - 1e-9))) search.push_back(i);
+        }
+        if (2 * search.size() > static_cast<std::size_t>(n)) {
+            // Most rows need a search: search all in place (same answers, no copy).
+            Assign(result.centres, data, params.threads, result.assignment, distance, &second);
+            for (Eigen::Index i = 0; i < n; ++i) {
+                lower[i] = std::sqrt(std::max(0.0, second[static_cast<std::size_t>(i)]));
+            }
+        } else if (!search.empty()) {
+            FeatureMatrix rows(static_cast<Eigen::Index>(search.size()), d);
+            for (std::size_t r = 0; r < search.size(); ++r) {
+                rows.row(static_cast<Eigen::Index>(r)) = data.row(search[r]);
+            }
+            Assign(result.centres, rows, params.threads, sub_nearest, sub_distance, &sub_second);
+            for (std::size_t r = 0; r < search.size(); ++r) {
+                const auto row = static_cast<std::size_t>(search[r]);
+                result.assignment[row] = sub_nearest[r];
+                distance[row] = sub_distance[r];
+                lower[row] = std::sqrt(std::max(0.0, sub_second[r]));
+            }
+        }
         const double objective = Sum(distance);
         const double improvement = result.objective - objective;
         result.objective = objective;

@@ -232,7 +232,7 @@ Memory& Memory::operator=(Memory&&) noexcept = default;
 Memory Memory::Create(const std::filesystem::path& path, const learning::AgentParams& params,
                       const FeatureMatrix& pool, const std::string& pool_source,
                       std::chrono::milliseconds timeout) {
-    const int timeout_ms = TimeoutMs(timeout);
+    TimeoutMs(timeout);  // validates
     params.Validate();
     std::error_code error;
     if (std::filesystem::exists(std::filesystem::symlink_status(path, error))) {
@@ -250,7 +250,6 @@ Memory Memory::Create(const std::filesystem::path& path, const learning::AgentPa
                                  {"oe3d_version", "0.1.0"}};
     detail::Store::CreateFile(path, meta, params.Fields(), out.bytes());
     Memory memory = Open(path, Mode::kWrite, timeout);
-    (void)timeout_ms;
     memory.state_->agent.emplace(std::move(agent));
     memory.state_->loaded_generation = 0;
     return memory;

@@ -413,13 +413,10 @@ class HistogramMethod final : public Method {
             const auto [c, i] = work[w];
             const FeatureMatrix& features = instances_[c][i];
             if (generic_dirty_[c]) {
-                // Stored instances are described exactly as targets are (fold-in with the same
-                // seeding), not by their training-chain theta: the two estimates differ
-                // systematically (see docs/methods.md), and only like compares with like.
-                if (kind_ == Kind::kLocalLda) {
-                    Rng rng(HashWords(words_of_[c][i],
-                                      params_.seed + static_cast<std::uint64_t>(streams_[c])));
-                    generic_[c][i] = local_lda_[c].Infer(words_of_[c][i], rng);
+                if (kind_ == Kind::kLda) {
+                    generic_[c][i] = shared_lda_->Theta(documents_[c][i]);
+                } else if (kind_ == Kind::kLocalLda) {
+                    generic_[c][i] = local_lda_[c].Theta(documents_[c][i]);
                 } else {
                     generic_[c][i] = Describe(features, words_of_[c][i]);
                 }

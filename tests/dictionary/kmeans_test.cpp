@@ -198,6 +198,28 @@ void ExpectBruteForce(const FeatureMatrix& words, const FeatureMatrix& features,
     }
 }
 
+TEST(KMeans, EveryIterationsAssignmentIsTheBruteForceNearest) {
+    // Lloyd skips the search for rows that Hamerly's bounds prove unchanged: after any number
+    // of iterations the assignment must still be the brute-force nearest centre.
+    const FeatureMatrix data = SpinLike(2000, 45, 13);
+    for (int iterations = 1; iterations <= 12; ++iterations) {
+        KMeansParams params;
+        params.clusters = 25;
+        params.max_iterations = iterations;
+        params.tolerance = 0.0;
+        const KMeansResult result = KMeans(data, params);
+        const auto brute = BruteNearest(result.centres, data);
+        for (std::size_t i = 0; i < brute.size(); ++i) {
+            if (result.assignment[i] == brute[i]) continue;
+            const auto row = static_cast<Eigen::Index>(i);
+            EXPECT_NEAR(ExactDistance(data, row, result.centres, result.assignment[i]),
+                        ExactDistance(data, row, result.centres, brute[i]), 1e-12)
+                << "iteration " << iterations << " row " << i;
+        }
+        EXPECT_NEAR(result.objective, KMeansObjective(result.centres, data), 1e-9);
+    }
+}
+
 TEST(NearestCentres, EqualsABruteForceLoop) {
     const FeatureMatrix words = SpinLike(90, 153, 21);
     const FeatureMatrix features = SpinLike(5000, 153, 22);

@@ -110,7 +110,15 @@ TEST(MemoryCrash, KillNineAtRandomMomentsLosesNothingAcknowledged) {
         ::close(fds[0]);
         if (std::filesystem::exists(path.string() + "-journal")) ++hot_journals;
 
+        // A reader first: it must roll a hot journal back itself and see the committed state.
+        int loaded = 0;
+        {
+            Memory reader = Memory::Open(path, Mode::kRead);
+            loaded = reader.agent().TotalInstances();
+        }
+        ASSERT_FALSE(std::filesystem::exists(path.string() + "-journal"));
         const auto sources = StoredSources(path, integrity);
+        ASSERT_EQ(loaded, static_cast<int>(sources.size()));
         ASSERT_EQ(integrity, "ok") << "after kill " << kills;
         // Every acknowledged teach is there; at most the one in flight committed unacknowledged.
         ASSERT_GE(static_cast<int>(sources.size()), acknowledged);

@@ -139,28 +139,26 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
     return 0;
 }
 
+std::function<int()> SetupEvaluate(CLI::App& app) {
+    auto o = std::make_shared<EvaluateOptions>();
+    app.require_subcommand(1);
+    auto* crossval =
+        app.add_subcommand("crossval", "seeded stratified k-fold cross-validation (Table II)");
+    AddCommon(*crossval, *o);
+    crossval->add_option("--folds", o->folds, "number of folds");
+    crossval->add_option("--split", o->split,
+                         "view (the paper) or instance (whole objects held out)");
+    auto* open = app.add_subcommand("open-ended", "the simulated-teacher protocol (Table III)");
+    AddCommon(*open, *o);
+    open->add_option("--runs", o->runs, "number of runs");
+    open->add_option("--tau", o->teacher.tau, "protocol threshold");
+    open->add_option("--break-questions", o->teacher.break_questions,
+                     "questions after the 3n window before the break-point");
+    return [o, crossval]() { return crossval->parsed() ? RunCrossval(*o) : RunOpenEndedCommand(*o); };
+}
+
 }  // namespace
 
-OE3D_COMMAND("evaluate", "cross-validation and the open-ended protocol on a dataset",
-             [](CLI::App& app) -> std::function<int()> {
-                 auto o = std::make_shared<EvaluateOptions>();
-                 app.require_subcommand(1);
-                 auto* crossval = app.add_subcommand(
-                     "crossval", "seeded stratified k-fold cross-validation (Table II)");
-                 AddCommon(*crossval, *o);
-                 crossval->add_option("--folds", o->folds, "number of folds");
-                 crossval->add_option("--split", o->split,
-                                      "view (the paper) or instance (whole objects held out)");
-                 auto* open = app.add_subcommand(
-                     "open-ended", "the simulated-teacher protocol (Table III)");
-                 AddCommon(*open, *o);
-                 open->add_option("--runs", o->runs, "number of runs");
-                 open->add_option("--tau", o->teacher.tau, "protocol threshold");
-                 open->add_option("--break-questions", o->teacher.break_questions,
-                                  "questions after the 3n window before the break-point");
-                 return [o, crossval]() {
-                     return crossval->parsed() ? RunCrossval(*o) : RunOpenEndedCommand(*o);
-                 };
-             });
+OE3D_COMMAND("evaluate", "cross-validation and the open-ended protocol on a dataset", SetupEvaluate);
 
 }  // namespace oe3d::cli

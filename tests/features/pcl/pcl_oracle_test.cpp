@@ -179,8 +179,9 @@ TEST_P(PclOracle, PointsNormalsKeypointsAndSpinImages) {
     }
     std::printf(
         "%s: %zu points, %zu NaN normals, worst normal angle %.3g rad, %zu keypoints"
-        " (%zu ties)\n",
-        GetParam().c_str(), cloud.size(), nan_count, worst_angle, keypoints.size(), ties);
+        " (%zu ties), worst bin difference %.3g (support angle 0.5: %.3g)\n",
+        GetParam().c_str(), cloud.size(), nan_count, worst_angle, keypoints.size(), ties,
+        worst_bins[0], worst_bins[1]);
 }
 
 INSTANTIATE_TEST_SUITE_P(Views, PclOracle, ::testing::ValuesIn(Views()),

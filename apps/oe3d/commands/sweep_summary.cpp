@@ -1,0 +1,42 @@
+// oe3d sweep-summary DIR: Table I's form of a sweep folder: the mean accuracy per value of each
+// swept parameter, and the best configuration.
+#include <cstdio>
+#include <memory>
+
+#include "command.h"
+#include "oe3d/evaluation/sweep.h"
+
+namespace oe3d::cli {
+namespace {
+
+int RunSweepSummary(const std::string& dir, const std::string& metric) {
+    const auto summary = evaluation::SummarizeSweep(dir, metric);
+    std::printf("%zu configurations in %s; mean of %s per value (%%)\n", summary.configs,
+                dir.c_str(), metric.c_str());
+    for (const auto& [name, values] : summary.parameters) {
+        std::printf("%-18s", name.c_str());
+        for (const auto& v : values) {
+            const std::string text =
+                v.value.is_string() ? v.value.get<std::string>() : v.value.dump();
+            std::printf("  %s: %.1f (%zu)", text.c_str(), 100.0 * v.mean, v.configs);
+        }
+        std::printf("\n");
+    }
+    std::printf("best %.4f: %s\n", summary.best, summary.best_config.dump().c_str());
+    return 0;
+}
+
+std::function<int()> SetupSweepSummary(CLI::App& app) {
+    auto dir = std::make_shared<std::string>();
+    auto metric = std::make_shared<std::string>("/accuracy/mean");
+    app.add_option("DIR", *dir, "the sweep's --out folder")->required();
+    app.add_option("--metric", *metric, "JSON pointer into each result");
+    return [dir, metric]() { return RunSweepSummary(*dir, *metric); };
+}
+
+}  // namespace
+
+OE3D_COMMAND("sweep-summary", "Table I from a sweep folder: mean accuracy per parameter value",
+             SetupSweepSummary);
+
+}  // namespace oe3d::cli
