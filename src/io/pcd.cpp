@@ -592,6 +592,7 @@ void SavePcd(const std::filesystem::path& path, const PointCloud& cloud, PcdEnco
     check(cloud.normals.size(), "normals");
     check(cloud.colours.size(), "colours");
     check(cloud.labels.size(), "labels");
+    check(cloud.image_coords.size(), "image coordinates");
 
     // An organized cloud whose pixels are known is written as its full grid, the dropped
     // pixels as NaN points, so that it reads back organized; `slot[g]` is the point at grid
@@ -646,6 +647,17 @@ void SavePcd(const std::filesystem::path& path, const PointCloud& cloud, PcdEnco
                                const std::size_t i = point_of(r);
                                return i == n ? std::uint32_t{0} : cloud.labels[i];
                            }});
+    }
+
+    if (!cloud.image_coords.empty()) {
+        for (int axis = 0; axis < 2; ++axis) {
+            columns.push_back({axis == 0 ? "imX" : "imY", 'F', [&, axis](std::size_t r) {
+                                   const std::size_t i = point_of(r);
+                                   return std::bit_cast<std::uint32_t>(
+                                       i == n ? kNan
+                                              : static_cast<float>(cloud.image_coords[i][axis]));
+                               }});
+        }
     }
 
     std::string out = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";

@@ -278,7 +278,8 @@ class HistogramMethod final : public Method {
 
   private:
     bool UsesSharedLda() const {
-        return kind_ == Kind::kLda || kind_ == Kind::kGeneric || kind_ == Kind::kHybrid;
+        return kind_ == Kind::kLda || kind_ == Kind::kGeneric ||
+               (kind_ == Kind::kHybrid && !params_.bow_shared_half);
     }
 
     topics::LdaParams LdaParamsFor(std::int64_t stream) const {
@@ -322,8 +323,12 @@ class HistogramMethod final : public Method {
                 Rng rng(HashWords(words, params_.seed));
                 return shared_lda_->Infer(words, rng);
             }
-            case Kind::kGeneric:
             case Kind::kHybrid:
+                if (params_.bow_shared_half) {
+                    return dictionary::NormalisedHistogram(words, params_.shared_words);
+                }
+                return GenericHistogram(features, words);
+            case Kind::kGeneric:
                 return GenericHistogram(features, words);
             case Kind::kLocalLda:
                 break;
@@ -390,7 +395,7 @@ class HistogramMethod final : public Method {
         std::lock_guard guard(cache_mutex_);
         const int categories = NumCategories();
         if (all_generic_dirty_) {
-            if (kind_ == Kind::kGeneric || kind_ == Kind::kHybrid) {
+            if (kind_ == Kind::kGeneric || (kind_ == Kind::kHybrid && UsesSharedLda())) {
                 const FeatureMatrix phi = shared_lda_->Phi();
                 topic_vectors_ = topics::TopicVectors(phi, words_);
                 most_probable_ = shared_lda_->MostProbableTopic();

@@ -101,6 +101,7 @@ std::vector<std::pair<std::string, std::string>> MethodParams::Fields() const {
         {"seed", std::to_string(seed)},
         {"threads", std::to_string(threads)},
         {"specific_neighbours", std::to_string(specific_neighbours)},
+        {"bow_shared_half", bow_shared_half ? "true" : "false"},
     };
 }
 
@@ -149,6 +150,9 @@ void MethodParams::Set(std::string_view name, std::string_view value) {
         threads = ParseNumber<int>(name, value);
     } else if (name == "specific_neighbours") {
         specific_neighbours = ParseNumber<int>(name, value);
+    } else if (name == "bow_shared_half") {
+        if (value != "true" && value != "false") Bad(name, Quoted(value) + " is not true or false");
+        bow_shared_half = value == "true";
     } else {
         Bad(name, "no such parameter");
     }

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
+#include <vector>
 
 #include "oe3d/core/random.h"
 
@@ -184,11 +185,22 @@ void SweepDocumentAvx512(const GlobalCounts& g, std::int32_t* doc, const std::in
     const __m512i zero = _mm512_setzero_si512();
     __m512i d[kBlocks];
     __m512 inv[kBlocks];
+    // Topic index of every lane: a topic's one-hot mask is one vector compare per block.
+    __m512i lanes[kBlocks];
+    for (int j = 0; j < kBlocks; ++j) {
+        lanes[j] = _mm512_add_epi32(
+            _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+            _mm512_set1_epi32(16 * j));
+    }
     for (int j = 0; j < kBlocks; ++j) {
         d[j] = _mm512_loadu_si512(static_cast<const void*>(doc + j * kLanes));
         inv[j] = _mm512_loadu_ps(g.inv + j * kLanes);
     }
+    // The pass's uniforms drawn up front, in token order (the same stream as one draw per
+    // token): no call inside the loop, which would spill every vector register.
+    std::vector<double> uniforms(n);
     for (int pass = 0; pass < passes; ++pass) {
+        for (auto& u : uniforms) u = rng.Uniform();
         for (std::size_t t = 0; t < n; ++t) {
             std::int32_t* word = word_topic + static_cast<std::size_t>(words[t]) * padded;
             const int old = topics[t];
@@ -201,10 +213,9 @@ void SweepDocumentAvx512(const GlobalCounts& g, std::int32_t* doc, const std::in
                 --word[old];
                 --topic[old];
                 const __m512 inverse = _mm512_set1_ps(inverse_table[topic[old]]);
-                const int block = old >> 4;
-                const auto bit = static_cast<__mmask16>(1u << (old & 15));
+                const __m512i old_v = _mm512_set1_epi32(old);
                 for (int j = 0; j < kBlocks; ++j) {
-                    const __mmask16 mask = block == j ? bit : __mmask16{0};
+                    const __mmask16 mask = _mm512_cmpeq_epi32_mask(lanes[j], old_v);
                     d[j] = _mm512_mask_sub_epi32(d[j], mask, d[j], one);
                     row[j] = _mm512_mask_sub_epi32(row[j], mask, row[j], one);
                     inv[j] = _mm512_mask_mov_ps(inv[j], mask, inverse);
@@ -223,8 +234,7 @@ void SweepDocumentAvx512(const GlobalCounts& g, std::int32_t* doc, const std::in
                 c[j] = _mm512_add_ps(offset, x);
                 offset = _mm512_add_ps(offset, _mm512_permutexvar_ps(last, x));
             }
-            const __m512 target =
-                _mm512_set1_ps(DrawTarget(rng.Uniform(), _mm512_cvtss_f32(offset)));
+            const __m512 target = _mm512_set1_ps(DrawTarget(uniforms[t], _mm512_cvtss_f32(offset)));
             // First k with cumulative > target, over up to 4 blocks per 64-bit word.
             int k = last_topic;
             for (int j0 = 0; j0 < kBlocks; j0 += 4) {
@@ -244,10 +254,9 @@ void SweepDocumentAvx512(const GlobalCounts& g, std::int32_t* doc, const std::in
             ++word[k];
             ++topic[k];
             const __m512 inverse = _mm512_set1_ps(inverse_table[topic[k]]);
-            const int block = k >> 4;
-            const auto bit = static_cast<__mmask16>(1u << (k & 15));
+            const __m512i k_v = _mm512_set1_epi32(k);
             for (int j = 0; j < kBlocks; ++j) {
-                const __mmask16 mask = block == j ? bit : __mmask16{0};
+                const __mmask16 mask = _mm512_cmpeq_epi32_mask(lanes[j], k_v);
                 d[j] = _mm512_mask_add_epi32(d[j], mask, d[j], one);
                 inv[j] = _mm512_mask_mov_ps(inv[j], mask, inverse);
             }

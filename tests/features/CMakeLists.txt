@@ -12,16 +12,10 @@ gtest_discover_tests(oe3d_features_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
 if(OE3D_WITH_PCL_TESTS)
-  # Debian's PCL io pulls in VTK, whose targets link MPI::MPI_C: find MPI (a C package) first.
-  enable_language(C)
-  find_package(MPI COMPONENTS C)
-  find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters kdtree search)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/pcl/pcl_reference.cmake)
   add_executable(oe3d_features_pcl_tests ${CMAKE_CURRENT_SOURCE_DIR}/pcl/pcl_oracle_test.cpp)
-  target_include_directories(oe3d_features_pcl_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_link_libraries(oe3d_features_pcl_tests PRIVATE oe3d::features oe3d_test_support
-    GTest::gtest GTest::gtest_main ${PCL_LIBRARIES})
-  # PCL's own (precompiled) estimators are the oracle; build our side without FMA contraction
-  # like the library, so that rounding is compared like for like.
+    oe3d_features_pcl_reference GTest::gtest GTest::gtest_main)
   target_compile_options(oe3d_features_pcl_tests PRIVATE -ffp-contract=off)
   oe3d_set_warnings(oe3d_features_pcl_tests)
   gtest_discover_tests(oe3d_features_pcl_tests DISCOVERY_TIMEOUT 120

@@ -135,7 +135,11 @@ PointCloud RandomCloud(std::uint64_t seed, std::size_t n, bool colour, bool norm
                                      static_cast<std::uint8_t>(rng.Below(256))});
         }
         if (normals) cloud.normals.emplace_back(uniform(), uniform(), uniform());
-        if (labels) cloud.labels.push_back(static_cast<std::uint32_t>(rng.Next()));
+        if (labels) {
+            cloud.labels.push_back(static_cast<std::uint32_t>(rng.Next()));
+            cloud.image_coords.emplace_back(static_cast<int>(rng.Below(640)),
+                                            static_cast<int>(rng.Below(480)));
+        }
     }
     cloud.width = static_cast<int>(n);
     return cloud;
@@ -149,6 +153,7 @@ void ExpectSameCloud(const PointCloud& a, const PointCloud& b) {
     EXPECT_EQ(a.normals, b.normals);
     EXPECT_EQ(a.colours, b.colours);
     EXPECT_EQ(a.labels, b.labels);
+    EXPECT_EQ(a.image_coords, b.image_coords);
     EXPECT_EQ(a.pixel, b.pixel);
     EXPECT_EQ(a.width, b.width);
     EXPECT_EQ(a.height, b.height);

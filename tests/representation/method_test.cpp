@@ -306,6 +306,31 @@ TEST(HybridTest, CategoryDictionariesGrowPerTheRules) {
     }
 }
 
+TEST(HybridTest, VariantsRecogniseAndReloadExactly) {
+    SyntheticCategories data(3, 4, 31);
+    const FeatureMatrix pool = data.Pool(5, kRows);
+    std::vector<std::vector<FeatureMatrix>> taught;
+    for (int c = 0; c < 3; ++c) taught.push_back(data.Views(c, 3, kRows));
+    for (int variant = 0; variant < 2; ++variant) {
+        auto params = SmallParams("hybrid");
+        if (variant == 0) params.bow_shared_half = true;
+        if (variant == 1) params.specific_neighbours = 3;
+        auto method = CreateMethod(params, pool);
+        for (int c = 0; c < 3; ++c) method->AddInstances(c, taught[c]);
+        ByteWriter out;
+        method->Save(out);
+        auto loaded = CreateEmptyMethod(params);
+        ByteReader in(out.bytes(), "variant");
+        loaded->Load(in, taught);
+        for (int c = 0; c < 3; ++c) {
+            const FeatureMatrix target = data.View(c, kRows);
+            const auto d = method->Distances(target);
+            EXPECT_EQ(Nearest(d), c) << variant;
+            EXPECT_EQ(d, loaded->Distances(target)) << variant;
+        }
+    }
+}
+
 TEST(MethodParamsTest, DefaultsAreThePapersAndValid) {
     MethodParams params;
     EXPECT_NO_THROW(params.Validate());
@@ -361,6 +386,8 @@ TEST(MethodParamsTest, BadValuesAreInvalidArgument) {
     EXPECT_TRUE(bad("threads", "-1"));
     EXPECT_TRUE(bad("no_such_field", "1"));
     EXPECT_TRUE(bad("seed", "12x"));
+    EXPECT_TRUE(bad("specific_neighbours", "0"));
+    EXPECT_TRUE(bad("bow_shared_half", "yes"));
     EXPECT_FALSE(bad("specific_words", "40"));
 }
 

@@ -7,33 +7,26 @@
 // the best of three runs taken once per view. Loading is outside the timing.
 #include <benchmark/benchmark.h>
 
-#include <pcl/features/normal_3d.h>
-#include <pcl/features/normal_3d_omp.h>
-#include <pcl/features/spin_image.h>
-#include <pcl/filters/filter.h>
-#include <pcl/filters/voxel_grid.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/point_types.h>
-#include <pcl/search/kdtree.h>
-
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <memory>
 #include <string>
 #include <tuple>
 
 #include "oe3d/features/features.h"
 #include "oe3d/io/cloud_file.h"
+#include "pcl_reference.h"
 #include "test_data.h"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using oe3d::features::pcl_reference::Reference;
 
 struct Loaded {
     oe3d::io::PointCloud ours;
-    pcl::PointCloud<pcl::PointXYZ>::Ptr theirs;
+    std::unique_ptr<Reference> theirs;
 };
 
 const Loaded* View(const std::string& relative) {
@@ -41,55 +34,12 @@ const Loaded* View(const std::string& relative) {
     if (auto it = cache.find(relative); it != cache.end()) return &it->second;
     const auto path = oe3d::testing::FindData(relative);
     if (!path) return nullptr;
-    Loaded loaded{oe3d::io::LoadCloud(*path), std::make_shared<pcl::PointCloud<pcl::PointXYZ>>()};
-    if (pcl::io::loadPCDFile(path->string(), *loaded.theirs) != 0) return nullptr;
-    pcl::Indices kept;
-    pcl::removeNaNFromPointCloud(*loaded.theirs, *loaded.theirs, kept);
+    Loaded loaded{oe3d::io::LoadCloud(*path), std::make_unique<Reference>(path->string())};
     return &cache.emplace(relative, std::move(loaded)).first->second;
 }
 
-// The reference pipeline; returns the number of spin images.
-std::size_t PclPipeline(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, double normal_radius,
-                        int threads) {
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    grid.setInputCloud(cloud);
-    grid.setLeafSize(0.02f, 0.02f, 0.02f);
-    pcl::PointCloud<pcl::PointXYZ> centroids;
-    grid.filter(centroids);
-    pcl::KdTreeFLANN<pcl::PointXYZ> flann;
-    flann.setInputCloud(cloud);
-    auto keypoints = std::make_shared<pcl::Indices>();
-    pcl::Indices nearest(1);
-    std::vector<float> distances(1);
-    for (const auto& c : centroids) {
-        flann.nearestKSearch(c, 1, nearest, distances);
-        keypoints->push_back(nearest[0]);
-    }
-    auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
-    auto normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
-    if (threads > 1) {
-        pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> estimation(
-            static_cast<unsigned int>(threads));
-        estimation.setInputCloud(cloud);
-        estimation.setSearchMethod(tree);
-        estimation.setRadiusSearch(normal_radius);
-        estimation.compute(*normals);
-    } else {
-        pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimation;
-        estimation.setInputCloud(cloud);
-        estimation.setSearchMethod(tree);
-        estimation.setRadiusSearch(normal_radius);
-        estimation.compute(*normals);
-    }
-    pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, pcl::Histogram<153>> spin(8, 0.0, 0);
-    spin.setInputCloud(cloud);
-    spin.setIndices(keypoints);
-    spin.setInputNormals(normals);
-    spin.setSearchMethod(tree);
-    spin.setRadiusSearch(0.09);
-    pcl::PointCloud<pcl::Histogram<153>> images;
-    spin.compute(images);
-    return images.size();
+std::size_t PclPipeline(const Reference& reference, double normal_radius, int threads) {
+    return reference.Pipeline(0.02f, normal_radius, 0.09f, threads);
 }
 
 double PclSeconds(const std::string& view, const Loaded& loaded, double normal_radius) {
@@ -99,7 +49,7 @@ double PclSeconds(const std::string& view, const Loaded& loaded, double normal_r
     double best = 1e30;
     for (int run = 0; run < 3; ++run) {
         const auto start = Clock::now();
-        benchmark::DoNotOptimize(PclPipeline(loaded.theirs, normal_radius, 1));
+        benchmark::DoNotOptimize(PclPipeline(*loaded.theirs, normal_radius, 1));
         best = std::min(best, std::chrono::duration<double>(Clock::now() - start).count());
     }
     return cache[key] = best;
@@ -113,7 +63,7 @@ void BM_Pcl(benchmark::State& state, const std::string& view, double normal_radi
     }
     for (auto _ : state) {
         benchmark::DoNotOptimize(
-            PclPipeline(loaded->theirs, normal_radius, static_cast<int>(state.range(0))));
+            PclPipeline(*loaded->theirs, normal_radius, static_cast<int>(state.range(0))));
     }
     state.counters["points"] = static_cast<double>(loaded->ours.size());
 }

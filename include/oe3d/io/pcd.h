@@ -35,10 +35,15 @@ PointCloud LoadPcd(const std::filesystem::path& path);
 PointCloud ParsePcd(std::span<const std::uint8_t> bytes, const std::string& name);
 
 // Writes x y z, plus rgb (packed float, as PCL writes it) when the cloud has colours, plus
-// normal_x normal_y normal_z when it has normals, plus label when it has labels. The cloud is
-// written unorganized (WIDTH = size, HEIGHT = 1) unless it is organized with one point per
-// grid cell (size == width * height), and VIEWPOINT is written from sensor_origin and
-// sensor_orientation. Throws IoError when the file cannot be written.
+// normal_x normal_y normal_z when it has normals, plus label (U 4) when it has labels, plus imX
+// imY (F 4, as the Washington RGB-D files) when it has image coordinates, and the VIEWPOINT
+// from sensor_origin and sensor_orientation. An organized cloud with one `pixel` per point is
+// written as its full WIDTH x HEIGHT grid, the cells without a point as NaN points, so that it
+// reads back organized with the same pixels; any other cloud is written unorganized
+// (WIDTH = size, HEIGHT = 1). Every encoding reads back exactly (ascii floats are written in
+// their shortest exact form). Throws InvalidArgument for an inconsistent cloud (an attribute
+// array of another length, a pixel outside the grid or repeated), IoError when the file
+// cannot be written.
 void SavePcd(const std::filesystem::path& path, const PointCloud& cloud,
              PcdEncoding encoding = PcdEncoding::kBinary);
 

@@ -63,6 +63,9 @@ struct MethodParams {
     // hybrid (an addition to the paper, 1 = the paper): each spin image votes 1/m for each of
     // its m nearest category-specific words, which smooths the sparse specific histograms.
     int specific_neighbours = 1;
+    // hybrid (an addition to the paper, false = the paper): the shared half is the bag of shared
+    // words (bow) instead of the generic topic histogram; no topics are learned then.
+    bool bow_shared_half = false;
 
     // Throws InvalidArgument naming the field when a value cannot work.
     void Validate() const;

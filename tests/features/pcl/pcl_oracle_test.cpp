@@ -8,15 +8,6 @@
 // Built only with OE3D_WITH_PCL_TESTS; PCL is never linked into the library.
 #include <gtest/gtest.h>
 
-#include <pcl/features/normal_3d.h>
-#include <pcl/features/spin_image.h>
-#include <pcl/filters/filter.h>
-#include <pcl/filters/voxel_grid.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/point_types.h>
-#include <pcl/search/kdtree.h>
-
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
@@ -28,12 +19,11 @@
 #include "oe3d/features/normals.h"
 #include "oe3d/features/spin_image.h"
 #include "oe3d/io/cloud_file.h"
+#include "pcl_reference.h"
 #include "test_data.h"
 
 namespace oe3d::features {
 namespace {
-
-using SpinHistogram = pcl::Histogram<153>;
 
 constexpr double kNormalRadius = 0.05;
 constexpr float kVoxel = 0.02f;
@@ -65,31 +55,25 @@ class PclOracle : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PclOracle, PointsNormalsKeypointsAndSpinImages) {
     const auto path = OE3D_DATA_OR_SKIP(GetParam());
-    // Loaded points: ours drop non-finite points, PCL keeps them as NaN.
+    // Loaded points: ours drop non-finite points, PCL keeps them as NaN (removed here).
     const io::PointCloud cloud = io::LoadCloud(path);
-    auto pcl_cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    ASSERT_EQ(pcl::io::loadPCDFile(path.string(), *pcl_cloud), 0);
-    {
-        pcl::Indices kept;
-        pcl::removeNaNFromPointCloud(*pcl_cloud, *pcl_cloud, kept);
-    }
-    ASSERT_EQ(cloud.size(), pcl_cloud->size());
+    const pcl_reference::Reference pcl(path.string());
+    ASSERT_EQ(cloud.size(), pcl.size());
+    const std::vector<float> their_points = pcl.Points();
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-        ASSERT_EQ(cloud.points[i], (*pcl_cloud)[i].getVector3fMap()) << "point " << i;
+        ASSERT_EQ(cloud.points[i], Eigen::Vector3f(&their_points[3 * i])) << "point " << i;
     }
-    const Eigen::Vector3f viewpoint = pcl_cloud->sensor_origin_.head<3>();
+    const auto origin = pcl.SensorOrigin();
+    const Eigen::Vector3f viewpoint(origin[0], origin[1], origin[2]);
     EXPECT_EQ(cloud.sensor_origin, viewpoint);
 
     // Normals at every point.
-    auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
-    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> normal_estimation;
-    normal_estimation.setInputCloud(pcl_cloud);
-    normal_estimation.setSearchMethod(tree);
-    normal_estimation.setRadiusSearch(kNormalRadius);
-    auto pcl_normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
-    normal_estimation.compute(*pcl_normals);
-    ASSERT_EQ(pcl_normals->size(), cloud.size());
-
+    const std::vector<float> their_normals_xyz = pcl.Normals(kNormalRadius, 1);
+    ASSERT_EQ(their_normals_xyz.size(), 3 * cloud.size());
+    std::vector<Eigen::Vector3f> their_normals(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        their_normals[i] = Eigen::Vector3f(&their_normals_xyz[3 * i]);
+    }
     const PointIndex index(cloud.points);
     std::vector<std::uint32_t> all(cloud.size());
     std::iota(all.begin(), all.end(), 0u);
@@ -97,7 +81,7 @@ TEST_P(PclOracle, PointsNormalsKeypointsAndSpinImages) {
     double worst_angle = 0.0;
     std::size_t nan_count = 0;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-        const Eigen::Vector3f theirs = (*pcl_normals)[i].getNormalVector3fMap();
+        const Eigen::Vector3f& theirs = their_normals[i];
         const bool their_nan = theirs.array().isNaN().any();
         ASSERT_EQ(normals[i].array().isNaN().any(), their_nan) << "normal " << i;
         if (their_nan) {
@@ -109,23 +93,10 @@ TEST_P(PclOracle, PointsNormalsKeypointsAndSpinImages) {
         EXPECT_LT(angle, 1e-3) << "normal " << i << ": ours " << normals[i].transpose() << ", PCL "
                                << theirs.transpose();
     }
-    RecordProperty("worst_normal_angle", std::to_string(worst_angle));
 
     // Keypoints: VoxelGrid, then the nearest cloud point to each centroid.
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    grid.setInputCloud(pcl_cloud);
-    grid.setLeafSize(kVoxel, kVoxel, kVoxel);
-    pcl::PointCloud<pcl::PointXYZ> centroids;
-    grid.filter(centroids);
-    pcl::KdTreeFLANN<pcl::PointXYZ> flann;
-    flann.setInputCloud(pcl_cloud);
-    std::vector<std::uint32_t> pcl_keypoints;
-    pcl::Indices nearest(1);
-    std::vector<float> distances(1);
-    for (const auto& c : centroids) {
-        ASSERT_EQ(flann.nearestKSearch(c, 1, nearest, distances), 1);
-        pcl_keypoints.push_back(static_cast<std::uint32_t>(nearest[0]));
-    }
+    const pcl_reference::Reference::Keypoints theirs = pcl.VoxelKeypoints(kVoxel);
+    const std::vector<std::uint32_t>& pcl_keypoints = theirs.indices;
     const auto keypoints =
         VoxelKeypoints(cloud.points, index, kVoxel, KeypointMode::kNearestToCentroid);
     ASSERT_EQ(keypoints.size(), pcl_keypoints.size());
@@ -134,43 +105,30 @@ TEST_P(PclOracle, PointsNormalsKeypointsAndSpinImages) {
         if (keypoints[k] == pcl_keypoints[k]) continue;
         // A different point is only acceptable at the same distance from PCL's centroid (two
         // points equidistant from the centroid, which PCL's float sum breaks either way).
-        const Eigen::Vector3f c = centroids[k].getVector3fMap();
+        const Eigen::Vector3f c(&theirs.centroids[3 * k]);
         const double ours = (cloud.points[keypoints[k]] - c).norm();
-        const double theirs = (cloud.points[pcl_keypoints[k]] - c).norm();
-        EXPECT_NEAR(ours, theirs, 1e-6) << "keypoint " << k;
+        const double their_distance = (cloud.points[pcl_keypoints[k]] - c).norm();
+        EXPECT_NEAR(ours, their_distance, 1e-6) << "keypoint " << k;
         ++ties;
     }
     EXPECT_LE(ties, keypoints.size() / 20 + 1);
 
     // Spin images from PCL's keypoints and normals, without and with a support angle.
-    std::vector<Eigen::Vector3f> their_normals(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-        their_normals[i] = (*pcl_normals)[i].getNormalVector3fMap();
-    }
-    auto pcl_indices = std::make_shared<pcl::Indices>(pcl_keypoints.begin(), pcl_keypoints.end());
     double worst_bins[2] = {0.0, 0.0};
     for (const float support_angle : {0.0f, 0.5f}) {
-        pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, SpinHistogram> spin(8, support_angle,
-                                                                                 0);
-        spin.setInputCloud(pcl_cloud);
-        spin.setIndices(pcl_indices);
-        spin.setInputNormals(pcl_normals);
-        spin.setSearchMethod(tree);
-        spin.setRadiusSearch(kSupport);
-        pcl::PointCloud<SpinHistogram> pcl_images;
-        spin.compute(pcl_images);
-        ASSERT_EQ(pcl_images.size(), pcl_keypoints.size());
-
+        const std::vector<float> pcl_images =
+            pcl.SpinImages(their_normals_xyz, pcl_keypoints, kSupport, support_angle);
+        ASSERT_EQ(pcl_images.size(), 153 * pcl_keypoints.size());
         const FeatureMatrix images = SpinImages(cloud.points, their_normals, index, pcl_keypoints,
                                                 {8, kSupport, support_angle}, 2);
         double worst = 0.0;
         for (std::size_t k = 0; k < pcl_keypoints.size(); ++k) {
             for (int b = 0; b < 153; ++b) {
-                const float theirs = pcl_images[k].histogram[b];
-                const float ours = images(static_cast<Eigen::Index>(k), b);
+                const float their_bin = pcl_images[153 * k + static_cast<std::size_t>(b)];
+                const float our_bin = images(static_cast<Eigen::Index>(k), b);
                 // PCL divides 0 by 0 when nothing is in the cylinder; we keep zeros.
                 const double difference =
-                    std::isnan(theirs) ? std::abs(ours) : std::abs(ours - theirs);
+                    std::isnan(their_bin) ? std::abs(our_bin) : std::abs(our_bin - their_bin);
                 worst = std::max(worst, difference);
             }
         }

@@ -91,8 +91,8 @@ Reference::Keypoints ComputeKeypoints(const Cloud::Ptr& cloud, float leaf) {
 std::vector<float> ComputeSpinImages(const Cloud::Ptr& cloud, const Normals::Ptr& normals,
                                      const std::vector<std::uint32_t>& keypoints, float support,
                                      float support_angle_cos) {
-    pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, SpinHistogram> spin(
-        8, support_angle_cos, 0);
+    pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, SpinHistogram> spin(8, support_angle_cos,
+                                                                             0);
     spin.setInputCloud(cloud);
     spin.setIndices(std::make_shared<pcl::Indices>(keypoints.begin(), keypoints.end()));
     spin.setInputNormals(normals);
@@ -101,7 +101,8 @@ std::vector<float> ComputeSpinImages(const Cloud::Ptr& cloud, const Normals::Ptr
     pcl::PointCloud<SpinHistogram> images;
     spin.compute(images);
     std::vector<float> bins;
-    for (const auto& image : images) bins.insert(bins.end(), image.histogram, image.histogram + 153);
+    for (const auto& image : images)
+        bins.insert(bins.end(), image.histogram, image.histogram + 153);
     return bins;
 }
 
@@ -119,8 +120,8 @@ Reference::Keypoints Reference::VoxelKeypoints(float leaf) const {
 }
 
 std::vector<float> Reference::SpinImages(const std::vector<float>& normals,
-                                         const std::vector<std::uint32_t>& keypoints,
-                                         float support, float support_angle_cos) const {
+                                         const std::vector<std::uint32_t>& keypoints, float support,
+                                         float support_angle_cos) const {
     auto cloud_normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
     for (std::size_t i = 0; i + 2 < normals.size(); i += 3) {
         cloud_normals->push_back(pcl::Normal(normals[i], normals[i + 1], normals[i + 2]));

@@ -13,7 +13,7 @@
 namespace oe3d::features::pcl_reference {
 
 class Reference {
-public:
+  public:
     // Loads with pcl::io::loadPCDFile and removes the NaN points (as io::LoadCloud drops them).
     explicit Reference(const std::string& path);
     ~Reference();
@@ -43,7 +43,7 @@ public:
     // at the keypoints given as indices into the full cloud); returns the number of images.
     std::size_t Pipeline(float leaf, double normal_radius, float support, int threads) const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
