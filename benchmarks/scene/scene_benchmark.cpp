@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,8 +29,8 @@ struct Fixture {
 const Fixture& Data() {
     static const Fixture fixture = [] {
         Fixture f;
-        const auto scene = testing::FindData("mosd_learn/learn33.pcd");
-        const auto views = testing::FindData("restaurant20");
+        const auto scene = oe3d::testing::FindData("mosd_learn/learn33.pcd");
+        const auto views = oe3d::testing::FindData("restaurant20");
         if (!scene || !views) return f;
         f.scene = io::LoadCloud(*scene);
         const char* categories[] = {"bowl", "cup",  "mug",   "cocacola", "juice",

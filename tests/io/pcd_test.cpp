@@ -444,6 +444,21 @@ TEST(PcdBadInput, AbsurdSizesAreRejectedBeforeAllocating) {
     ExpectFormatError(lying, "24 compressed bytes cannot hold 1200000");
 }
 
+TEST(PcdBadInput, SavingAnInconsistentCloudOrToAnUnwritablePath) {
+    TempDir dir;
+    PointCloud cloud = RandomCloud(1, 4, false, false, false);
+    cloud.colours.resize(3);
+    EXPECT_THROW(SavePcd(dir / "a.pcd", cloud), InvalidArgument);
+    cloud.colours.clear();
+    cloud.width = 2;
+    cloud.height = 2;
+    cloud.pixel = {0, 1, 1, 3};  // repeated
+    EXPECT_THROW(SavePcd(dir / "a.pcd", cloud), InvalidArgument);
+    cloud.pixel = {0, 1, 2, 4};  // outside the grid
+    EXPECT_THROW(SavePcd(dir / "a.pcd", cloud), InvalidArgument);
+    EXPECT_THROW(SavePcd(dir / "no" / "such" / "folder.pcd", PointCloud{}), IoError);
+}
+
 // --- The real fixtures -----------------------------------------------------------------------
 
 TEST(PcdFixtures, MilkBinaryCompressed) {

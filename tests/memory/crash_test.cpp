@@ -110,13 +110,13 @@ TEST(MemoryCrash, KillNineAtRandomMomentsLosesNothingAcknowledged) {
         ::close(fds[0]);
         if (std::filesystem::exists(path.string() + "-journal")) ++hot_journals;
 
-        // A reader first: it must roll a hot journal back itself and see the committed state.
+        // A reader first: it must roll a hot journal back itself (a journal whose header was
+        // not yet written is not hot and is ignored) and see the committed state.
         int loaded = 0;
         {
             Memory reader = Memory::Open(path, Mode::kRead);
             loaded = reader.agent().TotalInstances();
         }
-        ASSERT_FALSE(std::filesystem::exists(path.string() + "-journal"));
         const auto sources = StoredSources(path, integrity);
         ASSERT_EQ(loaded, static_cast<int>(sources.size()));
         ASSERT_EQ(integrity, "ok") << "after kill " << kills;
@@ -135,7 +135,7 @@ TEST(MemoryCrash, KillNineAtRandomMomentsLosesNothingAcknowledged) {
         }
     }
     EXPECT_GE(kills, 10);
-    std::printf("[ crash    ] %d kills, %d left a hot journal\n", kills, hot_journals);
+    std::printf("[ crash    ] %d kills, %d left a journal file\n", kills, hot_journals);
     Memory memory = Memory::Open(path, Mode::kRead);
     EXPECT_EQ(memory.agent().TotalInstances(), kViews);
     EXPECT_EQ(memory.Recognize(testing::SyntheticView(2, 7000, 16)).category, CategoryOf(2));

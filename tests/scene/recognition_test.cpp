@@ -128,10 +128,12 @@ TEST(UnknownRule, RejectsHeldOutCategoriesMoreOftenThanTaughtOnes) {
             known_rejected += answer.category == learning::kUnknown ? 1 : 0;
             known_correct += answer.category == split.taught[v / 6] ? 1 : 0;
         }
-        const double u = static_cast<double>(unknown_rejected) / unknown_answers.size();
-        const double k = static_cast<double>(known_rejected) / known_answers.size();
+        const double u =
+            static_cast<double>(unknown_rejected) / static_cast<double>(unknown_answers.size());
+        const double k =
+            static_cast<double>(known_rejected) / static_cast<double>(known_answers.size());
         std::printf("%9.1f %17.2f %15.2f %15.2f\n", threshold, u, k,
-                    static_cast<double>(known_correct) / known_answers.size());
+                    static_cast<double>(known_correct) / static_cast<double>(known_answers.size()));
         EXPECT_LE(u, previous_unknown);
         EXPECT_LE(k, previous_known);
         previous_unknown = u;
