@@ -32,6 +32,15 @@ endif()
 if(OE3D_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
+if(OE3D_WITH_PCL_TESTS)
+  # PCL is the test oracle only (never linked into the library or the program). It is found
+  # once here: finding it (and VTK behind it) again in sibling folders redefines VTK's
+  # imported targets and fails.
+  # VTK (behind PCL's io) finds MPI for C, which needs the C language enabled.
+  enable_language(C)
+  find_package(PCL 1.13 REQUIRED
+    COMPONENTS common io features filters kdtree search sample_consensus segmentation)
+endif()
 
 # Modules follow the data; each depends only on modules listed before it.
 set(OE3D_MODULES core io features dictionary topics representation learning memory evaluation scene)
