@@ -94,8 +94,8 @@ const bool kRegistered = [] {
     for (const auto& method : oe3d::representation::MethodNames()) {
         benchmark::RegisterBenchmark(("BM_Recognize/" + method).c_str(), BM_Recognize, method, true)
             ->Unit(benchmark::kMillisecond);
-        benchmark::RegisterBenchmark(("BM_RecognizeOnly/" + method).c_str(), BM_Recognize,
-                                     method, false)
+        benchmark::RegisterBenchmark(("BM_RecognizeOnly/" + method).c_str(), BM_Recognize, method,
+                                     false)
             ->Unit(benchmark::kMillisecond);
     }
     return true;

@@ -1,12 +1,12 @@
 #include "oe3d/evaluation/feature_cache.h"
 
+#include <unistd.h>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <system_error>
-#include <unistd.h>
 
 #include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
@@ -82,8 +82,8 @@ void WriteFileAtomically(const std::filesystem::path& file, std::span<const std:
     if (error) {
         std::error_code ignored;
         std::filesystem::remove(temp, ignored);
-        throw IoError(file.string() + ": cannot rename the finished file into place: " +
-                      error.message());
+        throw IoError(file.string() +
+                      ": cannot rename the finished file into place: " + error.message());
     }
 }
 
@@ -91,7 +91,8 @@ FeatureCache::FeatureCache(std::filesystem::path dir, std::string params_key)
     : dir_(std::move(dir)), params_key_(std::move(params_key)) {
     std::error_code error;
     std::filesystem::create_directories(dir_, error);
-    if (error) throw IoError(dir_.string() + ": cannot create the cache folder: " + error.message());
+    if (error)
+        throw IoError(dir_.string() + ": cannot create the cache folder: " + error.message());
 }
 
 std::filesystem::path FeatureCache::EntryPath(const std::string& content_hash) const {

@@ -45,8 +45,7 @@ void AgentLearner::Correct(std::size_t view, int true_category) {
 
 OpenEndedResult RunOpenEnded(const LabelledSet& set,
                              std::span<const features::ViewFeatures> features,
-                             const learning::AgentParams& params,
-                             const OpenEndedParams& protocol) {
+                             const learning::AgentParams& params, const OpenEndedParams& protocol) {
     const auto start = std::chrono::steady_clock::now();
     protocol.Validate();
     params.Validate();

@@ -30,11 +30,20 @@ std::string Escape(const std::string& text) {
     std::string out;
     for (const char c : text) {
         switch (c) {
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '&': out += "&amp;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += c;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '&':
+                out += "&amp;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            default:
+                out += c;
         }
     }
     return out;
@@ -94,7 +103,8 @@ void RunGnuplot(const std::string& program, const std::filesystem::path& script)
     std::vector<char*> argv = {const_cast<char*>(program.c_str()),
                                const_cast<char*>(script_text.c_str()), nullptr};
     pid_t pid = 0;
-    const int spawned = ::posix_spawnp(&pid, program.c_str(), nullptr, nullptr, argv.data(), environ);
+    const int spawned =
+        ::posix_spawnp(&pid, program.c_str(), nullptr, nullptr, argv.data(), environ);
     if (spawned != 0) {
         throw IoError(script_text + ": cannot run " + program + " (" + std::strerror(spawned) +
                       "; install gnuplot-nox)");
@@ -104,7 +114,8 @@ void RunGnuplot(const std::string& program, const std::filesystem::path& script)
         if (errno != EINTR) throw IoError(script_text + ": waiting for gnuplot failed");
     }
     if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
-        throw IoError(script_text + ": cannot run " + program + " (not found; install gnuplot-nox)");
+        throw IoError(script_text + ": cannot run " + program +
+                      " (not found; install gnuplot-nox)");
     }
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         throw IoError(script_text + ": gnuplot failed (exit status " +
@@ -141,14 +152,13 @@ std::filesystem::path MakeReport(std::span<const json> results,
             const auto& r = *open[i];
             const auto& runs = r["runs"];
             if (runs.empty()) continue;
-            const auto& run = runs[std::min<std::size_t>(static_cast<std::size_t>(options.run),
-                                                         runs.size() - 1)];
+            const auto& run =
+                runs[std::min<std::size_t>(static_cast<std::size_t>(options.run), runs.size() - 1)];
             std::ostringstream curve, intro;
             const auto& acc = run["curve_accuracy"];
             const auto& known = run["curve_known"];
             for (std::size_t q = 0; q < acc.size(); ++q) {
-                curve << q + 1 << " " << acc[q].get<double>() << " " << known[q].get<int>()
-                      << "\n";
+                curve << q + 1 << " " << acc[q].get<double>() << " " << known[q].get<int>() << "\n";
             }
             for (const auto& in : run["introductions"]) {
                 const int q = in["question"].get<int>();
@@ -196,8 +206,8 @@ std::filesystem::path MakeReport(std::span<const json> results,
                  << "</td><td>" << MeanStdText(s["qci"], "%.1f") << "</td><td>"
                  << MeanStdText(s["alc"], "%.2f") << "</td><td>" << MeanStdText(s["aic"], "%.2f")
                  << "</td><td>" << MeanStdText(s["gca"], "%.3f") << "</td><td>"
-                 << MeanStdText(s["apa"], "%.3f") << "</td><td>" << Escape(end_text)
-                 << "</td><td>" << Format("%.1f", r->value("seconds", 0.0)) << "</td></tr>\n";
+                 << MeanStdText(s["apa"], "%.3f") << "</td><td>" << Escape(end_text) << "</td><td>"
+                 << Format("%.1f", r->value("seconds", 0.0)) << "</td></tr>\n";
         }
         html << "</table>\n<img src=\"open_ended_accuracy.svg\">\n"
              << "<img src=\"open_ended_categories.svg\">\n";
@@ -253,8 +263,8 @@ std::filesystem::path MakeReport(std::span<const json> results,
         for (const auto* r : crossval) {
             const auto& p = (*r)["protocol"];
             html << "<tr><td>" << Escape(r->value("method", std::string("?"))) << "</td><td>"
-                 << Escape(p.value("split", std::string("?"))) << "</td><td>"
-                 << p.value("folds", 0) << "</td><td>" << p.value("seed", 0) << "</td><td>"
+                 << Escape(p.value("split", std::string("?"))) << "</td><td>" << p.value("folds", 0)
+                 << "</td><td>" << p.value("seed", 0) << "</td><td>"
                  << MeanStdText((*r)["accuracy"], "%.4f") << "</td><td>"
                  << Format("%.4f", r->value("overall_accuracy", 0.0)) << "</td><td>"
                  << Format("%.1f", r->value("seconds", 0.0)) << "</td></tr>\n";
@@ -302,11 +312,11 @@ std::filesystem::path MakeReport(std::span<const json> results,
             tics += ") rotate by -60 font ',10'\n";
             ytics += ") font ',10'\n";
             Draw(out_dir, stem,
-                 "set title " + GnuplotQuoted("Confusion matrix: " + Label(r) +
-                                              " (rows: true category, fraction of its views)") +
-                     "\n" + tics + ytics +
-                     "set yrange [" + std::to_string(n) + "-0.5:-0.5]\nset xrange [-0.5:" +
-                     std::to_string(n) +
+                 "set title " +
+                     GnuplotQuoted("Confusion matrix: " + Label(r) +
+                                   " (rows: true category, fraction of its views)") +
+                     "\n" + tics + ytics + "set yrange [" + std::to_string(n) +
+                     "-0.5:-0.5]\nset xrange [-0.5:" + std::to_string(n) +
                      "-0.5]\nset xlabel 'answer'\nset ylabel 'true category'\n"
                      "set palette defined (0 'white', 0.3 '#9ecae1', 1 '#08306b')\n"
                      "set cbrange [0:1]\nset size ratio -1\nunset key",

@@ -57,8 +57,8 @@ std::vector<std::vector<int>> ItemsPerCategory(const LabelledSet& set, SplitKind
 
 }  // namespace
 
-std::vector<std::vector<std::size_t>> MakeFolds(const LabelledSet& set, int folds,
-                                                SplitKind kind, std::uint64_t seed) {
+std::vector<std::vector<std::size_t>> MakeFolds(const LabelledSet& set, int folds, SplitKind kind,
+                                                std::uint64_t seed) {
     set.Validate("folds");
     if (folds < 2) throw InvalidArgument("--folds: need at least 2, got " + std::to_string(folds));
     if (kind == SplitKind::kInstance && !set.has_instances()) {

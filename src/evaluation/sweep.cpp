@@ -40,7 +40,8 @@ Grid ParseGrid(std::string_view text, const std::string& what) {
     }
     for (auto it = value["grid"].begin(); it != value["grid"].end(); ++it) {
         if (!it.value().is_array() || it.value().empty()) {
-            throw FormatError(what + ": grid parameter \"" + it.key() + "\" needs a non-empty list");
+            throw FormatError(what + ": grid parameter \"" + it.key() +
+                              "\" needs a non-empty list");
         }
         if (grid.fixed.contains(it.key())) {
             throw FormatError(what + ": \"" + it.key() + "\" is both fixed and swept");
@@ -113,8 +114,8 @@ bool Finished(const std::filesystem::path& file) {
 
 }  // namespace
 
-SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shard shard,
-                    int jobs, const EvaluateConfig& evaluate) {
+SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shard shard, int jobs,
+                    const EvaluateConfig& evaluate) {
     std::error_code error;
     std::filesystem::create_directories(out_dir, error);
     if (error) throw IoError(out_dir.string() + ": cannot create: " + error.message());
@@ -132,10 +133,8 @@ SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shar
     ParallelForDynamic(todo.size(), jobs, [&](std::size_t i) {
         const auto config = GridConfig(grid, todo[i]);
         const auto hash = ConfigHash(config);
-        json record = {{"config", config},
-                       {"hash", hash},
-                       {"index", todo[i]},
-                       {"result", evaluate(config)}};
+        json record = {
+            {"config", config}, {"hash", hash}, {"index", todo[i]}, {"result", evaluate(config)}};
         WriteJson(out_dir / (hash + ".json"), record);
     });
     stats.evaluated = todo.size();
@@ -181,8 +180,8 @@ SweepSummary SummarizeSweep(const std::filesystem::path& out_dir, const std::str
         for (const auto& [text, entry] : values) {
             double sum = 0.0;
             for (const double s : entry.second) sum += s;
-            row.push_back({entry.first, sum / static_cast<double>(entry.second.size()),
-                           entry.second.size()});
+            row.push_back(
+                {entry.first, sum / static_cast<double>(entry.second.size()), entry.second.size()});
         }
         std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) {
             if (a.value.is_number() && b.value.is_number()) {
@@ -192,9 +191,9 @@ SweepSummary SummarizeSweep(const std::filesystem::path& out_dir, const std::str
         });
         summary.parameters.emplace_back(name, std::move(row));
     }
-    const auto best = std::max_element(configs.begin(), configs.end(), [](const auto& a, const auto& b) {
-        return a.second < b.second;
-    });
+    const auto best =
+        std::max_element(configs.begin(), configs.end(),
+                         [](const auto& a, const auto& b) { return a.second < b.second; });
     summary.best_config = best->first;
     summary.best = best->second;
     return summary;

@@ -33,7 +33,7 @@ struct FakePipeline {
 };
 
 class FeatureCacheTest : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         for (int i = 0; i < 6; ++i) {
             files.push_back(dir / ("view_" + std::to_string(i) + ".pcd"));

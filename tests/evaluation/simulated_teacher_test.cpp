@@ -35,7 +35,7 @@ LabelledSet MakeSet(const std::vector<int>& views_per_category) {
 // Answers question q (1-based) correctly when script[q - 1] is 'C'; otherwise wrongly, with
 // "unknown" ('U') or another category ('W'). Records every call.
 class ScriptedLearner : public Learner {
-public:
+  public:
     ScriptedLearner(const LabelledSet& set, std::string script)
         : set_(set), script_(std::move(script)) {}
 
@@ -63,7 +63,7 @@ public:
     std::vector<int> taught;
     int corrections = 0;
 
-private:
+  private:
     const LabelledSet& set_;
     std::string script_;
     std::size_t asked_ = 0;
@@ -135,9 +135,9 @@ TEST(SimulatedTeacher, SlidingWindowOfThreeNDecidesTheIntroduction) {
     const std::vector<int> expected = {k0, k0, k1, k0, k1, k0, k1, k2,
                                        k0, k1, k2, k0, k1, k2, k0, k1};
     for (int q = 1; q <= 16; ++q) EXPECT_EQ(Asked(set, run, q), expected[q - 1]) << "Q" << q;
-    const std::vector<double> accuracy = {1,       0,       0.5,     2.0 / 3, 0.75,    0,
-                                          0,       0,       0,       0.2,     2.0 / 6, 3.0 / 7,
-                                          0.5,     5.0 / 9, 6.0 / 9, 7.0 / 9};
+    const std::vector<double> accuracy = {1,   0,       0.5,     2.0 / 3, 0.75,    0,
+                                          0,   0,       0,       0.2,     2.0 / 6, 3.0 / 7,
+                                          0.5, 5.0 / 9, 6.0 / 9, 7.0 / 9};
     const std::vector<int> known = {1, 2, 2, 2, 2, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3};
     ASSERT_EQ(run.curve.size(), 16u);
     for (std::size_t q = 0; q < 16; ++q) {

@@ -75,7 +75,8 @@ TEST(Sweep, ShardsPartitionTheGrid) {
     };
     std::size_t total = 0;
     for (int i = 0; i < 5; ++i) {
-        const auto stats = RunSweep(grid, dir.path(), ParseShard(std::to_string(i) + "/5"), 2, evaluate);
+        const auto stats =
+            RunSweep(grid, dir.path(), ParseShard(std::to_string(i) + "/5"), 2, evaluate);
         EXPECT_EQ(stats.skipped, 0u);  // shards never overlap
         total += stats.evaluated;
     }

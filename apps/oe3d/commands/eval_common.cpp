@@ -53,8 +53,7 @@ EvaluationData LoadEvaluationData(const std::filesystem::path& root,
     Progress("features of " + std::to_string(data.set.size()) + " views of " + root.string());
     data.features = evaluation::LoadFeatures(data.set.files, params, cache_dir, threads,
                                              evaluation::PipelineFeatures(params), &data.cache);
-    data.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    data.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return data;
 }
 

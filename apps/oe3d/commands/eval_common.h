@@ -19,12 +19,12 @@ namespace oe3d::cli {
 // One --<name-with-dashes> option per AgentParams field (from AgentParams::Fields), except
 // method (--method), threads (the commands' --threads) and seed (--method-seed).
 class AgentOptions {
-public:
+  public:
     void Add(CLI::App& app);
     // Defaults with every option given on the command line applied (InvalidArgument if bad).
     learning::AgentParams Params() const;
 
-private:
+  private:
     std::map<std::string, std::string> values_;  // field name -> text given
 };
 

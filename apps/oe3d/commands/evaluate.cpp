@@ -69,8 +69,7 @@ int RunCrossval(const EvaluateOptions& o) {
     cv.Validate();
     params.method.method = methods.front();
     params.Validate();
-    const auto data =
-        LoadEvaluationData(o.dataset, params.features, o.cache.Resolve(), o.threads);
+    const auto data = LoadEvaluationData(o.dataset, params.features, o.cache.Resolve(), o.threads);
     std::vector<nlohmann::json> results;
     std::printf("%-10s %-8s %5s  %-15s %8s %8s\n", "method", "split", "folds", "accuracy",
                 "overall", "seconds");
@@ -78,8 +77,8 @@ int RunCrossval(const EvaluateOptions& o) {
         params.method.method = method;
         Progress("cross-validation of " + method);
         const auto result = evaluation::CrossValidate(data.set, data.features, params, cv);
-        std::printf("%-10s %-8s %5d  %.4f ± %.4f  %8.4f %8.2f\n", method.c_str(),
-                    o.split.c_str(), cv.folds, result.accuracy.mean, result.accuracy.std,
+        std::printf("%-10s %-8s %5d  %.4f ± %.4f  %8.4f %8.2f\n", method.c_str(), o.split.c_str(),
+                    cv.folds, result.accuracy.mean, result.accuracy.std,
                     result.confusion.Accuracy(), result.seconds);
         auto json = evaluation::ToJson(result);
         json.update(DataJson(data));
@@ -109,8 +108,7 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
     protocol.Validate();
     params.method.method = methods.front();
     params.Validate();
-    const auto data =
-        LoadEvaluationData(o.dataset, params.features, o.cache.Resolve(), o.threads);
+    const auto data = LoadEvaluationData(o.dataset, params.features, o.cache.Resolve(), o.threads);
     std::vector<nlohmann::json> results;
     std::printf("%-10s %4s  %-17s %-13s %-13s %-13s %-13s %8s\n", "method", "runs", "QCI", "ALC",
                 "AIC", "GCA", "APA", "seconds");
@@ -122,8 +120,8 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
         std::printf(
             "%-10s %4d  %7.1f ± %-7.1f %5.2f ± %-5.2f %5.2f ± %-5.2f %5.3f ± %-5.3f %5.3f ± %-5.3f "
             "%8.2f\n",
-            method.c_str(), protocol.runs, s.qci.mean, s.qci.std, s.alc.mean, s.alc.std,
-            s.aic.mean, s.aic.std, s.gca.mean, s.gca.std, s.apa.mean, s.apa.std, result.seconds);
+            method.c_str(), protocol.runs, s.qci.mean, s.qci.std, s.alc.mean, s.alc.std, s.aic.mean,
+            s.aic.std, s.gca.mean, s.gca.std, s.apa.mean, s.apa.std, result.seconds);
         auto json = evaluation::ToJson(result);
         json.update(DataJson(data));
         results.push_back(std::move(json));
@@ -154,11 +152,13 @@ std::function<int()> SetupEvaluate(CLI::App& app) {
     open->add_option("--tau", o->teacher.tau, "protocol threshold");
     open->add_option("--break-questions", o->teacher.break_questions,
                      "questions after the 3n window before the break-point");
-    return [o, crossval]() { return crossval->parsed() ? RunCrossval(*o) : RunOpenEndedCommand(*o); };
+    return
+        [o, crossval]() { return crossval->parsed() ? RunCrossval(*o) : RunOpenEndedCommand(*o); };
 }
 
 }  // namespace
 
-OE3D_COMMAND("evaluate", "cross-validation and the open-ended protocol on a dataset", SetupEvaluate);
+OE3D_COMMAND("evaluate", "cross-validation and the open-ended protocol on a dataset",
+             SetupEvaluate);
 
 }  // namespace oe3d::cli

@@ -37,7 +37,7 @@ std::string Text(const nlohmann::json& value) {
 
 // The features of the last few feature settings, shared by concurrent configurations.
 class FeatureStore {
-public:
+  public:
     FeatureStore(const evaluation::LabelledSet& set, std::filesystem::path cache, int threads)
         : set_(set), cache_(std::move(cache)), threads_(threads) {}
 
@@ -48,15 +48,15 @@ public:
         for (const auto& [k, value] : recent_) {
             if (k == key) return value;
         }
-        auto loaded = std::make_shared<const std::vector<features::ViewFeatures>>(
-            evaluation::LoadFeatures(set_.files, params, cache_, threads_,
-                                     evaluation::PipelineFeatures(params)));
+        auto loaded =
+            std::make_shared<const std::vector<features::ViewFeatures>>(evaluation::LoadFeatures(
+                set_.files, params, cache_, threads_, evaluation::PipelineFeatures(params)));
         recent_.emplace_back(key, loaded);
         if (recent_.size() > 2) recent_.pop_front();
         return loaded;
     }
 
-private:
+  private:
     const evaluation::LabelledSet& set_;
     std::filesystem::path cache_;
     int threads_;
@@ -87,8 +87,8 @@ int RunSweepCommand(const SweepOptions& o) {
     const auto set = evaluation::FromDataset(io::LoadDataset(o.dataset));
     const int jobs = ResolveThreads(o.jobs);
     FeatureStore store(set, o.cache.Resolve(), o.threads);
-    const auto stats = evaluation::RunSweep(
-        grid, o.out, shard, jobs, [&](const nlohmann::json& config) {
+    const auto stats =
+        evaluation::RunSweep(grid, o.out, shard, jobs, [&](const nlohmann::json& config) {
             learning::AgentParams params;
             evaluation::CrossValParams cv;
             cv.threads = jobs > 1 ? 1 : o.threads;
@@ -108,8 +108,7 @@ int RunSweepCommand(const SweepOptions& o) {
             }
             const auto features = store.Get(params.features);
             Progress("sweep: " + config.dump());
-            auto result = evaluation::ToJson(
-                evaluation::CrossValidate(set, *features, params, cv));
+            auto result = evaluation::ToJson(evaluation::CrossValidate(set, *features, params, cv));
             result.erase("fold_of_view");  // the same for every configuration of one seed
             result["dataset"] = o.dataset;
             return result;

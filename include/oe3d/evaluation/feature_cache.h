@@ -41,7 +41,7 @@ std::vector<std::uint8_t> ReadFileBytes(const std::filesystem::path& file);
 void WriteFileAtomically(const std::filesystem::path& file, std::span<const std::uint8_t> bytes);
 
 class FeatureCache {
-public:
+  public:
     // `dir` is created when missing; `params_key` is FeatureParams::Key().
     FeatureCache(std::filesystem::path dir, std::string params_key);
 
@@ -52,7 +52,7 @@ public:
 
     const std::filesystem::path& dir() const { return dir_; }
 
-private:
+  private:
     std::filesystem::path dir_;
     std::string params_key_;
 };

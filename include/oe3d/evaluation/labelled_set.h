@@ -17,10 +17,10 @@ inline constexpr int kNoInstance = -1;
 // sets made in memory (tests); instance is kNoInstance for every view of a set without
 // instances.
 struct LabelledSet {
-    std::vector<std::string> category_names;  // sorted, unique
-    std::vector<std::string> instance_names;  // unique; empty when the set has no instances
-    std::vector<int> category;                // per view, index into category_names
-    std::vector<int> instance;                // per view, index into instance_names or kNoInstance
+    std::vector<std::string> category_names;   // sorted, unique
+    std::vector<std::string> instance_names;   // unique; empty when the set has no instances
+    std::vector<int> category;                 // per view, index into category_names
+    std::vector<int> instance;                 // per view, index into instance_names or kNoInstance
     std::vector<std::filesystem::path> files;  // per view (or empty)
 
     std::size_t size() const { return category.size(); }

@@ -17,7 +17,7 @@ MeanStd Summarize(std::span<const double> values);
 // Counts of (true category, answer). Answers are category indices or kUnknownAnswer, counted
 // in an extra last column.
 class ConfusionMatrix {
-public:
+  public:
     static constexpr int kUnknownAnswer = -1;
 
     explicit ConfusionMatrix(int categories = 0);
@@ -35,7 +35,7 @@ public:
     // Per true category: correct / its views (0 for a category never asked).
     std::vector<double> PerCategoryAccuracy() const;
 
-private:
+  private:
     int categories_ = 0;
     std::vector<std::int64_t> counts_;  // Dim: (categories, categories + 1), row-major
 };

@@ -43,7 +43,7 @@ struct OpenEndedResult {
 
 // The teacher's learner backed by a learning::Agent over precomputed features.
 class AgentLearner : public Learner {
-public:
+  public:
     AgentLearner(learning::Agent agent, const LabelledSet& set,
                  std::span<const features::ViewFeatures> features);
     void Teach(int category, std::span<const std::size_t> views) override;
@@ -51,7 +51,7 @@ public:
     void Correct(std::size_t view, int true_category) override;
     const learning::Agent& agent() const { return agent_; }
 
-private:
+  private:
     learning::Agent agent_;
     const LabelledSet& set_;
     std::span<const features::ViewFeatures> features_;
@@ -59,7 +59,6 @@ private:
 
 OpenEndedResult RunOpenEnded(const LabelledSet& set,
                              std::span<const features::ViewFeatures> features,
-                             const learning::AgentParams& params,
-                             const OpenEndedParams& protocol);
+                             const learning::AgentParams& params, const OpenEndedParams& protocol);
 
 }  // namespace oe3d::evaluation

@@ -42,7 +42,7 @@ namespace oe3d::evaluation {
 // What the teacher talks to. Categories and views are indices into the LabelledSet.
 // Threading: one learner per run; never shared between runs.
 class Learner {
-public:
+  public:
     virtual ~Learner() = default;
     // Teaches `views` as instances of `category` (a new category the first time).
     virtual void Teach(int category, std::span<const std::size_t> views) = 0;
@@ -53,10 +53,10 @@ public:
 };
 
 struct TeacherParams {
-    double tau = 0.67;            // protocol threshold: accuracy at least twice the error rate
-    int intro_views = 3;          // views taught when a category is introduced
-    int window_factor = 3;        // the accuracy window is window_factor * n answers
-    int break_questions = 100;    // break-point: this many questions after the window
+    double tau = 0.67;          // protocol threshold: accuracy at least twice the error rate
+    int intro_views = 3;        // views taught when a category is introduced
+    int window_factor = 3;      // the accuracy window is window_factor * n answers
+    int break_questions = 100;  // break-point: this many questions after the window
     std::uint64_t seed = 1;
 
     void Validate() const;  // InvalidArgument naming the field
@@ -84,12 +84,12 @@ struct TeacherRun {
     double gca = 0.0;
     double apa = 0.0;
     EndReason end = EndReason::kAllLearned;
-    std::vector<CurvePoint> curve;             // one per question
-    std::vector<Introduction> introductions;   // in order
-    std::vector<double> tau_accuracies;        // the accuracies APA averages, in order
-    std::vector<std::size_t> questions;        // the view of each question, in order
-    std::vector<int> answers;                  // the learner's answer to each
-    std::vector<int> stored;                   // per category index: stored instances (0 = unknown)
+    std::vector<CurvePoint> curve;            // one per question
+    std::vector<Introduction> introductions;  // in order
+    std::vector<double> tau_accuracies;       // the accuracies APA averages, in order
+    std::vector<std::size_t> questions;       // the view of each question, in order
+    std::vector<int> answers;                 // the learner's answer to each
+    std::vector<int> stored;                  // per category index: stored instances (0 = unknown)
 };
 
 // Plays run number `run` with `learner` on `set`. Categories without views are skipped.

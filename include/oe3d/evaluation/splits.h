@@ -33,8 +33,8 @@ std::string_view SplitKindName(SplitKind kind);
 // leave-one-instance-out split when folds equals the instance count). Throws InvalidInput when
 // the set has no instances or a category has fewer than two instances (it would vanish from
 // a training fold), InvalidArgument when folds < 2 or a fold would be empty.
-std::vector<std::vector<std::size_t>> MakeFolds(const LabelledSet& set, int folds,
-                                                SplitKind kind, std::uint64_t seed);
+std::vector<std::vector<std::size_t>> MakeFolds(const LabelledSet& set, int folds, SplitKind kind,
+                                                std::uint64_t seed);
 
 // The views not in `test` (both sorted), in increasing order.
 std::vector<std::size_t> Complement(std::size_t n, std::span<const std::size_t> test);

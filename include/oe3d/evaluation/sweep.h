@@ -60,8 +60,8 @@ struct SweepStats {
 // Runs every configuration of `shard` not yet in `out_dir`, `jobs` at a time (0 = every core),
 // writing DIR/<hash>.json = {"config", "hash", "index", "result"}. The first error thrown by
 // `evaluate` is rethrown after the running configurations finish (finished ones stay written).
-SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shard shard,
-                    int jobs, const EvaluateConfig& evaluate);
+SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shard shard, int jobs,
+                    const EvaluateConfig& evaluate);
 
 // Table I from a sweep folder: for each parameter whose value varies among the finished
 // configurations, the mean of `metric` (a JSON pointer into each result, e.g.
