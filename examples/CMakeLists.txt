@@ -2,6 +2,3 @@
 add_executable(oe3d_example_crossval crossval_restaurant.cpp)
 target_link_libraries(oe3d_example_crossval PRIVATE oe3d::learning oe3d::io oe3d::features)
 oe3d_set_warnings(oe3d_example_crossval)
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(oe3d_example_crossval PRIVATE -Wno-maybe-uninitialized)
-endif()

@@ -45,7 +45,9 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& error) {
-        return app.exit(error);
+        // --help and --version print and succeed; every other parse error is a usage error.
+        const int code = app.exit(error);
+        return code == 0 ? 0 : 2;
     }
     try {
         for (auto& [sub, runner] : runners) {

@@ -4,6 +4,3 @@ add_executable(oe3d_recognition_benchmark recognition_benchmark.cpp)
 target_link_libraries(oe3d_recognition_benchmark PRIVATE oe3d::learning oe3d::io oe3d::features
   oe3d_test_support benchmark::benchmark)
 oe3d_set_warnings(oe3d_recognition_benchmark)
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(oe3d_recognition_benchmark PRIVATE -Wno-maybe-uninitialized)
-endif()

@@ -60,6 +60,16 @@ std::string GnuplotQuoted(const std::string& text) {
     return out + "\"";
 }
 
+// A file path for gnuplot's double-quoted strings (no enhanced-text escapes).
+std::string GnuplotPath(const std::string& path) {
+    std::string out = "\"";
+    for (const char c : path) {
+        if (c == '"' || c == '\\') out += '\\';
+        out += c;
+    }
+    return out + "\"";
+}
+
 std::string Label(const json& r) {
     std::string label = r.value("method", std::string("?"));
     if (r["kind"] == "crossval" && r.contains("protocol")) {
@@ -82,10 +92,10 @@ void Draw(const std::filesystem::path& dir, const std::string& stem, const std::
     gp << setup << "\n";
     gp << "set terminal svg size " << width << "," << height
        << " dynamic enhanced font 'Helvetica,13' background rgb 'white'\n";
-    gp << "set output " << GnuplotQuoted((dir / (stem + ".svg")).string()) << "\n" << plot << "\n";
+    gp << "set output " << GnuplotPath((dir / (stem + ".svg")).string()) << "\n" << plot << "\n";
     gp << "set terminal pngcairo size " << width << "," << height
        << " enhanced font 'Helvetica,11' background rgb 'white'\n";
-    gp << "set output " << GnuplotQuoted((dir / (stem + ".png")).string()) << "\n" << plot << "\n";
+    gp << "set output " << GnuplotPath((dir / (stem + ".png")).string()) << "\n" << plot << "\n";
     gp << "unset output\n";
     const auto script = dir / (stem + ".gp");
     WriteText(script, gp.str());
@@ -171,11 +181,11 @@ std::filesystem::path MakeReport(std::span<const json> results,
             WriteText(intro_data, intro.str());
             const std::string label = Label(r);
             const std::string lc = " lc " + std::to_string(i + 1);
-            accuracy_plot += ", " + GnuplotQuoted(data.string()) + " using 1:2 with lines" + lc +
+            accuracy_plot += ", " + GnuplotPath(data.string()) + " using 1:2 with lines" + lc +
                              " lw 1.5 title " + GnuplotQuoted(label) + ", " +
-                             GnuplotQuoted(intro_data.string()) + " using 1:2 with points" + lc +
+                             GnuplotPath(intro_data.string()) + " using 1:2 with points" + lc +
                              " pt 7 ps 0.6 notitle";
-            known_plot += std::string(i ? ", " : "") + GnuplotQuoted(data.string()) +
+            known_plot += std::string(i ? ", " : "") + GnuplotPath(data.string()) +
                           " using 1:3 with steps" + lc + " lw 2 title " + GnuplotQuoted(label);
         }
         const std::string run_text = "run " + std::to_string(options.run);
@@ -218,7 +228,7 @@ std::filesystem::path MakeReport(std::span<const json> results,
         for (std::size_t i = 0; i < crossval.size(); ++i) {
             const auto& r = *crossval[i];
             bars << i << " " << r["accuracy"]["mean"].get<double>() << " "
-                 << r["accuracy"]["std"].get<double>() << " " << GnuplotQuoted(Label(r)) << "\n";
+                 << r["accuracy"]["std"].get<double>() << " " << GnuplotPath(Label(r)) << "\n";
         }
         WriteText(out_dir / "crossval_accuracy.dat", bars.str());
         Draw(out_dir, "crossval_accuracy",
@@ -226,7 +236,7 @@ std::filesystem::path MakeReport(std::span<const json> results,
              "set ylabel 'accuracy'\nset yrange [0:1]\nset style fill solid 0.6 border -1\n"
              "set boxwidth 0.6\nset grid ytics\nset xtics rotate by -30\nset xrange [-0.7:" +
                  std::to_string(crossval.size()) + "-0.3]",
-             "plot " + GnuplotQuoted((out_dir / "crossval_accuracy.dat").string()) +
+             "plot " + GnuplotPath((out_dir / "crossval_accuracy.dat").string()) +
                  " using 1:2:xtic(4) with boxes lc rgb '#4477aa' notitle, '' using 1:2:3 with "
                  "yerrorbars lc rgb 'black' pt 0 notitle, '' using 1:2:(sprintf('%.3f',$2)) "
                  "with labels offset 0,1 notitle",
@@ -236,7 +246,7 @@ std::filesystem::path MakeReport(std::span<const json> results,
         const auto& categories = (*crossval.front())["categories"];
         std::ostringstream per;
         for (const auto& c : categories) {
-            per << GnuplotQuoted(c.get<std::string>());
+            per << GnuplotPath(c.get<std::string>());
             for (const auto* r : crossval) {
                 per << " " << (*r)["per_category_accuracy"].value(c.get<std::string>(), 0.0);
             }
@@ -246,7 +256,7 @@ std::filesystem::path MakeReport(std::span<const json> results,
         std::string per_plot = "plot ";
         for (std::size_t i = 0; i < crossval.size(); ++i) {
             per_plot += std::string(i ? ", " : "") +
-                        GnuplotQuoted((out_dir / "per_category.dat").string()) + " using " +
+                        GnuplotPath((out_dir / "per_category.dat").string()) + " using " +
                         std::to_string(i + 2) + (i == 0 ? ":xtic(1)" : "") + " title " +
                         GnuplotQuoted(Label(*crossval[i]));
         }
@@ -320,8 +330,7 @@ std::filesystem::path MakeReport(std::span<const json> results,
                      "-0.5]\nset xlabel 'answer'\nset ylabel 'true category'\n"
                      "set palette defined (0 'white', 0.3 '#9ecae1', 1 '#08306b')\n"
                      "set cbrange [0:1]\nset size ratio -1\nunset key",
-                 "plot " + GnuplotQuoted((out_dir / (stem + ".dat")).string()) +
-                     " matrix with image",
+                 "plot " + GnuplotPath((out_dir / (stem + ".dat")).string()) + " matrix with image",
                  options.gnuplot, 820, 760);
             html << "<h3>Confusion matrix: " << Escape(Label(r)) << "</h3>\n<img src=\"" << stem
                  << ".svg\">\n";

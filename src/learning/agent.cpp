@@ -10,6 +10,7 @@
 
 #include "oe3d/core/error.h"
 #include "oe3d/core/parallel.h"
+#include "oe3d/core/text.h"
 #include "oe3d/representation/distance.h"
 
 namespace oe3d::learning {
@@ -21,29 +22,9 @@ constexpr std::uint32_t kAgentVersion = 1;
     throw InvalidArgument("agent parameter " + std::string(field) + ": " + problem);
 }
 
-// 'text' in single quotes (built by appending: GCC 12 warns falsely on "'" + std::string).
-std::string Quoted(std::string_view text) {
-    std::string quoted(1, '\'');
-    quoted.append(text);
-    quoted.push_back('\'');
-    return quoted;
-}
-
-std::string DoubleText(double value) {
-    char buffer[64];
-    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-    return std::string(buffer, result.ptr);
-}
-
 template <typename T>
-T ParseNumber(std::string_view field, std::string_view text) {
-    T value{};
-    const char* end = text.data() + text.size();
-    const auto result = std::from_chars(text.data(), end, value);
-    if (text.empty() || result.ec != std::errc() || result.ptr != end) {
-        Bad(field, Quoted(text) + " is not a number of the right kind");
-    }
-    return value;
+T Number(std::string_view field, std::string_view text) {
+    return ParseNumber<T>("agent parameter " + std::string(field), text);
 }
 
 const char* KeypointModeName(features::KeypointMode mode) {
@@ -92,25 +73,25 @@ void AgentParams::Validate() const {
 
 std::vector<std::pair<std::string, std::string>> AgentParams::Fields() const {
     std::vector<std::pair<std::string, std::string>> fields = {
-        {"voxel_size", DoubleText(features.voxel_size)},
+        {"voxel_size", NumberText(features.voxel_size)},
         {"keypoint_mode", KeypointModeName(features.keypoint_mode)},
-        {"normal_radius", DoubleText(features.normal_radius)},
+        {"normal_radius", NumberText(features.normal_radius)},
         {"image_width", std::to_string(features.image_width)},
-        {"support_length", DoubleText(features.support_length)},
-        {"support_angle_cos", DoubleText(features.support_angle_cos)},
+        {"support_length", NumberText(features.support_length)},
+        {"support_angle_cos", NumberText(features.support_angle_cos)},
         {"min_points", std::to_string(features.min_points)},
     };
     // "threads" is the method's and also sets the features' (Set keeps them equal).
     for (auto& field : method.Fields()) fields.push_back(std::move(field));
     fields.emplace_back("k", std::to_string(k));
-    fields.emplace_back("colour_weight", DoubleText(colour_weight));
-    fields.emplace_back("unknown_threshold", DoubleText(unknown_threshold));
+    fields.emplace_back("colour_weight", NumberText(colour_weight));
+    fields.emplace_back("unknown_threshold", NumberText(unknown_threshold));
     return fields;
 }
 
 void AgentParams::Set(std::string_view name, std::string_view value) {
     if (name == "voxel_size") {
-        features.voxel_size = ParseNumber<float>(name, value);
+        features.voxel_size = Number<float>(name, value);
     } else if (name == "keypoint_mode") {
         if (value == "nearest-to-centroid") {
             features.keypoint_mode = features::KeypointMode::kNearestToCentroid;
@@ -120,21 +101,21 @@ void AgentParams::Set(std::string_view name, std::string_view value) {
             Bad(name, Quoted(value) + " is not nearest-to-centroid or nearest-to-centre");
         }
     } else if (name == "normal_radius") {
-        features.normal_radius = ParseNumber<float>(name, value);
+        features.normal_radius = Number<float>(name, value);
     } else if (name == "image_width") {
-        features.image_width = ParseNumber<int>(name, value);
+        features.image_width = Number<int>(name, value);
     } else if (name == "support_length") {
-        features.support_length = ParseNumber<float>(name, value);
+        features.support_length = Number<float>(name, value);
     } else if (name == "support_angle_cos") {
-        features.support_angle_cos = ParseNumber<float>(name, value);
+        features.support_angle_cos = Number<float>(name, value);
     } else if (name == "min_points") {
-        features.min_points = ParseNumber<int>(name, value);
+        features.min_points = Number<int>(name, value);
     } else if (name == "k") {
-        k = ParseNumber<int>(name, value);
+        k = Number<int>(name, value);
     } else if (name == "colour_weight") {
-        colour_weight = ParseNumber<double>(name, value);
+        colour_weight = Number<double>(name, value);
     } else if (name == "unknown_threshold") {
-        unknown_threshold = ParseNumber<double>(name, value);
+        unknown_threshold = Number<double>(name, value);
     } else {
         method.Set(name, value);
         if (name == "threads") features.threads = method.threads;

@@ -7,6 +7,7 @@
 
 #include "methods.h"
 #include "oe3d/core/error.h"
+#include "oe3d/core/text.h"
 #include "oe3d/representation/distance.h"
 
 namespace oe3d::representation {
@@ -16,30 +17,9 @@ namespace {
     throw InvalidArgument("method parameter " + std::string(field) + ": " + problem);
 }
 
-// 'text' in single quotes (built by appending: GCC 12 warns falsely on "'" + std::string).
-std::string Quoted(std::string_view text) {
-    std::string quoted(1, '\'');
-    quoted.append(text);
-    quoted.push_back('\'');
-    return quoted;
-}
-
-// Shortest text that reads back to the same double.
-std::string DoubleText(double value) {
-    char buffer[64];
-    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-    return std::string(buffer, result.ptr);
-}
-
 template <typename T>
-T ParseNumber(std::string_view field, std::string_view text) {
-    T value{};
-    const char* end = text.data() + text.size();
-    const auto result = std::from_chars(text.data(), end, value);
-    if (result.ec != std::errc() || result.ptr != end || text.empty()) {
-        Bad(field, Quoted(text) + " is not a number of the right kind");
-    }
-    return value;
+T Number(std::string_view field, std::string_view text) {
+    return ParseNumber<T>("method parameter " + std::string(field), text);
 }
 
 const char* TopicAssignmentName(TopicAssignment assignment) {
@@ -89,11 +69,11 @@ std::vector<std::pair<std::string, std::string>> MethodParams::Fields() const {
         {"shared_words", std::to_string(shared_words)},
         {"topics", std::to_string(topics)},
         {"specific_words", std::to_string(specific_words)},
-        {"alpha", DoubleText(alpha)},
-        {"beta", DoubleText(beta)},
+        {"alpha", NumberText(alpha)},
+        {"beta", NumberText(beta)},
         {"gibbs_iterations", std::to_string(gibbs_iterations)},
         {"rejuvenation_tokens", std::to_string(rejuvenation_tokens)},
-        {"specific_weight", DoubleText(specific_weight)},
+        {"specific_weight", NumberText(specific_weight)},
         {"topic_assignment", TopicAssignmentName(topic_assignment)},
         {"dictionary_update", DictionaryUpdateName(dictionary_update)},
         {"distance", DistanceKindName(distance)},
@@ -109,21 +89,21 @@ void MethodParams::Set(std::string_view name, std::string_view value) {
     if (name == "method") {
         method = std::string(value);
     } else if (name == "shared_words") {
-        shared_words = ParseNumber<int>(name, value);
+        shared_words = Number<int>(name, value);
     } else if (name == "topics") {
-        topics = ParseNumber<int>(name, value);
+        topics = Number<int>(name, value);
     } else if (name == "specific_words") {
-        specific_words = ParseNumber<int>(name, value);
+        specific_words = Number<int>(name, value);
     } else if (name == "alpha") {
-        alpha = ParseNumber<double>(name, value);
+        alpha = Number<double>(name, value);
     } else if (name == "beta") {
-        beta = ParseNumber<double>(name, value);
+        beta = Number<double>(name, value);
     } else if (name == "gibbs_iterations") {
-        gibbs_iterations = ParseNumber<int>(name, value);
+        gibbs_iterations = Number<int>(name, value);
     } else if (name == "rejuvenation_tokens") {
-        rejuvenation_tokens = ParseNumber<int>(name, value);
+        rejuvenation_tokens = Number<int>(name, value);
     } else if (name == "specific_weight") {
-        specific_weight = ParseNumber<double>(name, value);
+        specific_weight = Number<double>(name, value);
     } else if (name == "topic_assignment") {
         if (value == "nearest-topic") {
             topic_assignment = TopicAssignment::kNearestTopicVector;
@@ -143,13 +123,13 @@ void MethodParams::Set(std::string_view name, std::string_view value) {
     } else if (name == "distance") {
         distance = ParseDistanceKind(value);
     } else if (name == "kmeans_iterations") {
-        kmeans_iterations = ParseNumber<int>(name, value);
+        kmeans_iterations = Number<int>(name, value);
     } else if (name == "seed") {
-        seed = ParseNumber<std::uint64_t>(name, value);
+        seed = Number<std::uint64_t>(name, value);
     } else if (name == "threads") {
-        threads = ParseNumber<int>(name, value);
+        threads = Number<int>(name, value);
     } else if (name == "specific_neighbours") {
-        specific_neighbours = ParseNumber<int>(name, value);
+        specific_neighbours = Number<int>(name, value);
     } else if (name == "bow_shared_half") {
         if (value != "true" && value != "false") Bad(name, Quoted(value) + " is not true or false");
         bow_shared_half = value == "true";

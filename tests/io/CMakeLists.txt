@@ -19,6 +19,9 @@ if(OE3D_WITH_PCL_TESTS)
   add_executable(oe3d_io_pcl_tests ${CMAKE_CURRENT_SOURCE_DIR}/pcl/pcd_pcl_test.cpp)
   target_include_directories(oe3d_io_pcl_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_compile_definitions(oe3d_io_pcl_tests PRIVATE ${PCL_DEFINITIONS})
+  # Debian builds PCL for baseline x86-64: its headers under -march=native change Eigen's
+  # alignment and crash inside PCL.
+  target_compile_options(oe3d_io_pcl_tests PRIVATE -march=x86-64 -mtune=generic)
   target_link_libraries(oe3d_io_pcl_tests PRIVATE oe3d::io oe3d_test_support GTest::gtest
     GTest::gtest_main ${PCL_LIBRARIES})
   oe3d_set_warnings(oe3d_io_pcl_tests)

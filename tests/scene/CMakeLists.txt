@@ -1,14 +1,4 @@
-# oe3d_scene_tests: every tests/scene/*_test.cpp (the usual rule, written out because this
-# folder also holds the PCL oracle program).
-file(GLOB scene_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-if(scene_test_sources)
-  add_executable(oe3d_scene_tests ${scene_test_sources})
-  target_link_libraries(oe3d_scene_tests PRIVATE oe3d::scene oe3d_test_support
-    GTest::gtest GTest::gtest_main)
-  oe3d_set_warnings(oe3d_scene_tests)
-  gtest_discover_tests(oe3d_scene_tests DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
-endif()
+oe3d_add_tests(scene)
 
 # oe3d_scene_pcl_tests: PCL's SACSegmentation and EuclideanClusterExtraction as oracles.
 # Test-only; PCL is never linked into the library or the program.
@@ -20,6 +10,9 @@ if(OE3D_WITH_PCL_TESTS)
     GTest::gtest GTest::gtest_main ${PCL_LIBRARIES})
   target_include_directories(oe3d_scene_pcl_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_compile_definitions(oe3d_scene_pcl_tests PRIVATE ${PCL_DEFINITIONS})
+  # Debian builds PCL for baseline x86-64: its headers under -march=native change Eigen's
+  # alignment and crash inside PCL.
+  target_compile_options(oe3d_scene_pcl_tests PRIVATE -march=x86-64 -mtune=generic)
   gtest_discover_tests(oe3d_scene_pcl_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()

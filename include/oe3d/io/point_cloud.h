@@ -17,12 +17,12 @@
 namespace oe3d::io {
 
 struct PointCloud {
-    std::vector<Eigen::Vector3f> points;                // finite points only
-    std::vector<Eigen::Vector3f> normals;               // empty, or from the file's normal_* fields
-    std::vector<std::array<std::uint8_t, 3>> colours;   // empty, or RGB per point
-    std::vector<std::uint32_t> labels;                  // empty, or the file's `label` field
-    std::vector<Eigen::Vector2i> image_coords;          // empty, or the file's imX imY fields
-    std::vector<std::int32_t> pixel;                    // organized clouds: grid index per point
+    std::vector<Eigen::Vector3f> points;               // finite points only
+    std::vector<Eigen::Vector3f> normals;              // empty, or from the file's normal_* fields
+    std::vector<std::array<std::uint8_t, 3>> colours;  // empty, or RGB per point
+    std::vector<std::uint32_t> labels;                 // empty, or the file's `label` field
+    std::vector<Eigen::Vector2i> image_coords;         // empty, or the file's imX imY fields
+    std::vector<std::int32_t> pixel;                   // organized clouds: grid index per point
 
     // The file's WIDTH and HEIGHT (an unorganized cloud has height 1).
     int width = 0;
