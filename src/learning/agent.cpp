@@ -191,30 +191,29 @@ struct Agent::State {
             auto all = method->Distances(method->InstanceFeatures(c, i));
             shape[c][i] = std::move(all[c]);
         });
-        std::vector<double> shape_nn;
-        std::vector<double> colour_nn;
+        // The scales are medians over every ordered pair of distinct instances of one category
+        // (not nearest neighbours: a category's nearest neighbour is usually another view of
+        // the same physical object, whose colour distance is near zero, so a nearest-neighbour
+        // colour scale would blow the colour term up).
+        std::vector<double> shape_pairs;
+        std::vector<double> colour_pairs;
         for (int c = 0; c < categories; ++c) {
             for (std::size_t i = 0; i < shape[c].size(); ++i) {
-                double best_shape = std::numeric_limits<double>::infinity();
-                double best_colour = std::numeric_limits<double>::infinity();
                 const Vector& a = colours[c][i];
                 for (std::size_t j = 0; j < shape[c].size(); ++j) {
                     if (j == i) continue;
-                    best_shape = std::min(best_shape, shape[c][i][j]);
+                    if (std::isfinite(shape[c][i][j])) shape_pairs.push_back(shape[c][i][j]);
                     const Vector& b = colours[c][j];
                     if (a.size() > 0 && b.size() == a.size()) {
-                        best_colour = std::min(best_colour, representation::ChiSquared(
-                                                                {a.data(), std::size_t(a.size())},
-                                                                {b.data(), std::size_t(b.size())}));
+                        colour_pairs.push_back(representation::ChiSquared(
+                            {a.data(), std::size_t(a.size())}, {b.data(), std::size_t(b.size())}));
                     }
                 }
-                if (std::isfinite(best_shape)) shape_nn.push_back(best_shape);
-                if (std::isfinite(best_colour)) colour_nn.push_back(best_colour);
             }
         }
         if (UsesColour()) {
-            const double s_shape = Median(shape_nn);
-            const double s_colour = Median(colour_nn);
+            const double s_shape = Median(std::move(shape_pairs));
+            const double s_colour = Median(std::move(colour_pairs));
             fresh.shape = s_shape > 0.0 ? s_shape : 1.0;
             fresh.colour = s_colour > 0.0 ? s_colour : 1.0;
         }

@@ -152,26 +152,23 @@ TEST_F(AgentTest, ColourScalesMatchADirectComputation) {
         }
         agent.Teach(c == 0 ? "a" : "b", views);
     }
-    // Direct: the median within-category nearest-neighbour distance of each channel.
+    // Direct: the median, over every ordered pair of distinct instances of one category, of
+    // each channel's distance.
     const auto& method = agent.method();
-    std::vector<double> shape_nn, colour_nn;
+    std::vector<double> shape_pairs, colour_pairs;
     for (int c = 0; c < 2; ++c) {
         for (int i = 0; i < 4; ++i) {
             const auto d = method.Distances(method.InstanceFeatures(c, i));
-            double best_shape = std::numeric_limits<double>::infinity();
-            double best_colour = best_shape;
             for (int j = 0; j < 4; ++j) {
                 if (j == i) continue;
-                best_shape = std::min(best_shape, d[c][j]);
+                shape_pairs.push_back(d[c][j]);
                 const Vector& a = colours[c][i];
                 const Vector& b = colours[c][j];
                 if (a.size() > 0 && b.size() > 0) {
-                    best_colour = std::min(
-                        best_colour, representation::ChiSquared({a.data(), 12}, {b.data(), 12}));
+                    colour_pairs.push_back(
+                        representation::ChiSquared({a.data(), 12}, {b.data(), 12}));
                 }
             }
-            shape_nn.push_back(best_shape);
-            if (std::isfinite(best_colour)) colour_nn.push_back(best_colour);
         }
     }
     auto median = [](std::vector<double> v) {
@@ -179,8 +176,8 @@ TEST_F(AgentTest, ColourScalesMatchADirectComputation) {
         const std::size_t n = v.size();
         return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
     };
-    const double s_shape = median(shape_nn);
-    const double s_colour = median(colour_nn);
+    const double s_shape = median(shape_pairs);
+    const double s_colour = median(colour_pairs);
     ASSERT_GT(s_shape, 0.0);
     ASSERT_GT(s_colour, 0.0);
     const auto target = ToView(data_.View(0, kRows), colour());
