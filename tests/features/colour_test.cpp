@@ -32,5 +32,19 @@ TEST(Colour, HistogramSumsToOneAndIsEmptyWithoutColour) {
     EXPECT_FLOAT_EQ(histogram(Bin(0, 0, 2)), 0.25f);
 }
 
+TEST(Colour, SingleColourCloudIsOneHot) {
+    // A synthetic cloud of one colour: all the mass in that colour's bin, nothing elsewhere.
+    io::PointCloud cloud;
+    for (int i = 0; i < 500; ++i) {
+        cloud.points.emplace_back(0.001f * static_cast<float>(i), 0.0f, 0.5f);
+        cloud.colours.push_back({{30, 200, 90}});
+    }
+    const Vector histogram = ColourHistogram(cloud);
+    ASSERT_EQ(histogram.size(), kColourBins);
+    const int bin = ColourBin({30, 200, 90});  // hue 138: bin 3, s 0.85: 2, v 0.78: 2
+    EXPECT_EQ(bin, Bin(3, 2, 2));
+    for (int b = 0; b < kColourBins; ++b) EXPECT_EQ(histogram(b), b == bin ? 1.0f : 0.0f) << b;
+}
+
 }  // namespace
 }  // namespace oe3d::features
