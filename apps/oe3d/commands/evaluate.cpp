@@ -56,6 +56,21 @@ nlohmann::json DataJson(const EvaluationData& data) {
               {"computed", data.cache.computed}}}};
 }
 
+// The closing line of an evaluation (feature and total times) and its JSON file.
+template <typename Data>
+int Finish(std::chrono::steady_clock::time_point start, const Data& data,
+           std::vector<nlohmann::json> results, const std::string& json_path) {
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("features %.2f s (%d cached, %d computed); total %.2f s\n", data.seconds,
+                data.cache.hits, data.cache.computed, total);
+    if (!json_path.empty()) {
+        for (auto& r : results) r["total_seconds"] = total;
+        evaluation::WriteJson(json_path, Wrap(std::move(results)));
+    }
+    return 0;
+}
+
 int RunCrossval(const EvaluateOptions& o) {
     const auto start = std::chrono::steady_clock::now();
     const auto methods = ParseMethods(o.method, o.methods);
@@ -84,15 +99,7 @@ int RunCrossval(const EvaluateOptions& o) {
         json.update(DataJson(data));
         results.push_back(std::move(json));
     }
-    const double total =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("features %.2f s (%d cached, %d computed); total %.2f s\n", data.seconds,
-                data.cache.hits, data.cache.computed, total);
-    if (!o.json.empty()) {
-        for (auto& r : results) r["total_seconds"] = total;
-        evaluation::WriteJson(o.json, Wrap(std::move(results)));
-    }
-    return 0;
+    return Finish(start, data, std::move(results), o.json);
 }
 
 int RunOpenEndedCommand(const EvaluateOptions& o) {
@@ -126,15 +133,7 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
         json.update(DataJson(data));
         results.push_back(std::move(json));
     }
-    const double total =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("features %.2f s (%d cached, %d computed); total %.2f s\n", data.seconds,
-                data.cache.hits, data.cache.computed, total);
-    if (!o.json.empty()) {
-        for (auto& r : results) r["total_seconds"] = total;
-        evaluation::WriteJson(o.json, Wrap(std::move(results)));
-    }
-    return 0;
+    return Finish(start, data, std::move(results), o.json);
 }
 
 std::function<int()> SetupEvaluate(CLI::App& app) {
