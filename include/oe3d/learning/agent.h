@@ -27,8 +27,10 @@ inline constexpr const char* kUnknown = "unknown";
 struct AgentParams {
     features::FeatureParams features;
     representation::MethodParams method;
-    int k = 1;                       // k of k-NN for the OCD (1 = the paper's nearest instance)
-    double colour_weight = 0.0;      // 0 = shape only (the paper); else shape + w * colour
+    int k = 1;  // k of k-NN for the OCD (1 = the paper's nearest instance)
+    // 0 = shape only (the paper); else shape / s_shape + w * chi2(colour) / s_colour, each scale
+    // the median of its distances over pairs of stored instances of one category.
+    double colour_weight = 0.0;
     double unknown_threshold = 0.0;  // 0 = off; else answer unknown above this normalised OCD
 
     void Validate() const;
