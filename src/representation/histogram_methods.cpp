@@ -130,6 +130,9 @@ class HistogramMethod final : public Method {
         erase(specific_dirty_);
         if (kind_ == Kind::kLocalLda) erase(local_lda_);
         if (kind_ == Kind::kHybrid) erase(dictionaries_);
+        const auto cached = static_cast<std::size_t>(category);
+        if (local_phi_.size() > cached) erase(local_phi_);
+        if (local_topic_vectors_.size() > cached) erase(local_topic_vectors_);
         if (UsesSharedLda()) all_generic_dirty_ = true;
     }
 
@@ -182,8 +185,7 @@ class HistogramMethod final : public Method {
             const int cat = static_cast<int>(c);
             Vector own;  // the target as category c describes it
             if (kind_ == Kind::kLocalLda) {
-                Rng rng(HashWords(words, params_.seed + static_cast<std::uint64_t>(streams_[c])));
-                own = local_lda_[c].Infer(words, rng);
+                own = LocalTarget(cat, target, words);
             } else if (kind_ == Kind::kHybrid) {
                 own = SpecificHistogram(cat, target);
             }
@@ -336,15 +338,53 @@ class HistogramMethod final : public Method {
         return {};
     }
 
+    // local-lda: the target as category c's own topic model describes it, in params.local_space.
+    Vector LocalTarget(int c, const FeatureMatrix& features, const std::vector<int>& words) const {
+        if (params_.local_space == LocalLdaSpace::kTopicVectors) {
+            return LocalTopicHistogram(c, features);
+        }
+        Rng rng(HashWords(words, params_.seed + static_cast<std::uint64_t>(streams_[c])));
+        const Vector theta = local_lda_[c].Infer(words, rng);
+        if (params_.local_space == LocalLdaSpace::kProportions) return theta;
+        return local_phi_[c].transpose() * theta;
+    }
+
+    // local-lda: stored instance i of category c, described as LocalTarget describes a target.
+    Vector LocalInstance(int c, int i) const {
+        if (params_.local_space == LocalLdaSpace::kTopicVectors) {
+            return LocalTopicHistogram(c, instances_[c][i]);
+        }
+        const Vector theta = local_lda_[c].Theta(documents_[c][i]);
+        if (params_.local_space == LocalLdaSpace::kProportions) return theta;
+        return local_phi_[c].transpose() * theta;
+    }
+
+    // local-lda, topic-vectors: histogram of `features` over category c's topic vectors; with
+    // specific_neighbours m > 1 each spin image votes 1 / m for its m nearest, as in hybrid.
+    Vector LocalTopicHistogram(int c, const FeatureMatrix& features) const {
+        if (params_.specific_neighbours <= 1 || features.rows() == 0) {
+            return TopicVectorHistogram(local_topic_vectors_[c], features);
+        }
+        return SoftHistogram(local_topic_vectors_[c], features, params_.specific_neighbours);
+    }
+
+    // Each spin image goes to its nearest topic vector. Dim: vectors (K, d), features (n, d) ->
+    // (K), zero when there are no features.
+    static Vector TopicVectorHistogram(const FeatureMatrix& vectors, const FeatureMatrix& features) {
+        const int topics = static_cast<int>(vectors.rows());
+        if (features.rows() == 0) return Vector::Zero(topics);
+        return dictionary::NormalisedHistogram(dictionary::NearestCentres(vectors, features, 1),
+                                               topics);
+    }
+
     Vector GenericHistogram(const FeatureMatrix& features, const std::vector<int>& words) const {
-        if (features.rows() == 0) return Vector::Zero(params_.topics);
-        if (params_.topic_assignment == TopicAssignment::kMostProbableTopic) {
+        if (features.rows() > 0 &&
+            params_.topic_assignment == TopicAssignment::kMostProbableTopic) {
             std::vector<int> topic(words.size());
             for (std::size_t t = 0; t < words.size(); ++t) topic[t] = most_probable_[words[t]];
             return dictionary::NormalisedHistogram(topic, params_.topics);
         }
-        return dictionary::NormalisedHistogram(
-            dictionary::NearestCentres(topic_vectors_, features, 1), params_.topics);
+        return TopicVectorHistogram(topic_vectors_, features);
     }
 
     Vector SpecificHistogram(int category, const FeatureMatrix& features) const {
@@ -403,6 +443,17 @@ class HistogramMethod final : public Method {
             std::fill(generic_dirty_.begin(), generic_dirty_.end(), 1);
             all_generic_dirty_ = false;
         }
+        if (kind_ == Kind::kLocalLda) {
+            local_phi_.resize(static_cast<std::size_t>(categories));
+            local_topic_vectors_.resize(static_cast<std::size_t>(categories));
+            for (int c = 0; c < categories; ++c) {
+                if (!generic_dirty_[c]) continue;
+                local_phi_[c] = local_lda_[c].Phi();
+                if (params_.local_space == LocalLdaSpace::kTopicVectors) {
+                    local_topic_vectors_[c] = topics::TopicVectors(local_phi_[c], words_);
+                }
+            }
+        }
         std::vector<std::pair<int, int>> work;  // (category, instance)
         for (int c = 0; c < categories; ++c) {
             if (!generic_dirty_[c] && !(kind_ == Kind::kHybrid && specific_dirty_[c])) continue;
@@ -421,7 +472,7 @@ class HistogramMethod final : public Method {
                 if (kind_ == Kind::kLda) {
                     generic_[c][i] = shared_lda_->Theta(documents_[c][i]);
                 } else if (kind_ == Kind::kLocalLda) {
-                    generic_[c][i] = local_lda_[c].Theta(documents_[c][i]);
+                    generic_[c][i] = LocalInstance(c, i);
                 } else {
                     generic_[c][i] = Describe(features, words_of_[c][i]);
                 }
@@ -458,6 +509,8 @@ class HistogramMethod final : public Method {
     mutable std::vector<char> specific_dirty_;           // per category (hybrid)
     mutable FeatureMatrix topic_vectors_;                // Dim: (K, bins)
     mutable std::vector<int> most_probable_;             // Dim: (V)
+    mutable std::vector<FeatureMatrix> local_phi_;       // local-lda, per category. Dim: (K, V)
+    mutable std::vector<FeatureMatrix> local_topic_vectors_;  // local-lda. Dim: (K, bins)
     mutable std::vector<std::vector<Vector>> generic_;   // the shared half / the whole rep
     mutable std::vector<std::vector<Vector>> specific_;  // hybrid: the category-specific half
 };

@@ -30,6 +30,18 @@ const char* DictionaryUpdateName(DictionaryUpdate update) {
     return update == DictionaryUpdate::kRecluster ? "recluster" : "sequential";
 }
 
+const char* LocalLdaSpaceName(LocalLdaSpace space) {
+    switch (space) {
+        case LocalLdaSpace::kTopicVectors:
+            return "topic-vectors";
+        case LocalLdaSpace::kProportions:
+            return "proportions";
+        case LocalLdaSpace::kWords:
+            return "words";
+    }
+    return "topic-vectors";
+}
+
 }  // namespace
 
 void MethodParams::Validate() const {
@@ -82,6 +94,7 @@ std::vector<std::pair<std::string, std::string>> MethodParams::Fields() const {
         {"threads", std::to_string(threads)},
         {"specific_neighbours", std::to_string(specific_neighbours)},
         {"bow_shared_half", bow_shared_half ? "true" : "false"},
+        {"local_space", LocalLdaSpaceName(local_space)},
     };
 }
 
@@ -133,6 +146,16 @@ void MethodParams::Set(std::string_view name, std::string_view value) {
     } else if (name == "bow_shared_half") {
         if (value != "true" && value != "false") Bad(name, Quoted(value) + " is not true or false");
         bow_shared_half = value == "true";
+    } else if (name == "local_space") {
+        if (value == "topic-vectors") {
+            local_space = LocalLdaSpace::kTopicVectors;
+        } else if (value == "proportions") {
+            local_space = LocalLdaSpace::kProportions;
+        } else if (value == "words") {
+            local_space = LocalLdaSpace::kWords;
+        } else {
+            Bad(name, Quoted(value) + " is not topic-vectors, proportions or words");
+        }
     } else {
         Bad(name, "no such parameter");
     }

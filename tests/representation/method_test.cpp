@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <limits>
 
 #include "../../src/representation/methods.h"
@@ -306,15 +307,25 @@ TEST(HybridTest, CategoryDictionariesGrowPerTheRules) {
     }
 }
 
-TEST(HybridTest, VariantsRecogniseAndReloadExactly) {
+// The settings beyond the paper's defaults, each as (method, field, value).
+TEST(MethodVariantsTest, RecogniseAndReloadExactly) {
+    const std::vector<std::array<const char*, 3>> variants = {
+        {"hybrid", "bow_shared_half", "true"},
+        {"hybrid", "specific_neighbours", "3"},
+        {"local-lda", "local_space", "topic-vectors"},
+        {"local-lda", "specific_neighbours", "3"},
+        {"local-lda", "local_space", "words"},
+        {"local-lda", "local_space", "proportions"},
+    };
     SyntheticCategories data(3, 4, 31);
     const FeatureMatrix pool = data.Pool(5, kRows);
     std::vector<std::vector<FeatureMatrix>> taught;
     for (int c = 0; c < 3; ++c) taught.push_back(data.Views(c, 3, kRows));
-    for (int variant = 0; variant < 2; ++variant) {
-        auto params = SmallParams("hybrid");
-        if (variant == 0) params.bow_shared_half = true;
-        if (variant == 1) params.specific_neighbours = 3;
+    std::vector<Distances> first_target;
+    for (const auto& [method_name, field, value] : variants) {
+        const std::string variant = std::string(method_name) + " " + field + "=" + value;
+        auto params = SmallParams(method_name);
+        params.Set(field, value);
         auto method = CreateMethod(params, pool);
         for (int c = 0; c < 3; ++c) method->AddInstances(c, taught[c]);
         ByteWriter out;
@@ -327,6 +338,13 @@ TEST(HybridTest, VariantsRecogniseAndReloadExactly) {
             const auto d = method->Distances(target);
             EXPECT_EQ(Nearest(d), c) << variant;
             EXPECT_EQ(d, loaded->Distances(target)) << variant;
+            if (c == 0) first_target.push_back(d);
+        }
+    }
+    // Each local-lda space is a different description, not the same one under another name.
+    for (std::size_t a = 2; a < variants.size(); ++a) {
+        for (std::size_t b = a + 1; b < variants.size(); ++b) {
+            EXPECT_NE(first_target[a], first_target[b]) << a << " " << b;
         }
     }
 }
@@ -350,6 +368,7 @@ TEST(MethodParamsTest, FieldsRoundTripThroughSet) {
     params.topic_assignment = TopicAssignment::kMostProbableTopic;
     params.dictionary_update = DictionaryUpdate::kSequential;
     params.distance = DistanceKind::kJensenShannon;
+    params.local_space = LocalLdaSpace::kProportions;
     params.seed = 18446744073709551615ull;
     MethodParams copy;
     for (const auto& [name, value] : params.Fields()) copy.Set(name, value);
@@ -388,6 +407,7 @@ TEST(MethodParamsTest, BadValuesAreInvalidArgument) {
     EXPECT_TRUE(bad("seed", "12x"));
     EXPECT_TRUE(bad("specific_neighbours", "0"));
     EXPECT_TRUE(bad("bow_shared_half", "yes"));
+    EXPECT_TRUE(bad("local_space", "theta"));
     EXPECT_FALSE(bad("specific_words", "40"));
 }
 

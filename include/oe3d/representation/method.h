@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -36,6 +37,15 @@ enum class DistanceKind { kChiSquared, kJensenShannon, kEuclidean, kManhattan };
 enum class TopicAssignment {
     kNearestTopicVector,  // the paper: each spin image goes to its nearest topic vector z_k
     kMostProbableTopic,   // each spin image's word goes to argmax_k phi[w][k]
+};
+// local-lda: how a target and a stored instance, both described by a category's own topic
+// model, are compared (docs/methods.md says why the default is not the 2016 paper's).
+enum class LocalLdaSpace {
+    kTopicVectors,  // histograms of nearest topic vectors z^c_k: the paper's generic rule
+                    // (eq. 2) applied to each category's topics
+    kProportions,   // theta^c (Kasaei et al. 2016): with alpha = 1 and K = 70 over ~77 tokens
+                    // a view's theta is mostly prior, and the 20 models' distances not comparable
+    kWords,         // theta^c phi^c: the word distribution the category's topics reconstruct
 };
 enum class DictionaryUpdate {
     kRecluster,   // re-run k-means on all of the category's features, seeded by the old words
@@ -66,6 +76,8 @@ struct MethodParams {
     // hybrid (an addition to the paper, false = the paper): the shared half is the bag of shared
     // words (bow) instead of the generic topic histogram; no topics are learned then.
     bool bow_shared_half = false;
+    // local-lda: where the target and the category's instances are compared (see LocalLdaSpace).
+    LocalLdaSpace local_space = LocalLdaSpace::kTopicVectors;
 
     // Throws InvalidArgument naming the field when a value cannot work.
     void Validate() const;
@@ -106,6 +118,24 @@ class Method {
     // caller stores itself and hands back to Load in the same order (category, instance).
     virtual void Save(ByteWriter& out) const = 0;
     virtual void Load(ByteReader& in, std::vector<std::vector<FeatureMatrix>> instances) = 0;
+
+    // What the method derives from the stored spin images (each instance's words and stored
+    // representation, topic vectors), brought up to date and saved apart from Save's state, so
+    // that restoring the method recomputes nothing. Race derives nothing and writes nothing.
+    virtual void SaveCaches(ByteWriter& /*out*/) const {}
+    // Restores the method from Save's state and the SaveCaches written with it, without the
+    // instances' spin images: `counts[c]` is the number of instances of category c. The method
+    // then answers Distances and every const call but InstanceFeatures; InstanceFeatures and
+    // every change throw std::logic_error until AttachFeatures gives it the spin images.
+    // Returns false when the method cannot recognize without them (race): use Load.
+    virtual bool LoadWithoutFeatures(ByteReader& /*state*/, ByteReader& /*caches*/,
+                                     std::span<const int> /*counts*/) {
+        return false;
+    }
+    // The spin images of a method restored by LoadWithoutFeatures, in Load's order.
+    virtual void AttachFeatures(std::vector<std::vector<FeatureMatrix>> /*instances*/) {
+        throw std::logic_error("method: AttachFeatures without LoadWithoutFeatures");
+    }
 };
 
 // Every method name CreateMethod accepts.
