@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <exception>
 #include <functional>
+#include <string>
 
 #include "command.h"
 #include "oe3d/core/error.h"
@@ -36,11 +37,16 @@ int main(int argc, char** argv) {
     auto& commands = cli::Registry();
     std::sort(commands.begin(), commands.end(),
               [](const auto& a, const auto& b) { return a.name < b.name; });
-    std::function<int()> run;
+    // Only the command named on the line gets its options (building every command's costs a
+    // few milliseconds of start-up); without a known command name all get them, so that the
+    // program's --help and its errors see them.
+    const std::string named = argc > 1 ? argv[1] : "";
+    const bool known = std::any_of(commands.begin(), commands.end(),
+                                   [&](const auto& command) { return command.name == named; });
     std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
     for (const auto& command : commands) {
         CLI::App* sub = app.add_subcommand(command.name, command.description);
-        runners.emplace_back(sub, command.setup(*sub));
+        if (!known || command.name == named) runners.emplace_back(sub, command.setup(*sub));
     }
     try {
         app.parse(argc, argv);

@@ -1,13 +1,18 @@
 // Teach and recognize latency of a memory at 20 categories x 10 instances (real restaurant20
 // views, the paper's default hybrid parameters), through the library and through the command
-// line (process start-up included), and bytes on disk per instance.
+// line (process start-up included), the time to open a memory, and bytes on disk per instance.
+// The *VersionOne benchmarks run on a copy of the memory in the schema 1 format (no caches: the
+// agent is recomputed from every instance's spin images at each open), for comparison.
 //
-//   build-memory/benchmarks/memory/oe3d_memory_benchmark
+//   build-mem/benchmarks/memory/oe3d_memory_benchmark --benchmark_min_time=0.3
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sqlite3.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +33,7 @@ constexpr int kInstances = 10;
 struct Setup {
     oe3d::testing::TempDir dir;
     std::filesystem::path memory_path;
+    std::filesystem::path version_one_path;  // the same memory in the schema 1 format
     std::vector<std::vector<oe3d::features::ViewFeatures>> extra;  // per category, unseen views
     std::vector<std::string> extra_paths;
     bool ok = false;
@@ -80,7 +86,14 @@ Setup& Shared() {
                 s->extra_paths.push_back(view_path(c, i).string());
             }
         }
-        s->ok = true;
+        s->version_one_path = s->dir / "version1.oe3d";
+        std::filesystem::copy_file(s->memory_path, s->version_one_path);
+        sqlite3* db = nullptr;
+        sqlite3_open_v2(s->version_one_path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
+        const int rc = sqlite3_exec(db, "DROP TABLE caches; PRAGMA user_version = 1;", nullptr,
+                                    nullptr, nullptr);
+        sqlite3_close(db);
+        s->ok = rc == SQLITE_OK;
         return s;
     }();
     return *setup;
@@ -107,14 +120,44 @@ void BM_LibraryRecognize(benchmark::State& state) {
 }
 BENCHMARK(BM_LibraryRecognize)->Unit(benchmark::kMillisecond);
 
-void BM_LibraryOpenAndRecognize(benchmark::State& state) {
+// Open until ready to recognize: the file checks, the state and the caches (Refresh loads
+// them; no instance's spin images are read).
+void BM_LibraryOpen(benchmark::State& state) {
     if (!Shared().ok) return state.SkipWithError("restaurant20 not found");
     for (auto _ : state) {
         Memory memory = Memory::Open(Shared().memory_path, Mode::kRead);
+        benchmark::DoNotOptimize(memory.Refresh());
+    }
+}
+BENCHMARK(BM_LibraryOpen)->Unit(benchmark::kMillisecond);
+
+// Open until ready to change: also every instance's spin images, read and checked.
+void BM_LibraryOpenWithSpinImages(benchmark::State& state) {
+    if (!Shared().ok) return state.SkipWithError("restaurant20 not found");
+    for (auto _ : state) {
+        Memory memory = Memory::Open(Shared().memory_path, Mode::kRead);
+        benchmark::DoNotOptimize(&memory.agent());
+    }
+}
+BENCHMARK(BM_LibraryOpenWithSpinImages)->Unit(benchmark::kMillisecond);
+
+void OpenAndRecognize(benchmark::State& state, const std::filesystem::path& path) {
+    if (!Shared().ok) return state.SkipWithError("restaurant20 not found");
+    for (auto _ : state) {
+        Memory memory = Memory::Open(path, Mode::kRead);
         benchmark::DoNotOptimize(memory.Recognize(Shared().extra[3][0]));
     }
 }
+
+void BM_LibraryOpenAndRecognize(benchmark::State& state) {
+    OpenAndRecognize(state, Shared().memory_path);
+}
 BENCHMARK(BM_LibraryOpenAndRecognize)->Unit(benchmark::kMillisecond);
+
+void BM_LibraryOpenAndRecognizeVersionOne(benchmark::State& state) {
+    OpenAndRecognize(state, Shared().version_one_path);
+}
+BENCHMARK(BM_LibraryOpenAndRecognizeVersionOne)->Unit(benchmark::kMillisecond);
 
 // One teach of one view into an existing category: one transaction, fsync included.
 void BM_LibraryTeach(benchmark::State& state) {
@@ -132,30 +175,59 @@ void BM_LibraryTeach(benchmark::State& state) {
     state.counters["bytes_per_instance"] =
         static_cast<double>(info.file_bytes) / static_cast<double>(info.instances);
     state.counters["state_bytes"] = static_cast<double>(info.state_bytes);
+    state.counters["caches_bytes"] = static_cast<double>(info.caches_bytes);
 }
 BENCHMARK(BM_LibraryTeach)->Unit(benchmark::kMillisecond)->Iterations(20);
 
-int RunCli(const std::string& args) {
-    const std::string command = std::string(OE3D_CLI_PATH) + " " + args + " > /dev/null";
-    const int status = std::system(command.c_str());
+// Runs the oe3d program (spawned directly, no shell) with its output to /dev/null; the exit code.
+int RunCli(std::vector<std::string> args) {
+    args.insert(args.begin(), OE3D_CLI_PATH);
+    std::vector<char*> argv;
+    for (auto& arg : args) argv.push_back(arg.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    pid_t pid = 0;
+    const int error = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (error != 0) return -1;
+    int status = 0;
+    if (waitpid(pid, &status, 0) != pid) return -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-// `oe3d recognize MEMORY VIEW`: process start-up, open, load, extract features, recognize.
-void BM_CliRecognize(benchmark::State& state) {
+void CliRecognize(benchmark::State& state, const std::filesystem::path& path) {
     if (!Shared().ok) return state.SkipWithError("restaurant20 not found");
-    const std::string args = Shared().memory_path.string() + " " + Shared().extra_paths[7];
     for (auto _ : state) {
-        if (RunCli("recognize " + args) != 0) return state.SkipWithError("oe3d failed");
+        if (RunCli({"recognize", path.string(), Shared().extra_paths[7]}) != 0) {
+            return state.SkipWithError("oe3d failed");
+        }
     }
 }
+
+// `oe3d recognize MEMORY VIEW`: process start-up, open, load, extract features, recognize.
+void BM_CliRecognize(benchmark::State& state) { CliRecognize(state, Shared().memory_path); }
 BENCHMARK(BM_CliRecognize)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_CliRecognizeVersionOne(benchmark::State& state) {
+    CliRecognize(state, Shared().version_one_path);
+}
+BENCHMARK(BM_CliRecognizeVersionOne)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// `oe3d --version`: process start-up alone (the program, its libraries, the command table).
+void BM_CliStartup(benchmark::State& state) {
+    for (auto _ : state) {
+        if (RunCli({"--version"}) != 0) return state.SkipWithError("oe3d failed");
+    }
+}
+BENCHMARK(BM_CliStartup)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_CliTeach(benchmark::State& state) {
     if (!Shared().ok) return state.SkipWithError("restaurant20 not found");
     const auto path = CopyOfMemory("cli_teach.oe3d");
     for (auto _ : state) {
-        if (RunCli("teach " + path.string() + " --category cup " + Shared().extra_paths[9]) != 0) {
+        if (RunCli({"teach", path.string(), "--category", "cup", Shared().extra_paths[9]}) != 0) {
             return state.SkipWithError("oe3d failed");
         }
     }
@@ -166,7 +238,7 @@ BENCHMARK(BM_CliTeach)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations
 void BM_CliCategories(benchmark::State& state) {
     if (!Shared().ok) return state.SkipWithError("restaurant20 not found");
     for (auto _ : state) {
-        if (RunCli("categories " + Shared().memory_path.string()) != 0) {
+        if (RunCli({"categories", Shared().memory_path.string()}) != 0) {
             return state.SkipWithError("oe3d failed");
         }
     }

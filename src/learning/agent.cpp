@@ -6,6 +6,7 @@
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 
 #include "oe3d/core/error.h"
@@ -17,6 +18,7 @@ namespace oe3d::learning {
 namespace {
 
 constexpr std::uint32_t kAgentVersion = 1;
+constexpr std::uint32_t kCachesVersion = 1;  // SaveCaches
 
 [[noreturn]] void Bad(std::string_view field, const std::string& problem) {
     throw InvalidArgument("agent parameter " + std::string(field) + ": " + problem);
@@ -122,6 +124,12 @@ void AgentParams::Set(std::string_view name, std::string_view value) {
     }
 }
 
+AgentParams AgentParams::RecordBase() {
+    AgentParams params;
+    params.method = representation::MethodParams::RecordBase();
+    return params;
+}
+
 // Per-agent state. `lock` is the one-writer-many-readers lock; `cache_lock` guards the lazily
 // learned distance scales, which concurrent readers may (re)compute.
 struct Agent::State {
@@ -129,6 +137,7 @@ struct Agent::State {
     std::unique_ptr<representation::Method> method;
     std::vector<std::string> names;            // index = the method's category index
     std::vector<std::vector<Vector>> colours;  // colours[c][i], empty when the view had none
+    bool has_features = true;                  // false after LoadWithoutFeatures
     mutable std::shared_mutex lock;
 
     // Learned from the stored instances; recomputed when instances change (dirty).
@@ -150,6 +159,13 @@ struct Agent::State {
 
     bool UsesColour() const { return params.colour_weight > 0.0; }
     bool NeedsScales() const { return UsesColour() || params.unknown_threshold > 0.0; }
+
+    void RequireFeatures(const char* change) const {
+        if (!has_features) {
+            throw std::logic_error(std::string(change) +
+                                   ": agent restored without its instances' spin images");
+        }
+    }
 
     // Distances from a target (its shape distances and colour) to every stored instance,
     // combined as shape / s_shape + w * chi2(colour) / s_colour when colour is on.
@@ -266,6 +282,7 @@ Agent& Agent::operator=(Agent&&) noexcept = default;
 
 void Agent::Teach(const std::string& category, std::span<const features::ViewFeatures> views) {
     std::unique_lock guard(state_->lock);
+    state_->RequireFeatures("teach");
     if (category.empty() || category == kUnknown) {
         throw InvalidArgument("teach: '" + category + "' cannot be a category name");
     }
@@ -325,12 +342,14 @@ void Agent::Correct(const features::ViewFeatures& view, const std::string& true_
 
 void Agent::UpdateTopics() {
     std::unique_lock guard(state_->lock);
+    state_->RequireFeatures("update topics");
     state_->method->UpdateTopics();
     state_->dirty = true;
 }
 
 void Agent::Forget(const std::string& category) {
     std::unique_lock guard(state_->lock);
+    state_->RequireFeatures("forget");
     const int index = state_->Index(category);
     if (index < 0) throw InvalidArgument("forget: no category '" + category + "'");
     state_->method->RemoveCategory(index);
@@ -341,6 +360,7 @@ void Agent::Forget(const std::string& category) {
 
 void Agent::Rename(const std::string& old_name, const std::string& new_name) {
     std::unique_lock guard(state_->lock);
+    state_->RequireFeatures("rename");
     const int index = state_->Index(old_name);
     if (index < 0) throw InvalidArgument("rename: no category '" + old_name + "'");
     if (new_name.empty() || new_name == kUnknown) {
@@ -394,9 +414,11 @@ void Agent::Save(ByteWriter& out) const {
     state_->method->Save(out);
 }
 
-Agent Agent::Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures>> views) {
+// Reads what Save wrote up to the method's state, checking it holds counts[c] instances of
+// category c.
+std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const int> counts) {
     in.ExpectHeader("OEAG", kAgentVersion);
-    AgentParams params;
+    AgentParams params = AgentParams::RecordBase();
     const auto field_count = in.Get<std::uint64_t>();
     if (field_count > 1000) in.Fail("implausible parameter count");
     for (std::uint64_t f = 0; f < field_count; ++f) {
@@ -416,30 +438,82 @@ Agent Agent::Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures
     auto state = std::make_unique<State>();
     state->params = params;
     const auto categories = in.Get<std::uint64_t>();
-    if (categories != views.size()) {
+    if (categories != counts.size()) {
         in.Fail("saved " + std::to_string(categories) + " categories, given views for " +
-                std::to_string(views.size()));
+                std::to_string(counts.size()));
     }
     for (std::uint64_t c = 0; c < categories; ++c) {
         state->names.push_back(in.GetString());
         const auto count = in.Get<std::uint64_t>();
-        if (count != views[c].size()) {
+        if (count != static_cast<std::uint64_t>(counts[c])) {
             in.Fail("category " + state->names.back() + ": saved " + std::to_string(count) +
-                    " instances, given " + std::to_string(views[c].size()));
+                    " instances, given " + std::to_string(counts[c]));
         }
         state->colours.emplace_back();
         for (std::uint64_t i = 0; i < count; ++i) {
             state->colours.back().push_back(in.GetVector());
         }
     }
+    state->method = representation::CreateEmptyMethod(params.method);
+    return state;
+}
+
+Agent Agent::Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures>> views) {
+    std::vector<int> counts;
+    for (const auto& category : views) counts.push_back(static_cast<int>(category.size()));
+    auto state = ReadState(in, counts);
     std::vector<std::vector<FeatureMatrix>> spins(views.size());
     for (std::size_t c = 0; c < views.size(); ++c) {
         for (auto& view : views[c]) spins[c].push_back(std::move(view.spin_images));
     }
-    state->method = representation::CreateEmptyMethod(params.method);
     state->method->Load(in, std::move(spins));
-    Agent agent(std::move(state));
-    return agent;
+    return Agent(std::move(state));
+}
+
+void Agent::SaveCaches(ByteWriter& out) const {
+    std::shared_lock guard(state_->lock);
+    out.Header("OEAC", kCachesVersion);
+    const bool with_scales = state_->NeedsScales();
+    out.Put<std::uint8_t>(with_scales ? 1 : 0);
+    if (with_scales) {
+        const State::Scales& scales = state_->CurrentScales();
+        out.Put<double>(scales.shape);
+        out.Put<double>(scales.colour);
+        out.PutArray<double>(scales.category_spread);
+    }
+    state_->method->SaveCaches(out);
+}
+
+std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in, ByteReader& caches,
+                                                std::span<const int> counts) {
+    auto state = ReadState(state_in, counts);
+    caches.ExpectHeader("OEAC", kCachesVersion);
+    if (caches.Get<std::uint8_t>() != 0) {
+        state->scales.shape = caches.Get<double>();
+        state->scales.colour = caches.Get<double>();
+        state->scales.category_spread = caches.GetArray<double>();
+        if (state->scales.category_spread.size() != counts.size()) {
+            caches.Fail("distance scales of other categories");
+        }
+        state->dirty = false;
+    } else if (state->NeedsScales()) {
+        caches.Fail("the distance scales are missing");
+    }
+    if (!state->method->LoadWithoutFeatures(state_in, caches, counts)) return std::nullopt;
+    state->has_features = false;
+    return Agent(std::move(state));
+}
+
+void Agent::AttachFeatures(std::vector<std::vector<FeatureMatrix>> spin_images) {
+    std::unique_lock guard(state_->lock);
+    if (state_->has_features) throw std::logic_error("agent: spin images attached twice");
+    state_->method->AttachFeatures(std::move(spin_images));
+    state_->has_features = true;
+}
+
+bool Agent::HasFeatures() const {
+    std::shared_lock guard(state_->lock);
+    return state_->has_features;
 }
 
 }  // namespace oe3d::learning

@@ -53,6 +53,30 @@ void ValidateCategoryName(const std::string& name) {
     }
 }
 
+std::vector<std::vector<FeatureMatrix>> SpinImages(
+    std::vector<std::vector<features::ViewFeatures>> views) {
+    std::vector<std::vector<FeatureMatrix>> spin_images(views.size());
+    for (std::size_t c = 0; c < views.size(); ++c) {
+        for (auto& view : views[c]) spin_images[c].push_back(std::move(view.spin_images));
+    }
+    return spin_images;
+}
+
+// The number of keypoints of an encoded view, from the first bytes of its blob (EncodeView's
+// layout: header, keypoints matrix, spin images matrix).
+int KeypointCount(std::span<const std::uint8_t> prefix, const std::string& what) {
+    ByteReader in(prefix, what);
+    in.ExpectHeader(kInstanceTag, kInstanceVersion);
+    auto keypoints = in.Get<std::uint64_t>();
+    in.Get<std::uint64_t>();  // columns
+    // No keypoint positions stored (nor their bytes): the spin images' rows follow.
+    if (keypoints == 0) keypoints = in.Get<std::uint64_t>();
+    if (keypoints > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+        in.Fail("implausible number of keypoints");
+    }
+    return static_cast<int>(keypoints);
+}
+
 int TimeoutMs(std::chrono::milliseconds timeout) {
     if (timeout.count() < 0) throw InvalidArgument("timeout: must not be negative");
     return static_cast<int>(std::min<std::int64_t>(timeout.count(), 24 * 3600 * 1000));
@@ -69,39 +93,68 @@ struct Memory::State {
 
     std::string Name() const { return store.path().string(); }
 
-    // Inside a transaction: (re)loads the agent unless it is already the committed one.
-    bool EnsureCurrent() {
+    // Inside a transaction: (re)loads the agent unless it is already the committed one; with
+    // `need_features` also the instances' spin images (every change needs them; recognition,
+    // but for race, does not). Every blob is checked (checksum, shape) before it is used.
+    // Returns true when it (re)read the state.
+    bool EnsureCurrent(bool need_features) {
         const std::int64_t generation = store.Generation();
-        if (agent && generation == loaded_generation) return false;
+        if (agent && generation == loaded_generation) {
+            if (need_features && !agent->HasFeatures()) {
+                agent->AttachFeatures(SpinImages(ReadViews(store.Categories())));
+            }
+            return false;
+        }
         agent.reset();
         loaded_generation = -1;
         const auto categories = store.Categories();
-        std::vector<std::vector<features::ViewFeatures>> views(categories.size());
-        const int bins = params.features.Bins();
-        for (std::size_t c = 0; c < categories.size(); ++c) {
-            for (const auto& instance : store.Instances(categories[c].id, true)) {
-                views[c].push_back(DecodeView(
-                    instance.features, Name() + ": instance " + std::to_string(instance.id), bins));
+        std::vector<int> counts;
+        for (const auto& category : categories) counts.push_back(category.instances);
+        const auto state_blob = store.State();
+        std::optional<learning::Agent> loaded;
+        if (const auto caches_blob = store.Caches(generation)) {
+            ByteReader in(state_blob, Name() + ": agent state");
+            ByteReader caches(*caches_blob, Name() + ": agent caches");
+            loaded = learning::Agent::LoadWithoutFeatures(in, caches, counts);
+            if (loaded) {
+                in.ExpectEnd();
+                caches.ExpectEnd();
+                if (need_features) loaded->AttachFeatures(SpinImages(ReadViews(categories)));
             }
         }
-        const auto blob = store.State();
-        ByteReader in(blob, Name() + ": agent state");
-        learning::Agent loaded = learning::Agent::Load(in, std::move(views));
-        in.ExpectEnd();
-        const auto names = loaded.Categories();
+        if (!loaded) {  // race, or a version 1 file: the agent recomputes from the spin images
+            ByteReader in(state_blob, Name() + ": agent state");
+            loaded.emplace(learning::Agent::Load(in, ReadViews(categories)));
+            in.ExpectEnd();
+        }
+        const auto names = loaded->Categories();
         bool consistent = names.size() == categories.size();
         for (std::size_t c = 0; consistent && c < names.size(); ++c) {
             consistent = names[c] == categories[c].name &&
-                         loaded.InstanceCount(names[c]) == categories[c].instances;
+                         loaded->InstanceCount(names[c]) == categories[c].instances;
         }
         if (!consistent) {
             throw FormatError(Name() +
                               ": corrupted memory file: agent state disagrees with the "
                               "category table");
         }
-        agent.emplace(std::move(loaded));
+        agent.emplace(std::move(*loaded));
         loaded_generation = generation;
         return true;
+    }
+
+    // Every instance's features, checksums and shapes checked, by category.
+    std::vector<std::vector<features::ViewFeatures>> ReadViews(
+        const std::vector<detail::StoredCategory>& categories) {
+        std::vector<std::vector<features::ViewFeatures>> views(categories.size());
+        const int bins = params.features.Bins();
+        for (std::size_t c = 0; c < categories.size(); ++c) {
+            store.VisitFeatures(categories[c].id, [&](std::int64_t id, auto features) {
+                views[c].push_back(
+                    DecodeView(features, Name() + ": instance " + std::to_string(id), bins));
+            });
+        }
+        return views;
     }
 
     // Records the agent's category order in the table (new categories get rows).
@@ -138,12 +191,16 @@ struct Memory::State {
         }
         store.BeginWrite();
         try {
-            EnsureCurrent();
+            EnsureCurrent(true);
+            store.UpgradeSchema();
             change();
             ByteWriter out;
             agent->Save(out);
             store.SetState(out.bytes());
+            ByteWriter caches;
+            agent->SaveCaches(caches);
             const std::int64_t generation = store.BumpGeneration();
+            store.SetCaches(generation, caches.bytes());
             store.Commit();
             loaded_generation = generation;
         } catch (...) {
@@ -241,6 +298,8 @@ Memory Memory::Create(const std::filesystem::path& path, const learning::AgentPa
     learning::Agent agent(params, pool);
     ByteWriter out;
     agent.Save(out);
+    ByteWriter caches;
+    agent.SaveCaches(caches);
     const std::string now = detail::NowUtc();
     const detail::Fields meta = {{"method", params.method.method},
                                  {"pool", pool_source},
@@ -248,7 +307,7 @@ Memory Memory::Create(const std::filesystem::path& path, const learning::AgentPa
                                  {"modified", now},
                                  {"generation", "0"},
                                  {"oe3d_version", "0.1.0"}};
-    detail::Store::CreateFile(path, meta, params.Fields(), out.bytes());
+    detail::Store::CreateFile(path, meta, params.Fields(), out.bytes(), caches.bytes());
     Memory memory = Open(path, Mode::kWrite, timeout);
     memory.state_->agent.emplace(std::move(agent));
     memory.state_->loaded_generation = 0;
@@ -266,6 +325,7 @@ Memory Memory::Open(const std::filesystem::path& path, Mode mode,
     state->Read([&] {
         const std::string method = state->store.Meta("method");
         try {
+            state->params = learning::AgentParams::RecordBase();
             for (const auto& [name, value] : state->store.Params()) state->params.Set(name, value);
             state->params.Validate();
         } catch (const InvalidArgument& problem) {
@@ -298,7 +358,7 @@ TeachResult Memory::Teach(const std::string& category,
 
 learning::Recognition Memory::Recognize(const features::ViewFeatures& view) {
     state_->CheckViews(std::span(&view, 1), {});
-    state_->Read([&] { return state_->EnsureCurrent(); });
+    state_->Read([&] { return state_->EnsureCurrent(false); });
     return state_->agent->Recognize(view);
 }
 
@@ -359,12 +419,35 @@ std::vector<CategoryInfo> Memory::Categories() {
     });
 }
 
+std::vector<InstanceInfo> Memory::Instances(const std::string& category) {
+    return state_->Read([&] {
+        auto& store = state_->store;
+        const auto categories = store.Categories();
+        if (!category.empty() &&
+            std::none_of(categories.begin(), categories.end(),
+                         [&](const auto& row) { return row.name == category; })) {
+            throw InvalidInput(state_->Name() + ": no category '" + category + "'");
+        }
+        std::vector<InstanceInfo> instances;
+        for (const auto& row : categories) {
+            if (!category.empty() && row.name != category) continue;
+            for (auto& stored : store.Instances(row.id)) {
+                const std::string what = state_->Name() + ": instance " + std::to_string(stored.id);
+                const int keypoints = KeypointCount(store.FeaturesPrefix(stored.id, 64), what);
+                instances.push_back({stored.id, row.name, stored.ordinal, std::move(stored.source),
+                                     std::move(stored.taught), keypoints});
+            }
+        }
+        return instances;
+    });
+}
+
 MemoryInfo Memory::Info() {
     return state_->Read([&] {
         auto& store = state_->store;
         MemoryInfo info;
         info.path = store.path();
-        info.schema_version = kSchemaVersion;
+        info.schema_version = store.SchemaVersion();
         info.method = store.Meta("method");
         info.params = store.Params();
         info.categories = static_cast<int>(store.Categories().size());
@@ -372,6 +455,7 @@ MemoryInfo Memory::Info() {
         std::error_code error;
         info.file_bytes = static_cast<std::int64_t>(std::filesystem::file_size(info.path, error));
         info.state_bytes = store.StateBytes();
+        info.caches_bytes = store.CachesBytes();
         info.instance_bytes = store.InstanceBytes();
         info.generation = store.Generation();
         info.created = store.Meta("created");
@@ -384,12 +468,12 @@ MemoryInfo Memory::Info() {
 const learning::AgentParams& Memory::params() const { return state_->params; }
 
 const learning::Agent& Memory::agent() {
-    Refresh();
+    state_->Read([&] { return state_->EnsureCurrent(true); });
     return *state_->agent;
 }
 
 bool Memory::Refresh() {
-    return state_->Read([&] { return state_->EnsureCurrent(); });
+    return state_->Read([&] { return state_->EnsureCurrent(false); });
 }
 
 const std::filesystem::path& Memory::path() const { return state_->store.path(); }

@@ -1,5 +1,6 @@
 #include "sqlite_db.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "oe3d/core/error.h"
@@ -71,6 +72,22 @@ Statement Database::Prepare(const std::string& sql) { return Statement(*this, sq
 std::int64_t Database::LastInsertId() const { return sqlite3_last_insert_rowid(db_); }
 
 int Database::Changes() const { return sqlite3_changes(db_); }
+
+std::vector<std::uint8_t> Database::ReadBlob(const char* table, const char* column,
+                                             std::int64_t rowid, int max_bytes) {
+    sqlite3_blob* blob = nullptr;
+    int rc = sqlite3_blob_open(db_, "main", table, column, rowid, 0, &blob);
+    if (rc != SQLITE_OK) {
+        sqlite3_blob_close(blob);
+        Fail(rc, "blob open");
+    }
+    std::vector<std::uint8_t> bytes(
+        static_cast<std::size_t>(std::min(max_bytes, sqlite3_blob_bytes(blob))));
+    rc = sqlite3_blob_read(blob, bytes.data(), static_cast<int>(bytes.size()), 0);
+    sqlite3_blob_close(blob);
+    if (rc != SQLITE_OK) Fail(rc, "blob read");
+    return bytes;
+}
 
 Statement::Statement(const Database& db, const std::string& sql) : db_(&db) {
     const int rc =

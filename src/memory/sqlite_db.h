@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -32,6 +33,11 @@ class Database {
     void Exec(const std::string& sql);
     Statement Prepare(const std::string& sql);
     std::int64_t LastInsertId() const;
+    // The blob in `table`.`column` of row `rowid`, or its first `max_bytes` bytes, read by
+    // incremental blob I/O straight into the result (no intermediate copy; the rest of the blob
+    // is not read).
+    std::vector<std::uint8_t> ReadBlob(const char* table, const char* column, std::int64_t rowid,
+                                       int max_bytes = std::numeric_limits<int>::max());
     int Changes() const;
     // Throws the oe3d error matching SQLite result `code` (with `what` describing the step).
     [[noreturn]] void Fail(int code, std::string_view what) const;

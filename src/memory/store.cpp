@@ -34,6 +34,12 @@ CREATE TABLE state(id INTEGER PRIMARY KEY CHECK(id = 1), blob BLOB NOT NULL,
                    checksum INTEGER NOT NULL);
 )sql";
 
+// Schema version 2 adds the caches table (what version 1 recomputed at every load).
+constexpr const char* kCachesTable = R"sql(
+CREATE TABLE caches(id INTEGER PRIMARY KEY CHECK(id = 1), generation INTEGER NOT NULL,
+                    blob BLOB NOT NULL, checksum INTEGER NOT NULL);
+)sql";
+
 std::uint32_t BigEndian32(const unsigned char* p) {
     return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
            std::uint32_t{p[3]};
@@ -46,6 +52,13 @@ void Configure(Database& db, bool writable) {
         // is a single file.
         db.Exec("PRAGMA journal_mode=DELETE");
         db.Exec("PRAGMA synchronous=FULL");
+    } else {
+        // Readers map the file instead of copying every page into SQLite's page cache: a
+        // recognition reads ~1.3 MB of state and caches, and each freshly touched page of memory
+        // costs (measured: ~16 us per 4 KiB page fault on the development VM). SQLite remaps at
+        // each read transaction, so other oe3d processes' commits and rollbacks are safe; only
+        // a file cut short by something else while mapped would fault.
+        db.Exec("PRAGMA mmap_size=1073741824");
     }
 }
 
@@ -92,7 +105,7 @@ std::string NowUtc() {
     return text.data();
 }
 
-void CheckFileHeader(const std::filesystem::path& path, bool check_size) {
+int CheckFileHeader(const std::filesystem::path& path, bool check_size) {
     const std::string name = path.string();
     std::error_code error;
     const auto status = std::filesystem::status(path, error);
@@ -124,7 +137,7 @@ void CheckFileHeader(const std::filesystem::path& path, bool check_size) {
                           "); upgrade oe3d");
     }
     if (version < 1) throw FormatError(name + ": not an oe3d memory (no schema version)");
-    if (!check_size) return;
+    if (!check_size) return version;
     std::uint64_t page_size = (std::uint64_t{header[16]} << 8) | header[17];
     if (page_size == 1) page_size = 65536;
     const std::uint32_t change_counter = BigEndian32(header.data() + 24);
@@ -141,10 +154,12 @@ void CheckFileHeader(const std::filesystem::path& path, bool check_size) {
         throw FormatError(name + ": truncated memory file (" + std::to_string(size) +
                           " bytes is not a whole number of pages)");
     }
+    return version;
 }
 
 void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, const Fields& params,
-                       std::span<const std::uint8_t> state_blob) {
+                       std::span<const std::uint8_t> state_blob,
+                       std::span<const std::uint8_t> caches_blob) {
     const std::string name = path.string();
     std::error_code error;
     if (std::filesystem::exists(std::filesystem::symlink_status(path, error))) {
@@ -172,6 +187,7 @@ void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, co
             db.Exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
             db.Exec("BEGIN IMMEDIATE");
             db.Exec(kSchema);
+            db.Exec(kCachesTable);
             auto put_meta = db.Prepare("INSERT INTO meta(key, value) VALUES(?, ?)");
             for (const auto& [key, value] : meta) put_meta.Bind(1, key).Bind(2, value).Run();
             auto put_param = db.Prepare("INSERT INTO params(position, name, value) VALUES(?,?,?)");
@@ -182,6 +198,10 @@ void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, co
             db.Prepare("INSERT INTO state(id, blob, checksum) VALUES(1, ?, ?)")
                 .Bind(1, state_blob)
                 .Bind(2, static_cast<std::int64_t>(Checksum(state_blob)))
+                .Run();
+            db.Prepare("INSERT INTO caches(id, generation, blob, checksum) VALUES(1, 0, ?, ?)")
+                .Bind(1, caches_blob)
+                .Bind(2, static_cast<std::int64_t>(Checksum(caches_blob)))
                 .Run();
             db.Exec("COMMIT");
         }
@@ -212,12 +232,14 @@ Store Store::Open(const std::filesystem::path& path, bool writable, int timeout_
             auto check = db.Prepare(
                 "SELECT (SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name IN "
                 "('meta','params','categories','instances','state')), "
+                "(SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'caches'), "
                 "(SELECT count(*) FROM meta WHERE key IN ('method','generation'))");
             check.Step();
-            if (check.Int(0) != 5 || check.Int(1) != 2) {
+            // Under the shared lock: no writer mid-commit.
+            const int version = CheckFileHeader(path, true);
+            if (check.Int(0) != 5 || check.Int(1) != (version >= 2 ? 1 : 0) || check.Int(2) != 2) {
                 throw FormatError(path.string() + ": not an oe3d memory (tables missing)");
             }
-            CheckFileHeader(path, true);  // under the shared lock: no writer mid-commit
         } catch (...) {
             db.Exec("ROLLBACK");
             throw;
@@ -320,25 +342,14 @@ std::optional<StoredCategory> Store::FindCategory(const std::string& name) {
     return std::nullopt;
 }
 
-std::vector<StoredInstance> Store::Instances(std::int64_t category_id, bool with_features) {
+std::vector<StoredInstance> Store::Instances(std::int64_t category_id) {
     std::vector<StoredInstance> instances;
     auto query = db_.Prepare(
-        with_features ? "SELECT id, ordinal, source, taught, features, checksum FROM instances "
-                        "WHERE category_id = ? ORDER BY ordinal"
-                      : "SELECT id, ordinal, source, taught FROM instances WHERE category_id = ? "
-                        "ORDER BY ordinal");
+        "SELECT id, ordinal, source, taught FROM instances WHERE category_id = ? ORDER BY ordinal");
     query.Bind(1, category_id);
     while (query.Step()) {
-        StoredInstance instance{
-            query.Int(0), static_cast<int>(query.Int(1)), query.Text(2), query.Text(3), {}};
-        if (with_features) {
-            const auto blob = query.BlobView(4);
-            if (static_cast<std::int64_t>(Checksum(blob)) != query.Int(5)) {
-                throw FormatError(path().string() + ": corrupted memory file: instance " +
-                                  std::to_string(instance.id) + " fails its checksum");
-            }
-            instance.features.assign(blob.begin(), blob.end());
-        }
+        StoredInstance instance{query.Int(0), static_cast<int>(query.Int(1)), query.Text(2),
+                                query.Text(3)};
         if (instance.ordinal != static_cast<int>(instances.size())) {
             throw FormatError(path().string() + ": corrupted memory file: instance " +
                               std::to_string(instance.id) + " out of order");
@@ -348,21 +359,69 @@ std::vector<StoredInstance> Store::Instances(std::int64_t category_id, bool with
     return instances;
 }
 
+void Store::VisitFeatures(
+    std::int64_t category_id,
+    const std::function<void(std::int64_t, std::span<const std::uint8_t>)>& visit) {
+    auto query = db_.Prepare(
+        "SELECT id, ordinal, features, checksum FROM instances WHERE category_id = ? "
+        "ORDER BY ordinal");
+    query.Bind(1, category_id);
+    for (std::int64_t ordinal = 0; query.Step(); ++ordinal) {
+        const std::int64_t id = query.Int(0);
+        const auto blob = query.BlobView(2);
+        if (query.Int(1) != ordinal) {
+            throw FormatError(path().string() + ": corrupted memory file: instance " +
+                              std::to_string(id) + " out of order");
+        }
+        if (static_cast<std::int64_t>(Checksum(blob)) != query.Int(3)) {
+            throw FormatError(path().string() + ": corrupted memory file: instance " +
+                              std::to_string(id) + " fails its checksum");
+        }
+        visit(id, blob);
+    }
+}
+
+std::vector<std::uint8_t> Store::FeaturesPrefix(std::int64_t instance_id, int bytes) {
+    return db_.ReadBlob("instances", "features", instance_id, bytes);
+}
+
 std::vector<std::uint8_t> Store::State() {
-    auto query = db_.Prepare("SELECT blob, checksum FROM state WHERE id = 1");
+    auto query = db_.Prepare("SELECT checksum FROM state WHERE id = 1");
     if (!query.Step()) {
         throw FormatError(path().string() + ": corrupted memory file: no agent state");
     }
-    const auto blob = query.BlobView(0);
-    if (static_cast<std::int64_t>(Checksum(blob)) != query.Int(1)) {
+    auto blob = db_.ReadBlob("state", "blob", 1);
+    if (static_cast<std::int64_t>(Checksum(blob)) != query.Int(0)) {
         throw FormatError(path().string() +
                           ": corrupted memory file: agent state fails its checksum");
     }
-    return {blob.begin(), blob.end()};
+    return blob;
+}
+
+std::optional<std::vector<std::uint8_t>> Store::Caches(std::int64_t generation) {
+    if (SchemaVersion() < 2) return std::nullopt;
+    auto query = db_.Prepare("SELECT generation, checksum FROM caches WHERE id = 1");
+    if (!query.Step() || query.Int(0) != generation) return std::nullopt;
+    auto blob = db_.ReadBlob("caches", "blob", 1);
+    if (static_cast<std::int64_t>(Checksum(blob)) != query.Int(1)) {
+        throw FormatError(path().string() + ": corrupted memory file: caches fail their checksum");
+    }
+    return blob;
+}
+
+int Store::SchemaVersion() {
+    auto query = db_.Prepare("PRAGMA user_version");
+    return query.Step() ? static_cast<int>(query.Int(0)) : 0;
 }
 
 std::int64_t Store::StateBytes() {
     auto query = db_.Prepare("SELECT length(blob) FROM state WHERE id = 1");
+    return query.Step() ? query.Int(0) : 0;
+}
+
+std::int64_t Store::CachesBytes() {
+    if (SchemaVersion() < 2) return 0;
+    auto query = db_.Prepare("SELECT length(blob) FROM caches WHERE id = 1");
     return query.Step() ? query.Int(0) : 0;
 }
 
@@ -381,6 +440,21 @@ void Store::SetState(std::span<const std::uint8_t> blob) {
         .Bind(1, blob)
         .Bind(2, static_cast<std::int64_t>(Checksum(blob)))
         .Run();
+}
+
+void Store::SetCaches(std::int64_t generation, std::span<const std::uint8_t> blob) {
+    db_.Prepare("INSERT OR REPLACE INTO caches(id, generation, blob, checksum) VALUES(1, ?, ?, ?)")
+        .Bind(1, generation)
+        .Bind(2, blob)
+        .Bind(3, static_cast<std::int64_t>(Checksum(blob)))
+        .Run();
+}
+
+void Store::UpgradeSchema() {
+    const int version = SchemaVersion();
+    if (version >= kSchemaVersion) return;
+    if (version < 2) db_.Exec(kCachesTable);
+    db_.Exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
 }
 
 std::int64_t Store::AddCategory(const std::string& name, int position) {

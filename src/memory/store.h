@@ -9,6 +9,8 @@
 //   instances(id INTEGER PRIMARY KEY, category_id, ordinal, source, taught, features BLOB,
 //             checksum)                          ordinal = index within the category
 //   state(id = 1, blob BLOB, checksum)           Agent::Save
+//   caches(id = 1, generation, blob, checksum)   Agent::SaveCaches as of that generation
+//                                                (schema version 2 on; version 1 has none)
 // Blob checksums are 64-bit (see Checksum); a mismatch is a FormatError.
 //
 // Threading: one Store per thread (it is one connection).
@@ -16,6 +18,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -40,7 +43,6 @@ struct StoredInstance {
     int ordinal = 0;
     std::string source;
     std::string taught;
-    std::vector<std::uint8_t> features;  // empty unless asked for
 };
 
 // 64-bit checksum of a blob (word-wise multiply-xorshift; not cryptographic).
@@ -52,15 +54,16 @@ std::string NowUtc();
 // Checks the first 100 bytes of `path` without SQLite: missing file IoError; empty, too short,
 // not SQLite, another application's database, or a newer schema: FormatError. With
 // `check_size`, also that the file holds every page its header announces (truncation); only
-// meaningful while a lock keeps writers out.
-void CheckFileHeader(const std::filesystem::path& path, bool check_size);
+// meaningful while a lock keeps writers out. Returns the schema version.
+int CheckFileHeader(const std::filesystem::path& path, bool check_size);
 
 class Store {
   public:
     // Writes a complete new memory file at `path` atomically (a temporary file beside it, then
     // a hard link that fails when `path` exists: InvalidInput, nothing overwritten).
     static void CreateFile(const std::filesystem::path& path, const Fields& meta,
-                           const Fields& params, std::span<const std::uint8_t> state_blob);
+                           const Fields& params, std::span<const std::uint8_t> state_blob,
+                           std::span<const std::uint8_t> caches_blob);
     // Opens and validates an existing memory (see memory.h for the errors).
     static Store Open(const std::filesystem::path& path, bool writable, int timeout_ms);
 
@@ -75,13 +78,28 @@ class Store {
     Fields Params();
     std::vector<StoredCategory> Categories();  // by position
     std::optional<StoredCategory> FindCategory(const std::string& name);
-    std::vector<StoredInstance> Instances(std::int64_t category_id, bool with_features);
+    std::vector<StoredInstance> Instances(std::int64_t category_id);  // by ordinal
+    // Calls visit(instance id, features blob) for each instance of the category by ordinal, the
+    // blob checked against its checksum first; the blob is valid during the call only.
+    void VisitFeatures(
+        std::int64_t category_id,
+        const std::function<void(std::int64_t, std::span<const std::uint8_t>)>& visit);
+    // Up to `bytes` first bytes of an instance's features blob, without reading the rest.
+    std::vector<std::uint8_t> FeaturesPrefix(std::int64_t instance_id, int bytes);
     std::vector<std::uint8_t> State();
+    // The caches blob if it was written for `generation` (none in a version 1 file).
+    std::optional<std::vector<std::uint8_t>> Caches(std::int64_t generation);
+    int SchemaVersion();
     std::int64_t StateBytes();
+    std::int64_t CachesBytes();
     std::int64_t InstanceBytes();
     std::int64_t InstanceCount();
 
     void SetState(std::span<const std::uint8_t> blob);
+    void SetCaches(std::int64_t generation, std::span<const std::uint8_t> blob);
+    // Inside a write transaction: brings an older file to kSchemaVersion (adds the caches
+    // table). A no-op on a current file.
+    void UpgradeSchema();
     std::int64_t AddCategory(const std::string& name, int position);
     void SetCategoryPosition(std::int64_t id, int position);
     void RenameCategory(std::int64_t id, const std::string& new_name);

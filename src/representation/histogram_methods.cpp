@@ -10,6 +10,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "methods.h"
 #include "oe3d/core/error.h"
@@ -24,6 +25,7 @@ namespace oe3d::representation::detail {
 namespace {
 
 constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kCacheVersion = 1;  // SaveCaches
 
 enum class Kind { kBow, kLda, kLocalLda, kGeneric, kHybrid };
 
@@ -48,6 +50,33 @@ std::uint64_t HashWords(std::span<const int> words, std::uint64_t salt) {
 
 std::span<const float> Span(const Vector& v) { return {v.data(), std::size_t(v.size())}; }
 
+// A list of vectors (Vector) or matrices (FeatureMatrix): its size, then each.
+template <typename T>
+void PutList(ByteWriter& out, const std::vector<T>& values) {
+    out.Put<std::uint64_t>(values.size());
+    for (const auto& value : values) {
+        if constexpr (std::is_same_v<T, Vector>) {
+            out.PutVector(value);
+        } else {
+            out.PutMatrix(value);
+        }
+    }
+}
+
+template <typename T>
+std::vector<T> GetList(ByteReader& in) {
+    const auto count = in.Get<std::uint64_t>();
+    std::vector<T> values;
+    for (std::uint64_t i = 0; i < count; ++i) {
+        if constexpr (std::is_same_v<T, Vector>) {
+            values.push_back(in.GetVector());
+        } else {
+            values.push_back(in.GetMatrix());
+        }
+    }
+    return values;
+}
+
 class HistogramMethod final : public Method {
   public:
     HistogramMethod(const MethodParams& params, const FeatureMatrix* pool)
@@ -67,6 +96,7 @@ class HistogramMethod final : public Method {
     std::string_view name() const override { return params_.method; }
 
     void AddInstances(int category, std::span<const FeatureMatrix> views) override {
+        RequireSpinImages();
         if (words_.rows() == 0) throw InvalidInput("method " + params_.method + ": no dictionary");
         CheckViews(name(), category, NumCategories(), views, bins_);
         const bool is_new = category == NumCategories();
@@ -117,6 +147,7 @@ class HistogramMethod final : public Method {
     }
 
     void RemoveCategory(int category) override {
+        RequireSpinImages();
         CheckCategory(name(), category, NumCategories());
         if (UsesSharedLda()) shared_lda_->RemoveDocuments(documents_[category]);
         auto erase = [category](auto& values) { values.erase(values.begin() + category); };
@@ -137,6 +168,7 @@ class HistogramMethod final : public Method {
     }
 
     void UpdateTopics() override {
+        RequireSpinImages();
         if (UsesSharedLda()) {
             shared_lda_->Sweep(params_.gibbs_iterations);
             all_generic_dirty_ = true;
@@ -155,6 +187,7 @@ class HistogramMethod final : public Method {
         return static_cast<int>(instances_[category].size());
     }
     const FeatureMatrix& InstanceFeatures(int category, int instance) const override {
+        RequireSpinImages();
         CheckCategory(name(), category, NumCategories());
         if (instance < 0 || instance >= NumInstances(category)) {
             throw InvalidArgument("method " + params_.method + ": instance " +
@@ -225,6 +258,84 @@ class HistogramMethod final : public Method {
     }
 
     void Load(ByteReader& in, std::vector<std::vector<FeatureMatrix>> instances) override {
+        std::vector<int> counts;
+        for (const auto& views : instances) counts.push_back(static_cast<int>(views.size()));
+        LoadState(in, counts);
+        words_of_.assign(instances.size(), {});
+        for (std::size_t c = 0; c < instances.size(); ++c) {
+            for (const auto& view : instances[c]) {
+                if (view.rows() > 0 && view.cols() != bins_) in.Fail("instance width mismatch");
+                words_of_[c].push_back(
+                    view.rows() > 0 ? dictionary::NearestCentres(words_, view, params_.threads)
+                                    : std::vector<int>{});
+            }
+        }
+        instances_ = std::move(instances);
+        spin_images_missing_ = false;
+        const std::size_t categories = instances_.size();
+        generic_.assign(categories, {});
+        specific_.assign(categories, {});
+        local_phi_.clear();
+        local_topic_vectors_.clear();
+        generic_dirty_.assign(categories, 1);
+        specific_dirty_.assign(categories, 1);
+        all_generic_dirty_ = true;
+    }
+
+    void SaveCaches(ByteWriter& out) const override {
+        Refresh();
+        out.Header("OEHC", kCacheVersion);
+        out.Put<std::uint64_t>(words_of_.size());
+        for (std::size_t c = 0; c < words_of_.size(); ++c) {
+            out.Put<std::uint64_t>(words_of_[c].size());
+            for (const auto& words : words_of_[c]) out.PutArray<std::int32_t>(words);
+            PutList(out, generic_[c]);
+            PutList(out, specific_[c]);
+        }
+        out.PutMatrix(topic_vectors_);
+        out.PutArray<std::int32_t>(most_probable_);
+        PutList(out, local_phi_);
+        PutList(out, local_topic_vectors_);
+    }
+
+    bool LoadWithoutFeatures(ByteReader& state, ByteReader& caches,
+                             std::span<const int> counts) override {
+        LoadState(state, counts);
+        LoadCaches(caches, counts);
+        instances_.assign(counts.size(), {});
+        for (std::size_t c = 0; c < counts.size(); ++c) instances_[c].resize(counts[c]);
+        spin_images_missing_ = true;
+        return true;
+    }
+
+    void AttachFeatures(std::vector<std::vector<FeatureMatrix>> instances) override {
+        if (!spin_images_missing_) {
+            throw std::logic_error("method " + params_.method + ": spin images attached twice");
+        }
+        bool same = instances.size() == instances_.size();
+        for (std::size_t c = 0; same && c < instances.size(); ++c) {
+            same = instances[c].size() == instances_[c].size();
+            for (const auto& view : instances[c]) {
+                same = same && (view.rows() == 0 || view.cols() == bins_);
+            }
+        }
+        if (!same) {
+            throw InvalidArgument("method " + params_.method +
+                                  ": spin images of other instances than the restored state's");
+        }
+        instances_ = std::move(instances);
+        spin_images_missing_ = false;
+    }
+
+    int SpecificWordCount(int category) const {
+        CheckCategory(name(), category, NumCategories());
+        return kind_ == Kind::kHybrid ? dictionaries_[category].NumWords() : -1;
+    }
+
+  private:
+    // Reads Save's state for categories of counts[c] instances. Leaves instances_, words_of_
+    // and the caches to the caller.
+    void LoadState(ByteReader& in, std::span<const int> counts) {
         in.ExpectHeader("OEHM", kVersion);
         if (in.GetString() != params_.method) in.Fail("saved for another method");
         bins_ = in.Get<std::int32_t>();
@@ -234,9 +345,9 @@ class HistogramMethod final : public Method {
         }
         categories_created_ = in.Get<std::int64_t>();
         const auto categories = in.Get<std::uint64_t>();
-        if (categories != instances.size()) {
+        if (categories != counts.size()) {
             in.Fail("saved " + std::to_string(categories) + " categories, given " +
-                    std::to_string(instances.size()));
+                    std::to_string(counts.size()));
         }
         instances_.clear();
         words_of_.clear();
@@ -247,38 +358,72 @@ class HistogramMethod final : public Method {
         for (std::size_t c = 0; c < categories; ++c) {
             streams_.push_back(in.Get<std::int64_t>());
             documents_.push_back(in.GetArray<std::int64_t>());
-            if (documents_.back().size() != instances[c].size()) {
+            if (documents_.back().size() != static_cast<std::size_t>(counts[c])) {
                 in.Fail("category " + std::to_string(c) + ": instance count mismatch");
             }
             if (kind_ == Kind::kLocalLda) local_lda_.push_back(topics::Lda::Load(in));
             if (kind_ == Kind::kHybrid) {
                 dictionaries_.push_back(dictionary::IncrementalKMeans::Load(in));
             }
-            words_of_.emplace_back();
-            for (auto& view : instances[c]) {
-                if (view.rows() > 0 && view.cols() != bins_) in.Fail("instance width mismatch");
-                words_of_.back().push_back(
-                    view.rows() > 0 ? dictionary::NearestCentres(words_, view, params_.threads)
-                                    : std::vector<int>{});
-            }
-            instances_.push_back(std::move(instances[c]));
         }
         shared_lda_.reset();
         if (in.Get<std::uint8_t>() != 0) shared_lda_.emplace(topics::Lda::Load(in));
         if (UsesSharedLda() != shared_lda_.has_value()) in.Fail("topic model missing");
+    }
+
+    // Reads what SaveCaches wrote (for categories of counts[c] instances): every cache clean.
+    void LoadCaches(ByteReader& in, std::span<const int> counts) {
+        in.ExpectHeader("OEHC", kCacheVersion);
+        if (in.Get<std::uint64_t>() != counts.size()) in.Fail("caches of other categories");
+        const std::size_t categories = counts.size();
+        words_of_.assign(categories, {});
         generic_.assign(categories, {});
         specific_.assign(categories, {});
-        generic_dirty_.assign(categories, 1);
-        specific_dirty_.assign(categories, 1);
-        all_generic_dirty_ = true;
+        for (std::size_t c = 0; c < categories; ++c) {
+            const auto count = static_cast<std::size_t>(counts[c]);
+            if (in.Get<std::uint64_t>() != count) in.Fail("caches of other instances");
+            for (std::size_t i = 0; i < count; ++i) {
+                words_of_[c].push_back(in.GetArray<std::int32_t>());
+                for (const int word : words_of_[c].back()) {
+                    if (word < 0 || word >= params_.shared_words) in.Fail("word out of range");
+                }
+            }
+            generic_[c] = GetList<Vector>(in);
+            specific_[c] = GetList<Vector>(in);
+            if (generic_[c].size() != count ||
+                (kind_ == Kind::kHybrid && specific_[c].size() != count)) {
+                in.Fail("caches of other instances");
+            }
+        }
+        topic_vectors_ = in.GetMatrix();
+        most_probable_ = in.GetArray<std::int32_t>();
+        local_phi_ = GetList<FeatureMatrix>(in);
+        local_topic_vectors_ = GetList<FeatureMatrix>(in);
+        if ((topic_vectors_.size() > 0 && topic_vectors_.cols() != bins_) ||
+            (!most_probable_.empty() &&
+             most_probable_.size() != static_cast<std::size_t>(params_.shared_words))) {
+            in.Fail("topic vectors do not match the parameters");
+        }
+        for (const int topic : most_probable_) {
+            if (topic < 0 || topic >= params_.topics) in.Fail("topic out of range");
+        }
+        if (kind_ == Kind::kLocalLda &&
+            (local_phi_.size() != categories || local_topic_vectors_.size() != categories)) {
+            in.Fail("caches of other categories");
+        }
+        generic_dirty_.assign(categories, 0);
+        specific_dirty_.assign(categories, 0);
+        all_generic_dirty_ = false;
     }
 
-    int SpecificWordCount(int category) const {
-        CheckCategory(name(), category, NumCategories());
-        return kind_ == Kind::kHybrid ? dictionaries_[category].NumWords() : -1;
+    // Every change and InstanceFeatures need the spin images LoadWithoutFeatures left out.
+    void RequireSpinImages() const {
+        if (spin_images_missing_) {
+            throw std::logic_error("method " + params_.method +
+                                   ": restored without its instances' spin images");
+        }
     }
 
-  private:
     bool UsesSharedLda() const {
         return kind_ == Kind::kLda || kind_ == Kind::kGeneric ||
                (kind_ == Kind::kHybrid && !params_.bow_shared_half);
@@ -370,7 +515,8 @@ class HistogramMethod final : public Method {
 
     // Each spin image goes to its nearest topic vector. Dim: vectors (K, d), features (n, d) ->
     // (K), zero when there are no features.
-    static Vector TopicVectorHistogram(const FeatureMatrix& vectors, const FeatureMatrix& features) {
+    static Vector TopicVectorHistogram(const FeatureMatrix& vectors,
+                                       const FeatureMatrix& features) {
         const int topics = static_cast<int>(vectors.rows());
         if (features.rows() == 0) return Vector::Zero(topics);
         return dictionary::NormalisedHistogram(dictionary::NearestCentres(vectors, features, 1),
@@ -494,6 +640,7 @@ class HistogramMethod final : public Method {
 
     // instances_[c][i] Dim: (keypoints, bins); words_of_[c][i] Dim: (keypoints).
     std::vector<std::vector<FeatureMatrix>> instances_;
+    bool spin_images_missing_ = false;  // LoadWithoutFeatures: instances_ holds empty matrices
     std::vector<std::vector<std::vector<int>>> words_of_;
     std::vector<std::vector<topics::DocumentId>> documents_;  // -1 for methods without LDA
     std::vector<std::int64_t> streams_;  // per category: its creation number, seeds its models
@@ -502,17 +649,18 @@ class HistogramMethod final : public Method {
     std::vector<topics::Lda> local_lda_;                       // local-lda, per category
     std::vector<dictionary::IncrementalKMeans> dictionaries_;  // hybrid, per category
 
-    // Lazily recomputed (under cache_mutex_).
+    // Lazily recomputed (under cache_mutex_). SaveCaches and LoadCaches persist every cache
+    // below: a new cache must be added to both.
     mutable std::mutex cache_mutex_;
     mutable bool all_generic_dirty_ = true;
-    mutable std::vector<char> generic_dirty_;            // per category
-    mutable std::vector<char> specific_dirty_;           // per category (hybrid)
-    mutable FeatureMatrix topic_vectors_;                // Dim: (K, bins)
-    mutable std::vector<int> most_probable_;             // Dim: (V)
-    mutable std::vector<FeatureMatrix> local_phi_;       // local-lda, per category. Dim: (K, V)
+    mutable std::vector<char> generic_dirty_;       // per category
+    mutable std::vector<char> specific_dirty_;      // per category (hybrid)
+    mutable FeatureMatrix topic_vectors_;           // Dim: (K, bins)
+    mutable std::vector<int> most_probable_;        // Dim: (V)
+    mutable std::vector<FeatureMatrix> local_phi_;  // local-lda, per category. Dim: (K, V)
     mutable std::vector<FeatureMatrix> local_topic_vectors_;  // local-lda. Dim: (K, bins)
-    mutable std::vector<std::vector<Vector>> generic_;   // the shared half / the whole rep
-    mutable std::vector<std::vector<Vector>> specific_;  // hybrid: the category-specific half
+    mutable std::vector<std::vector<Vector>> generic_;        // the shared half / the whole rep
+    mutable std::vector<std::vector<Vector>> specific_;       // hybrid: the category-specific half
 };
 
 }  // namespace

@@ -161,6 +161,12 @@ void MethodParams::Set(std::string_view name, std::string_view value) {
     }
 }
 
+MethodParams MethodParams::RecordBase() {
+    MethodParams params;
+    params.local_space = LocalLdaSpace::kProportions;  // records before local_space existed
+    return params;
+}
+
 std::vector<std::string> MethodNames() {
     return {"bow", "lda", "local-lda", "generic", "hybrid", "race"};
 }

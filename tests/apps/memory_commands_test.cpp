@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -76,8 +77,8 @@ class Cli : public ::testing::Test {
 };
 
 TEST_F(Cli, EveryMemoryCommandHasHelpWithAnExample) {
-    for (const char* command : {"init", "teach", "recognize", "correct", "categories", "info",
-                                "forget", "rename", "update-topics"}) {
+    for (const char* command : {"init", "teach", "recognize", "correct", "categories", "instances",
+                                "info", "forget", "rename", "update-topics"}) {
         const auto result = Run({command, "--help"});
         EXPECT_EQ(result.code, 0) << command;
         EXPECT_NE(result.out.find("Example:"), std::string::npos) << command;
@@ -188,11 +189,18 @@ TEST_F(Cli, BadInputIsAOneLineErrorAndLeavesTheMemoryUntouched) {
     ExpectOneLineError(
         Run({"teach", memory, "--category", "cup", "--timeout", "-1", View(data, "cup", 1)}), 2,
         "--timeout");
-    // Parse errors exit with CLI11's own codes (main.cpp's app.exit), never 0, 1 or 3.
+    // Usage errors (unknown option or command, missing or malformed argument) exit with 2.
     for (const auto& args : std::vector<std::vector<std::string>>{
-             {"teach", memory, "--no-such-option"}, {"recognize", memory}}) {
-        const int code = Run(args).code;
-        EXPECT_TRUE(code != 0 && code != 1 && code != 3) << code;
+             {"teach", memory, "--no-such-option"},
+             {"teach", memory, View(data, "cup", 1)},
+             {"recognize", memory},
+             {"recognize", memory, "--top", "x", View(data, "cup", 1)},
+             {"instances", memory, "--no-such-option"},
+             {"no-such-command", memory},
+             {}}) {
+        const auto result = Run(args);
+        EXPECT_EQ(result.code, 2) << (args.empty() ? "(none)" : args[0]) << ": " << result.err;
+        EXPECT_FALSE(result.err.empty());
     }
     EXPECT_EQ(Slurp(memory), before);
 
@@ -205,6 +213,49 @@ TEST_F(Cli, BadInputIsAOneLineErrorAndLeavesTheMemoryUntouched) {
         Run({"teach", (dir_ / "empty.oe3d").string(), "--category", "cup", View(data, "cup", 1)}),
         1, "empty file");
     EXPECT_EQ(std::filesystem::file_size(dir_ / "empty.oe3d"), 0u);
+}
+
+TEST_F(Cli, InstancesListsWhatWasTaught) {
+    const auto data = OE3D_DATA_OR_SKIP("restaurant20");
+    const auto memory = (dir_ / "m.oe3d").string();
+    ASSERT_EQ(Run({"init", memory, "--method", "race"}).code, 0);
+    ASSERT_EQ(Run({"teach", memory, "--category", "plate", View(data, "plate", 0),
+                   View(data, "plate", 1)})
+                  .code,
+              0);
+    ASSERT_EQ(Run({"correct", memory, "--category", "cup", View(data, "cup", 0)}).code, 0);
+
+    const auto listed = Run({"instances", memory, "--json"});
+    ASSERT_EQ(listed.code, 0) << listed.err;
+    const auto instances = nlohmann::json::parse(listed.out)["instances"];
+    ASSERT_EQ(instances.size(), 3u);
+    const std::vector<std::pair<std::string, std::string>> expected = {
+        {"plate", View(data, "plate", 0)},
+        {"plate", View(data, "plate", 1)},
+        {"cup", View(data, "cup", 0)}};
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+        SCOPED_TRACE(i);
+        EXPECT_EQ(instances[i]["category"], expected[i].first);
+        EXPECT_EQ(instances[i]["source"], expected[i].second);
+        EXPECT_EQ(instances[i]["ordinal"], i == 1 ? 1 : 0);
+        EXPECT_EQ(instances[i]["taught"].get<std::string>().size(), 24u);
+        // As many keypoints as `oe3d features` finds in the view (one CSV row each).
+        const auto csv = dir_ / "features.csv";
+        ASSERT_EQ(Run({"features", expected[i].second, "--out", csv.string()}).code, 0);
+        const std::string rows = Slurp(csv);
+        EXPECT_EQ(instances[i]["keypoints"].get<long>(),
+                  std::count(rows.begin(), rows.end(), '\n') - 1);
+    }
+    EXPECT_LT(instances[0]["id"].get<long>(), instances[1]["id"].get<long>());
+
+    // Text: one tab-separated line per instance, the source last.
+    const auto cups = Run({"instances", memory, "--category", "cup"});
+    ASSERT_EQ(cups.code, 0) << cups.err;
+    EXPECT_EQ(cups.out, std::to_string(instances[2]["id"].get<long>()) + "\tcup\t" +
+                            std::to_string(instances[2]["keypoints"].get<long>()) + "\t" +
+                            instances[2]["taught"].get<std::string>() + "\t" +
+                            View(data, "cup", 0) + "\n");
+    ExpectOneLineError(Run({"instances", memory, "--category", "mug"}), 1, "no category 'mug'");
 }
 
 TEST_F(Cli, ASecondWriterExitsThreeAfterTheTimeout) {

@@ -6,6 +6,7 @@
 // when it compared topic proportions of 20 unrelated models (0.31).
 #include <gtest/gtest.h>
 
+#include <ostream>
 #include <string>
 #include <utility>
 
@@ -22,6 +23,10 @@ struct Floor {
     std::string method;
     double accuracy;  // least acceptable mean over folds
 };
+
+void PrintTo(const Floor& floor, std::ostream* out) {
+    *out << floor.method << " >= " << floor.accuracy;
+}
 
 class AccuracyFloorTest : public ::testing::TestWithParam<Floor> {};
 

@@ -249,6 +249,102 @@ TEST_F(AgentTest, SaveLoadRoundTripIsExact) {
     }
 }
 
+// The way a memory opens for recognition: state + caches, no spin images, nothing recomputed.
+TEST_F(AgentTest, LoadWithoutFeaturesRecognizesExactlyAndNeedsSpinImagesToChange) {
+    // Colour histograms that differ between views, so that the saved distance scales matter.
+    auto coloured = [](std::vector<FeatureMatrix> spins, int category) {
+        std::vector<features::ViewFeatures> views;
+        for (std::size_t i = 0; i < spins.size(); ++i) {
+            Vector colour(8);
+            for (int b = 0; b < 8; ++b) {
+                colour[b] =
+                    1.0f + static_cast<float>((category * 7 + static_cast<int>(i) * 3 + b) % 5);
+            }
+            views.push_back(ToView(std::move(spins[i]), colour / colour.sum()));
+        }
+        return views;
+    };
+    for (const auto& method : representation::MethodNames()) {
+        SCOPED_TRACE(method);
+        auto params = SmallParams(method);
+        params.k = 2;
+        params.colour_weight = 0.1;
+        params.unknown_threshold = 50.0;
+        Agent agent(params, pool_);
+        SyntheticCategories views(3, 4, 23);
+        const char* names[] = {"mug", "bowl", "plate"};
+        for (int c = 0; c < 3; ++c) agent.Teach(names[c], coloured(views.Views(c, 3, kRows), c));
+        ByteWriter state;
+        agent.Save(state);
+        ByteWriter caches;
+        agent.SaveCaches(caches);
+        const std::vector<int> counts = {3, 3, 3};
+
+        ByteReader state_in(state.bytes(), "state");
+        ByteReader caches_in(caches.bytes(), "caches");
+        auto light = Agent::LoadWithoutFeatures(state_in, caches_in, counts);
+        if (method == "race") {
+            EXPECT_FALSE(light.has_value());  // compares the spin images themselves
+            continue;
+        }
+        ASSERT_TRUE(light.has_value());
+        EXPECT_TRUE(state_in.AtEnd());
+        EXPECT_TRUE(caches_in.AtEnd());
+        EXPECT_FALSE(light->HasFeatures());
+        EXPECT_EQ(light->Categories(), agent.Categories());
+        auto expect_same = [&](Agent& a, Agent& b) {
+            for (int c = 0; c < 3; ++c) {
+                const auto view = coloured({data_.View(c, kRows)}, c).front();
+                const auto x = a.Recognize(view);
+                const auto y = b.Recognize(view);
+                EXPECT_EQ(x.category, y.category);
+                ASSERT_EQ(x.ranking.size(), y.ranking.size());
+                for (std::size_t r = 0; r < x.ranking.size(); ++r) {
+                    EXPECT_EQ(x.ranking[r].category, y.ranking[r].category);
+                    EXPECT_EQ(x.ranking[r].distance, y.ranking[r].distance);  // bit for bit
+                }
+            }
+        };
+        expect_same(agent, *light);
+
+        // Without the spin images nothing can change, and they cannot be handed out.
+        const auto more = coloured(views.Views(0, 2, kRows), 0);
+        EXPECT_THROW(light->Teach("mug", more), std::logic_error);
+        EXPECT_THROW(light->UpdateTopics(), std::logic_error);
+        EXPECT_THROW(light->Forget("mug"), std::logic_error);
+        EXPECT_THROW(light->Rename("mug", "cup"), std::logic_error);
+        EXPECT_THROW((void)light->method().InstanceFeatures(0, 0), std::logic_error);
+
+        std::vector<std::vector<FeatureMatrix>> spins(3);
+        for (int c = 0; c < 3; ++c) {
+            for (int i = 0; i < 3; ++i) spins[c].push_back(agent.method().InstanceFeatures(c, i));
+        }
+        auto wrong = spins;
+        wrong.pop_back();
+        EXPECT_THROW(light->AttachFeatures(wrong), InvalidArgument);
+        light->AttachFeatures(spins);
+        EXPECT_TRUE(light->HasFeatures());
+        EXPECT_THROW(light->AttachFeatures(spins), std::logic_error);
+        // Given them, it continues exactly as the agent it was saved from.
+        agent.Teach("mug", more);
+        light->Teach("mug", more);
+        agent.UpdateTopics();
+        light->UpdateTopics();
+        expect_same(agent, *light);
+
+        // Caches of other instances, or cut short, are a FormatError.
+        ByteReader again_state(state.bytes(), "state");
+        ByteReader again_caches(caches.bytes(), "caches");
+        EXPECT_THROW(Agent::LoadWithoutFeatures(again_state, again_caches, std::vector{3, 3, 2}),
+                     FormatError);
+        const std::vector<std::uint8_t> cut(caches.bytes().begin(),
+                                            caches.bytes().begin() + caches.bytes().size() / 2);
+        ByteReader cut_state(state.bytes(), "state");
+        ByteReader cut_caches(cut, "caches");
+        EXPECT_THROW(Agent::LoadWithoutFeatures(cut_state, cut_caches, counts), FormatError);
+    }
+}
+
 TEST_F(AgentTest, ConcurrentReadersAgree) {
     Agent agent = Taught(SmallParams("hybrid"));
     agent.Teach("mug", ToViews(data_.Views(0, 2, kRows)));  // leaves representations dirty

@@ -32,6 +32,36 @@ void WriteBytes(const std::filesystem::path& path, const std::vector<char>& byte
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// Runs `sql` on the file with SQLite itself, behind the memory's back.
+void Exec(const std::filesystem::path& path, const std::string& sql) {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK)
+        << sqlite3_errmsg(db);
+    sqlite3_close(db);
+}
+
+// Flips one byte in the middle of a blob, leaving its checksum as it was.
+void CorruptBlob(const std::filesystem::path& path, const char* table, const char* column,
+                 std::int64_t rowid) {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    sqlite3_blob* blob = nullptr;
+    ASSERT_EQ(sqlite3_blob_open(db, "main", table, column, rowid, 1, &blob), SQLITE_OK);
+    const int offset = sqlite3_blob_bytes(blob) / 2;
+    unsigned char byte = 0;
+    ASSERT_EQ(sqlite3_blob_read(blob, &byte, 1, offset), SQLITE_OK);
+    byte ^= 0x5a;
+    ASSERT_EQ(sqlite3_blob_write(blob, &byte, 1, offset), SQLITE_OK);
+    sqlite3_blob_close(blob);
+    sqlite3_close(db);
+}
+
+// What the committed code of schema version 1 wrote: the same tables and blobs, no caches.
+void MakeVersionOne(const std::filesystem::path& path) {
+    Exec(path, "DROP TABLE caches; PRAGMA user_version = 1;");
+}
+
 void ExpectSameRecognition(const learning::Recognition& a, const learning::Recognition& b) {
     EXPECT_EQ(a.category, b.category);
     EXPECT_TRUE(SameBits(a.distance, b.distance)) << a.distance << " vs " << b.distance;
@@ -93,6 +123,160 @@ INSTANTIATE_TEST_SUITE_P(EveryMethod, RoundTrip, ::testing::ValuesIn(representat
                              return name;
                          });
 
+// A memory written in the old format (schema 1: no caches, the agent recomputed from the
+// spin images at every open) opens and recognizes as before, untouched; its first change makes
+// it version 2, after which it answers exactly as a memory that was always version 2.
+class VersionOne : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(VersionOne, OpensUnchangedAndIsUpgradedAtItsFirstChange) {
+    oe3d::testing::TempDir dir;
+    const auto old_path = dir / "old.oe3d";
+    const auto new_path = dir / "new.oe3d";
+    const std::vector more{SyntheticView(0, 20)};
+    std::vector<learning::Recognition> before;
+    std::vector<learning::Recognition> after;
+    {
+        Memory memory = MakeTaught(old_path, GetParam());
+        for (int q = 0; q < 3; ++q) before.push_back(memory.Recognize(SyntheticView(q, 60 + q)));
+        MakeTaught(new_path, GetParam()).Teach("cup", more);
+        Memory reference = Memory::Open(new_path, Mode::kRead);
+        for (int q = 0; q < 3; ++q) after.push_back(reference.Recognize(SyntheticView(q, 60 + q)));
+    }
+    MakeVersionOne(old_path);
+    const auto bytes = ReadBytes(old_path);
+    for (const Mode mode : {Mode::kRead, Mode::kWrite}) {
+        Memory memory = Memory::Open(old_path, mode);
+        EXPECT_EQ(memory.Info().schema_version, 1);
+        EXPECT_EQ(memory.Info().caches_bytes, 0);
+        for (int q = 0; q < 3; ++q) {
+            ExpectSameRecognition(before[q], memory.Recognize(SyntheticView(q, 60 + q)));
+        }
+        EXPECT_EQ(memory.Instances().size(), 9u);
+    }
+    EXPECT_EQ(ReadBytes(old_path), bytes);  // reading never writes, whatever the version
+
+    {
+        Memory memory = Memory::Open(old_path, Mode::kWrite);
+        memory.Teach("cup", more);
+        EXPECT_EQ(memory.Info().schema_version, kSchemaVersion);
+    }
+    Memory upgraded = Memory::Open(old_path, Mode::kRead);
+    EXPECT_EQ(upgraded.Info().schema_version, kSchemaVersion);
+    EXPECT_GT(upgraded.Info().caches_bytes, 0);
+    for (int q = 0; q < 3; ++q) {
+        ExpectSameRecognition(after[q], upgraded.Recognize(SyntheticView(q, 60 + q)));
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryMethod, VersionOne,
+                         ::testing::ValuesIn(representation::MethodNames()),
+                         [](const auto& param_info) {
+                             std::string name = param_info.param;
+                             for (auto& c : name) c = c == '-' ? '_' : c;
+                             return name;
+                         });
+
+// Recognition reads the state and the caches, not the instances' spin images (but for race);
+// everything that changes the memory reads and checks them first, and refuses a corrupted one
+// with the file left as it was.
+TEST(Memory, SpinImagesAreCheckedBeforeAnythingUsesThem) {
+    oe3d::testing::TempDir dir;
+    for (const std::string method : {"hybrid", "race"}) {
+        SCOPED_TRACE(method);
+        const auto path = dir / (method + ".oe3d");
+        learning::Recognition before;
+        {
+            Memory memory = MakeTaught(path, method);
+            before = memory.Recognize(SyntheticView(1, 70));
+        }
+        CorruptBlob(path, "instances", "features", 2);
+        const auto bytes = ReadBytes(path);
+        auto expect_refused = [&](auto&& call) {
+            try {
+                call();
+                ADD_FAILURE() << "accepted a corrupted instance";
+            } catch (const FormatError& error) {
+                EXPECT_NE(std::string(error.what()).find("instance 2 fails its checksum"),
+                          std::string::npos)
+                    << error.what();
+            }
+        };
+        if (method == "race") {
+            expect_refused(
+                [&] { Memory::Open(path, Mode::kRead).Recognize(SyntheticView(1, 70)); });
+        } else {
+            Memory reader = Memory::Open(path, Mode::kRead);
+            ExpectSameRecognition(before, reader.Recognize(SyntheticView(1, 70)));
+            expect_refused([&] { (void)reader.agent(); });
+        }
+        Memory writer = Memory::Open(path, Mode::kWrite);
+        // hybrid: the writer recognizes without the spin images, then must read them to change.
+        if (method == "hybrid") (void)writer.Recognize(SyntheticView(1, 70));
+        expect_refused([&] { writer.Teach("cup", std::vector{SyntheticView(0, 8)}); });
+        expect_refused([&] { writer.Forget("fork"); });
+        expect_refused([&] { writer.Rename("fork", "spoon"); });
+        EXPECT_EQ(ReadBytes(path), bytes);
+        EXPECT_FALSE(std::filesystem::exists(path.string() + "-journal"));
+    }
+}
+
+TEST(Memory, CorruptedCachesAreRefusedAndStaleOnesIgnored) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "m.oe3d";
+    learning::Recognition before;
+    {
+        Memory memory = MakeTaught(path, "hybrid");
+        before = memory.Recognize(SyntheticView(2, 70));
+    }
+    const auto good = ReadBytes(path);
+    CorruptBlob(path, "caches", "blob", 1);
+    const auto bytes = ReadBytes(path);
+    for (const Mode mode : {Mode::kRead, Mode::kWrite}) {
+        Memory memory = Memory::Open(path, mode);
+        EXPECT_THROW(memory.Recognize(SyntheticView(2, 70)), FormatError);
+        if (mode == Mode::kWrite) {
+            EXPECT_THROW(memory.Teach("cup", std::vector{SyntheticView(0, 8)}), FormatError);
+        }
+    }
+    EXPECT_EQ(ReadBytes(path), bytes);
+
+    // Caches written for another generation (as no oe3d writes them) are not used.
+    WriteBytes(path, good);
+    Exec(path, "UPDATE caches SET generation = generation - 1");
+    CorruptBlob(path, "caches", "blob", 1);
+    ExpectSameRecognition(before, Memory::Open(path, Mode::kRead).Recognize(SyntheticView(2, 70)));
+}
+
+TEST(Memory, InstancesListEveryTaughtView) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "m.oe3d";
+    Memory memory = MakeTaught(path, "bow");
+    features::ViewFeatures no_positions = SyntheticView(1, 30, 17);
+    no_positions.keypoints.resize(0, 3);
+    memory.Teach("bowl", std::span(&no_positions, 1));
+    const auto all = memory.Instances();
+    ASSERT_EQ(all.size(), 10u);
+    const char* names[] = {"cup", "bowl", "fork"};
+    std::size_t at = 0;
+    for (int c = 0; c < 3; ++c) {
+        const int count = c == 1 ? 4 : 3;
+        for (int v = 0; v < count; ++v, ++at) {
+            SCOPED_TRACE(at);
+            EXPECT_EQ(all[at].category, names[c]);
+            EXPECT_EQ(all[at].ordinal, v);
+            EXPECT_EQ(all[at].source,
+                      v < 3 ? std::string(names[c]) + "_" + std::to_string(v) + ".pcd" : "");
+            EXPECT_EQ(all[at].keypoints, v < 3 ? 24 : 17);
+            EXPECT_EQ(all[at].taught.size(), 24u) << all[at].taught;  // 2026-12-14T17:02:03.123Z
+        }
+    }
+    EXPECT_LT(all[0].id, all[1].id);
+    const auto bowls = memory.Instances("bowl");
+    ASSERT_EQ(bowls.size(), 4u);
+    EXPECT_EQ(bowls[0].id, all[3].id);
+    EXPECT_THROW(memory.Instances("spoon"), InvalidInput);
+}
+
 TEST(Memory, EditsPersistAndMatchAFreshAgent) {
     oe3d::testing::TempDir dir;
     const auto path = dir / "m.oe3d";
@@ -121,6 +305,7 @@ TEST(Memory, EditsPersistAndMatchAFreshAgent) {
     EXPECT_EQ(info.generation, 7);  // 3 teaches, correct, rename, forget, update-topics
     EXPECT_EQ(info.pool, "synthetic");
     EXPECT_GT(info.state_bytes, 0);
+    EXPECT_GT(info.caches_bytes, 0);
     EXPECT_EQ(memory.Recognize(SyntheticView(2, 77)).category, "spoon");
     EXPECT_THROW(memory.Teach("x", std::vector{SyntheticView(0, 0)}), InvalidArgument);
 }

@@ -310,12 +310,9 @@ TEST(HybridTest, CategoryDictionariesGrowPerTheRules) {
 // The settings beyond the paper's defaults, each as (method, field, value).
 TEST(MethodVariantsTest, RecogniseAndReloadExactly) {
     const std::vector<std::array<const char*, 3>> variants = {
-        {"hybrid", "bow_shared_half", "true"},
-        {"hybrid", "specific_neighbours", "3"},
-        {"local-lda", "local_space", "topic-vectors"},
-        {"local-lda", "specific_neighbours", "3"},
-        {"local-lda", "local_space", "words"},
-        {"local-lda", "local_space", "proportions"},
+        {"hybrid", "bow_shared_half", "true"},         {"hybrid", "specific_neighbours", "3"},
+        {"local-lda", "local_space", "topic-vectors"}, {"local-lda", "specific_neighbours", "3"},
+        {"local-lda", "local_space", "words"},         {"local-lda", "local_space", "proportions"},
     };
     SyntheticCategories data(3, 4, 31);
     const FeatureMatrix pool = data.Pool(5, kRows);
@@ -375,6 +372,20 @@ TEST(MethodParamsTest, FieldsRoundTripThroughSet) {
     EXPECT_EQ(copy.Fields(), params.Fields());
     EXPECT_EQ(copy.specific_weight, params.specific_weight);
     EXPECT_EQ(copy.seed, params.seed);
+}
+
+TEST(MethodParamsTest, ARecordWithoutLocalSpaceKeepsTheProportionsItWasWrittenWith) {
+    MethodParams written;
+    written.method = "local-lda";
+    MethodParams old_record = MethodParams::RecordBase();
+    MethodParams new_record = MethodParams::RecordBase();
+    for (const auto& [name, value] : written.Fields()) {
+        if (name != "local_space") old_record.Set(name, value);
+        new_record.Set(name, value);
+    }
+    EXPECT_EQ(old_record.local_space, LocalLdaSpace::kProportions);
+    EXPECT_EQ(new_record.Fields(), written.Fields());
+    EXPECT_EQ(written.local_space, LocalLdaSpace::kTopicVectors);
 }
 
 TEST(MethodParamsTest, BadValuesAreInvalidArgument) {

@@ -21,6 +21,7 @@ int RunInfo(const MemoryOptions& options) {
                    {"instances", info.instances},
                    {"file_bytes", info.file_bytes},
                    {"state_bytes", info.state_bytes},
+                   {"caches_bytes", info.caches_bytes},
                    {"instance_bytes", info.instance_bytes},
                    {"generation", info.generation},
                    {"created", info.created},
@@ -32,8 +33,9 @@ int RunInfo(const MemoryOptions& options) {
     std::printf("method      %s\n", info.method.c_str());
     std::printf("categories  %d\n", info.categories);
     std::printf("instances   %d\n", info.instances);
-    std::printf("file        %lld bytes (agent state %lld, instances %lld)\n",
+    std::printf("file        %lld bytes (agent state %lld, caches %lld, instances %lld)\n",
                 static_cast<long long>(info.file_bytes), static_cast<long long>(info.state_bytes),
+                static_cast<long long>(info.caches_bytes),
                 static_cast<long long>(info.instance_bytes));
     std::printf("created     %s\n", info.created.c_str());
     std::printf("modified    %s (%lld changes)\n", info.modified.c_str(),

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <shared_mutex>
 #include <span>
 #include <string>
@@ -37,6 +38,8 @@ struct AgentParams {
     // Every field of features, method and the agent, as (name, text value).
     std::vector<std::pair<std::string, std::string>> Fields() const;
     void Set(std::string_view name, std::string_view value);
+    // What a saved record of Fields() is read onto (representation::MethodParams::RecordBase).
+    static AgentParams RecordBase();
 };
 
 struct CategoryScore {
@@ -78,9 +81,26 @@ class Agent {
     void Save(ByteWriter& out) const;
     static Agent Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures>> views);
 
+    // What the agent derives from its instances (Method::SaveCaches, and the distance scales
+    // when colour or the unknown threshold is on), brought up to date and saved apart from
+    // Save's state, so that LoadWithoutFeatures recomputes nothing.
+    void SaveCaches(ByteWriter& out) const;
+    // Restores an agent from Save's state and the SaveCaches written with it, without the
+    // instances' spin images: counts[c] instances of category c, in the order of Categories().
+    // The agent recognizes and answers every const query but method().InstanceFeatures; changes
+    // throw std::logic_error until AttachFeatures gives it the spin images. nullopt when its
+    // method cannot recognize without them (race): use Load.
+    static std::optional<Agent> LoadWithoutFeatures(ByteReader& state, ByteReader& caches,
+                                                    std::span<const int> counts);
+    // Dim: spin_images[c][i] is (keypoints, bins), in Load's order.
+    void AttachFeatures(std::vector<std::vector<FeatureMatrix>> spin_images);
+    // False for an agent restored by LoadWithoutFeatures until AttachFeatures.
+    bool HasFeatures() const;
+
   private:
     struct State;
     explicit Agent(std::unique_ptr<State> state);
+    static std::unique_ptr<State> ReadState(ByteReader& in, std::span<const int> counts);
     std::unique_ptr<State> state_;
 };
 

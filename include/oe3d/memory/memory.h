@@ -5,10 +5,16 @@
 // File contents (schema version kSchemaVersion, PRAGMA user_version; PRAGMA application_id
 // kApplicationId): the method and every parameter it was created with (AgentParams::Fields),
 // the categories (name, number of instances, position in the agent), one row per instance
-// (keypoints, spin images, colour histogram, source path, time taught), and the agent's state
-// blob (Agent::Save: shared dictionary, topic model state, category dictionaries, caches),
+// (keypoints, spin images, colour histogram, source path, time taught), the agent's state blob
+// (Agent::Save: shared dictionary, topic model state, category dictionaries) and its caches blob
+// (Agent::SaveCaches: each instance's words and representation, topic vectors, distance scales),
 // each blob with a checksum. Reopening restores the agent exactly: recognition after reopening
-// gives the same answers and distances, bit for bit, for every method.
+// gives the same answers and distances, bit for bit, for every method. Recognition reads the
+// state and the caches only, and no instance's spin images (but for race, which compares them);
+// a change reads and checks every instance first.
+//
+// Schema versions: 2 adds the caches. A version 1 file is read (its agent recomputed from the
+// spin images at each load, as version 1 did) and becomes version 2 at its first change.
 //
 // Durability: rollback journal (journal_mode=DELETE) with synchronous=FULL, so a call that
 // returned has reached the disk and a closed memory is one file a user can copy. Each mutating
@@ -44,7 +50,7 @@
 namespace oe3d::memory {
 
 inline constexpr std::int32_t kApplicationId = 0x4F453344;  // "OE3D"
-inline constexpr std::int32_t kSchemaVersion = 1;
+inline constexpr std::int32_t kSchemaVersion = 2;
 inline constexpr std::chrono::milliseconds kDefaultTimeout{10000};
 
 enum class Mode {
@@ -64,15 +70,25 @@ struct CategoryInfo {
     int instances = 0;
 };
 
+struct InstanceInfo {
+    std::int64_t id = 0;  // the instance's row, as TeachResult::instance_ids
+    std::string category;
+    int ordinal = 0;     // position within its category (the agent's instance index)
+    std::string source;  // where the view came from, as given to Teach (may be empty)
+    std::string taught;  // UTC, ISO 8601
+    int keypoints = 0;   // spin images stored
+};
+
 struct MemoryInfo {
     std::filesystem::path path;
-    int schema_version = 0;
+    int schema_version = 0;  // of the file (an older one is upgraded at its first change)
     std::string method;
     std::vector<std::pair<std::string, std::string>> params;  // AgentParams::Fields()
     int categories = 0;
     int instances = 0;
     std::int64_t file_bytes = 0;
     std::int64_t state_bytes = 0;     // the agent's state blob
+    std::int64_t caches_bytes = 0;    // the agent's caches blob (0 in a version 1 file)
     std::int64_t instance_bytes = 0;  // keypoints + spin images + colour of every instance
     std::int64_t generation = 0;      // number of committed changes since creation
     std::string created;              // UTC, ISO 8601
@@ -117,11 +133,15 @@ class Memory {
 
     // Answered from the tables, without loading the agent. Categories in the agent's order.
     std::vector<CategoryInfo> Categories();
+    // Every instance (of `category` only, unless empty), by category in the agent's order, then
+    // as taught. Unknown category: InvalidInput.
+    std::vector<InstanceInfo> Instances(const std::string& category = "");
     MemoryInfo Info();
     // The parameters the memory was created with (from the tables; cheap).
     const learning::AgentParams& params() const;
 
-    // The agent as of the latest committed state (loads or re-reads it when needed).
+    // The agent as of the latest committed state (loads or re-reads it when needed), with every
+    // instance's spin images.
     const learning::Agent& agent();
     // Re-reads the state if another process committed since; true when it did.
     bool Refresh();

@@ -86,6 +86,10 @@ struct MethodParams {
     // Sets one field from its text form (the names Fields() uses, e.g. "specific_words",
     // "topic_assignment" = "nearest-topic"|"most-probable"); InvalidArgument if unknown.
     void Set(std::string_view name, std::string_view value);
+    // What a saved record of Fields() is read onto: the defaults, except that a field added
+    // after records were first written takes the value that applied before it existed, so an
+    // old memory answers as it did (local_space: proportions).
+    static MethodParams RecordBase();
 };
 
 class Method {
