@@ -54,12 +54,16 @@ std::string ByteReader::GetString() {
 FeatureMatrix ByteReader::GetMatrix() {
     const auto rows = Get<std::uint64_t>();
     const auto cols = Get<std::uint64_t>();
+    // No dimension exceeds the artefact's size either: an empty matrix must not claim 2^63
+    // columns (a negative Eigen index) or 2^31 (a long loop over none).
     const std::size_t left = (bytes_.size() - offset_) / sizeof(float);
-    if (rows > left || (cols != 0 && rows * cols / cols != rows) || rows * cols > left) {
+    if (rows > bytes_.size() || cols > bytes_.size() || (cols != 0 && rows > left / cols)) {
         Fail("matrix size past the end");
     }
     FeatureMatrix matrix(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
-    std::memcpy(matrix.data(), bytes_.data() + offset_, matrix.size() * sizeof(float));
+    if (matrix.size() > 0) {
+        std::memcpy(matrix.data(), bytes_.data() + offset_, matrix.size() * sizeof(float));
+    }
     offset_ += static_cast<std::size_t>(matrix.size()) * sizeof(float);
     return matrix;
 }

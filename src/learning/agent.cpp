@@ -452,6 +452,11 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
         state->colours.emplace_back();
         for (std::uint64_t i = 0; i < count; ++i) {
             state->colours.back().push_back(in.GetVector());
+            // A histogram (bins in [0, 1] up to rounding): a huge bin makes chi2 inf / inf = NaN.
+            const auto& colour = state->colours.back().back().array();
+            if (!((colour >= 0.0f) && (colour <= 1.0f + 1e-4f)).all()) {
+                in.Fail("a colour histogram has a bin outside [0, 1]");
+            }
         }
     }
     state->method = representation::CreateEmptyMethod(params.method);
@@ -495,6 +500,13 @@ std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in, ByteReader
         if (state->scales.category_spread.size() != counts.size()) {
             caches.Fail("distance scales of other categories");
         }
+        // What CurrentScales makes: positive scales, finite non-negative spreads.
+        bool plausible = state->scales.shape > 0.0 && std::isfinite(state->scales.shape) &&
+                         state->scales.colour > 0.0 && std::isfinite(state->scales.colour);
+        for (const double spread : state->scales.category_spread) {
+            plausible = plausible && spread >= 0.0 && std::isfinite(spread);
+        }
+        if (!plausible) caches.Fail("implausible distance scales");
         state->dirty = false;
     } else if (state->NeedsScales()) {
         caches.Fail("the distance scales are missing");

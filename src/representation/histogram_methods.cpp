@@ -48,6 +48,13 @@ std::uint64_t HashWords(std::span<const int> words, std::uint64_t salt) {
     return hash;
 }
 
+// Every bin in [0, 1] up to rounding (NaN is not), as in every representation, phi and theta: a
+// saved value outside it could make distances overflow into NaN.
+template <typename T>
+bool InUnitRange(const T& values) {
+    return ((values.array() >= 0.0f) && (values.array() <= 1.0f + 1e-4f)).all();
+}
+
 std::span<const float> Span(const Vector& v) { return {v.data(), std::size_t(v.size())}; }
 
 // A list of vectors (Vector) or matrices (FeatureMatrix): its size, then each.
@@ -89,8 +96,9 @@ class HistogramMethod final : public Method {
             kmeans.threads = params_.threads;
             words_ = dictionary::KMeans(*pool, kmeans).centres;
             bins_ = static_cast<int>(words_.cols());
+            if (UsesSharedLda()) shared_lda_.emplace(LdaParamsFor(0));
         }
-        if (UsesSharedLda()) shared_lda_.emplace(LdaParamsFor(0));
+        // Without a pool the method is empty until Load: no model of the (unchecked) params yet.
     }
 
     std::string_view name() const override { return params_.method; }
@@ -265,6 +273,7 @@ class HistogramMethod final : public Method {
         for (std::size_t c = 0; c < instances.size(); ++c) {
             for (const auto& view : instances[c]) {
                 if (view.rows() > 0 && view.cols() != bins_) in.Fail("instance width mismatch");
+                if (!view.allFinite()) in.Fail("an instance is not finite");
                 words_of_[c].push_back(
                     view.rows() > 0 ? dictionary::NearestCentres(words_, view, params_.threads)
                                     : std::vector<int>{});
@@ -343,6 +352,7 @@ class HistogramMethod final : public Method {
         if (bins_ <= 0 || words_.cols() != bins_ || words_.rows() != params_.shared_words) {
             in.Fail("dictionary does not match the parameters");
         }
+        if (!words_.allFinite()) in.Fail("a shared word is not finite");
         categories_created_ = in.Get<std::int64_t>();
         const auto categories = in.Get<std::uint64_t>();
         if (categories != counts.size()) {
@@ -361,14 +371,38 @@ class HistogramMethod final : public Method {
             if (documents_.back().size() != static_cast<std::size_t>(counts[c])) {
                 in.Fail("category " + std::to_string(c) + ": instance count mismatch");
             }
-            if (kind_ == Kind::kLocalLda) local_lda_.push_back(topics::Lda::Load(in));
+            if (kind_ == Kind::kLocalLda) {
+                local_lda_.push_back(topics::Lda::Load(in));
+                CheckTopicModel(in, local_lda_.back(), documents_.back());
+            }
             if (kind_ == Kind::kHybrid) {
                 dictionaries_.push_back(dictionary::IncrementalKMeans::Load(in));
+                const auto& dictionary = dictionaries_.back();
+                if (!dictionary.empty() && dictionary.words().cols() != bins_) {
+                    in.Fail("category " + std::to_string(c) + ": dictionary width mismatch");
+                }
             }
         }
         shared_lda_.reset();
         if (in.Get<std::uint8_t>() != 0) shared_lda_.emplace(topics::Lda::Load(in));
         if (UsesSharedLda() != shared_lda_.has_value()) in.Fail("topic model missing");
+        if (shared_lda_) {
+            for (const auto& documents : documents_) CheckTopicModel(in, *shared_lda_, documents);
+        }
+    }
+
+    // A loaded topic model must have the params' words, topics and iterations (a target's
+    // inference runs them) and hold `documents`.
+    void CheckTopicModel(const ByteReader& in, const topics::Lda& lda,
+                         std::span<const topics::DocumentId> documents) const {
+        const topics::LdaParams& saved = lda.params();
+        if (saved.words != params_.shared_words || saved.topics != params_.topics ||
+            saved.gibbs_iterations != params_.gibbs_iterations) {
+            in.Fail("topic model does not match the parameters");
+        }
+        for (const auto id : documents) {
+            if (!lda.Contains(id)) in.Fail("an instance's document is not in its topic model");
+        }
     }
 
     // Reads what SaveCaches wrote (for categories of counts[c] instances): every cache clean.
@@ -394,13 +428,28 @@ class HistogramMethod final : public Method {
                 (kind_ == Kind::kHybrid && specific_[c].size() != count)) {
                 in.Fail("caches of other instances");
             }
+            for (const auto& vector : generic_[c]) {
+                if (vector.size() != GenericSize() || !InUnitRange(vector)) {
+                    in.Fail("a stored representation does not match the parameters");
+                }
+            }
+            const Eigen::Index specific =
+                kind_ == Kind::kHybrid ? SpecificSize(static_cast<int>(c)) : 0;
+            for (const auto& vector : specific_[c]) {
+                if (vector.size() != specific || !InUnitRange(vector)) {
+                    in.Fail("a stored specific representation does not match its dictionary");
+                }
+            }
         }
         topic_vectors_ = in.GetMatrix();
         most_probable_ = in.GetArray<std::int32_t>();
         local_phi_ = GetList<FeatureMatrix>(in);
         local_topic_vectors_ = GetList<FeatureMatrix>(in);
-        if ((topic_vectors_.size() > 0 && topic_vectors_.cols() != bins_) ||
-            (!most_probable_.empty() &&
+        const bool topic_vectors =
+            kind_ == Kind::kGeneric || (kind_ == Kind::kHybrid && UsesSharedLda());
+        if (topic_vectors &&
+            (topic_vectors_.rows() != params_.topics || topic_vectors_.cols() != bins_ ||
+             !topic_vectors_.allFinite() ||
              most_probable_.size() != static_cast<std::size_t>(params_.shared_words))) {
             in.Fail("topic vectors do not match the parameters");
         }
@@ -411,10 +460,34 @@ class HistogramMethod final : public Method {
             (local_phi_.size() != categories || local_topic_vectors_.size() != categories)) {
             in.Fail("caches of other categories");
         }
+        if (kind_ == Kind::kLocalLda) {
+            const bool vectors = params_.local_space == LocalLdaSpace::kTopicVectors;
+            for (std::size_t c = 0; c < categories; ++c) {
+                const FeatureMatrix& phi = local_phi_[c];
+                const FeatureMatrix& z = local_topic_vectors_[c];
+                if (phi.rows() != params_.topics || phi.cols() != params_.shared_words ||
+                    !InUnitRange(phi) ||
+                    (vectors && (z.rows() != params_.topics || z.cols() != bins_)) ||
+                    !z.allFinite()) {
+                    in.Fail("category " + std::to_string(c) +
+                            ": topics do not match the parameters");
+                }
+            }
+        }
         generic_dirty_.assign(categories, 0);
         specific_dirty_.assign(categories, 0);
         all_generic_dirty_ = false;
     }
+
+    // The length of every stored representation (generic_), and of category c's specific half
+    // (hybrid's specific_), as Describe, LocalInstance and SpecificHistogram make them.
+    Eigen::Index GenericSize() const {
+        const bool words =
+            kind_ == Kind::kBow || (kind_ == Kind::kHybrid && params_.bow_shared_half) ||
+            (kind_ == Kind::kLocalLda && params_.local_space == LocalLdaSpace::kWords);
+        return words ? params_.shared_words : params_.topics;
+    }
+    Eigen::Index SpecificSize(int c) const { return std::max(1, dictionaries_[c].NumWords()); }
 
     // Every change and InstanceFeatures need the spin images LoadWithoutFeatures left out.
     void RequireSpinImages() const {

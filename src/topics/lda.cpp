@@ -14,6 +14,11 @@ constexpr char kTag[] = "OELD";
 constexpr std::uint32_t kVersion = 1;
 constexpr int kMaxTopics = 10000;
 constexpr int kMaxWords = 1000000;
+// Load refuses a model whose n[w][k] table would hold more counts than 2^26 (256 MiB, e.g.
+// V 65,000 x K 1,000) or whose n[d][k] table more than 2^28 (1 GiB, e.g. 260,000 views x K
+// 1,000, a whole Washington RGB-D set): a corrupted header must not make it allocate more.
+constexpr std::uint64_t kMaxLoadedWordCounts = std::uint64_t{1} << 26;
+constexpr std::uint64_t kMaxLoadedDocumentCounts = std::uint64_t{1} << 28;
 
 [[noreturn]] void Bad(const std::string& field, const std::string& problem) {
     throw InvalidArgument("LDA parameter " + field + ": " + problem);
@@ -399,9 +404,16 @@ Lda Lda::Load(ByteReader& in) {
     } catch (const InvalidArgument& error) {
         in.Fail(error.what());
     }
+    const auto padded = static_cast<std::uint64_t>(Padded(params.topics));
+    if (static_cast<std::uint64_t>(params.words) * padded > kMaxLoadedWordCounts) {
+        in.Fail("LDA: implausibly many words x topics");
+    }
     Lda model(params);
     model.next_id_ = in.Get<std::int64_t>();
     const auto ids = in.GetArray<std::int64_t>();
+    if (ids.size() * padded > kMaxLoadedDocumentCounts) {
+        in.Fail("LDA: implausibly many documents x topics");
+    }
     const auto lengths = in.GetArray<std::int64_t>();
     model.token_words_ = in.GetArray<std::int32_t>();
     model.token_topics_ = in.GetArray<std::int32_t>();
@@ -417,11 +429,12 @@ Lda Lda::Load(ByteReader& in) {
             ids[d] >= model.next_id_) {
             in.Fail("LDA: document table is inconsistent");
         }
-        model.documents_.push_back({ids[d], begin, lengths[d]});
-        begin += lengths[d];
-        if (begin > static_cast<std::int64_t>(model.token_words_.size())) {
+        // Compared before adding: a length near 2^63 would overflow begin.
+        if (lengths[d] > static_cast<std::int64_t>(model.token_words_.size()) - begin) {
             in.Fail("LDA: documents claim more tokens than stored");
         }
+        model.documents_.push_back({ids[d], begin, lengths[d]});
+        begin += lengths[d];
     }
     if (begin != static_cast<std::int64_t>(model.token_words_.size())) {
         in.Fail("LDA: documents claim fewer tokens than stored");

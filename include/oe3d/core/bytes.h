@@ -70,7 +70,7 @@ class ByteReader {
         const auto n = Get<std::uint64_t>();
         if (n > (bytes_.size() - offset_) / sizeof(T)) Fail("array length past the end");
         std::vector<T> values(static_cast<std::size_t>(n));
-        std::memcpy(values.data(), bytes_.data() + offset_, values.size() * sizeof(T));
+        if (n > 0) std::memcpy(values.data(), bytes_.data() + offset_, values.size() * sizeof(T));
         offset_ += values.size() * sizeof(T);
         return values;
     }

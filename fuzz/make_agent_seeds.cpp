@@ -1,0 +1,153 @@
+// Writes the seed corpora of the agent fuzz targets: small real agents of every method (and of
+// the options that change what they save), taught synthetic views, as the inputs
+// agent_inputs.h lays out. scripts/fuzz runs it before fuzzing:
+//   oe3d_make_agent_seeds LOAD_CORPUS_DIR CACHES_CORPUS_DIR
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "agent_inputs.h"
+#include "oe3d/core/random.h"
+#include "oe3d/features/colour.h"
+#include "oe3d/learning/agent.h"
+#include "oe3d/representation/method.h"
+
+namespace oe3d::fuzz {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Dim: (rows, bins), non-negative rows summing to 1 like spin images.
+FeatureMatrix Histograms(Rng& rng, int rows, int bins) {
+    FeatureMatrix m(rows, bins);
+    for (int r = 0; r < rows; ++r) {
+        for (int b = 0; b < bins; ++b) m(r, b) = static_cast<float>(rng.Uniform());
+        m.row(r) /= m.row(r).sum();
+    }
+    return m;
+}
+
+void Write(const fs::path& path, const std::vector<Bytes>& blobs) {
+    std::vector<std::uint8_t> bytes;
+    PutBlobs(bytes, blobs);
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+// Teaches three categories of two views (one view without colour), saves the agent, then
+// teaches one more view and saves again (the incremental updates have their own state).
+void WriteSeeds(const std::string& name, const learning::AgentParams& params,
+                const fs::path& load_dir, const fs::path& caches_dir) {
+    Rng rng(7);
+    const int bins = params.features.Bins();
+    learning::Agent agent(params, Histograms(rng, 24, bins));
+    Views views;
+    for (int c = 0; c < 3; ++c) {
+        std::vector<features::ViewFeatures> category(2);
+        for (std::size_t i = 0; i < category.size(); ++i) {
+            category[i].spin_images = Histograms(rng, 3 + c, bins);
+            if (i == 0) category[i].colour = Histograms(rng, 1, features::kColourBins).row(0);
+        }
+        agent.Teach("category " + std::to_string(c), category);
+        views.push_back(std::move(category));
+    }
+    for (int round = 0; round < 2; ++round) {
+        if (round == 1) {
+            views[0].push_back({{}, Histograms(rng, 2, bins), {}});
+            agent.Teach("category 0", std::span(&views[0].back(), 1));
+        }
+        ByteWriter state;
+        ByteWriter caches;
+        ByteWriter features;
+        agent.Save(state);
+        agent.SaveCaches(caches);
+        PutViews(features, views);
+        std::vector<std::uint8_t> counts;
+        for (const auto& category : views) counts.push_back(std::uint8_t(category.size()));
+        // A seed the targets refuse would start the fuzzer from nothing: load each back.
+        ByteReader state_in(state.bytes(), name + " state");
+        ByteReader caches_in(caches.bytes(), name + " caches");
+        learning::Agent::Load(state_in, views);
+        state_in = ByteReader(state.bytes(), name + " state");
+        const auto restored = learning::Agent::LoadWithoutFeatures(
+            state_in, caches_in, std::vector<int>(counts.begin(), counts.end()));
+        if (restored) caches_in.ExpectEnd();
+        const std::string file = name + "_" + std::to_string(round);
+        Write(load_dir / file, {state.bytes(), features.bytes()});
+        Write(caches_dir / file, {counts, state.bytes(), caches.bytes()});
+    }
+}
+
+}  // namespace
+}  // namespace oe3d::fuzz
+
+int main(int argc, char** argv) try {
+    namespace fs = std::filesystem;
+    using oe3d::learning::AgentParams;
+    if (argc != 3) {
+        std::fprintf(stderr, "usage: oe3d_make_agent_seeds LOAD_CORPUS_DIR CACHES_CORPUS_DIR\n");
+        return 2;
+    }
+    AgentParams small;
+    small.features.image_width = 2;  // 15 bins
+    small.method.shared_words = 6;
+    small.method.topics = 3;
+    small.method.specific_words = 3;
+    small.method.gibbs_iterations = 3;
+    small.method.rejuvenation_tokens = 8;
+    small.method.kmeans_iterations = 5;
+    std::vector<std::pair<std::string, std::function<void(AgentParams&)>>> variants = {
+        {"", [](AgentParams&) {}},
+        {"_colour_unknown",
+         [](AgentParams& p) {
+             p.colour_weight = 0.2;
+             p.unknown_threshold = 1.5;
+             p.k = 2;
+         }},
+    };
+    for (const auto& method : oe3d::representation::MethodNames()) {
+        for (const auto& [suffix, change] : variants) {
+            AgentParams params = small;
+            params.method.method = method;
+            change(params);
+            oe3d::fuzz::WriteSeeds(method + suffix, params, argv[1], argv[2]);
+        }
+    }
+    // The options that change what a method saves or caches.
+    std::vector<std::pair<std::string, std::function<void(AgentParams&)>>> options = {
+        {"generic_most_probable",
+         [](AgentParams& p) {
+             p.method.method = "generic";
+             p.method.topic_assignment = oe3d::representation::TopicAssignment::kMostProbableTopic;
+         }},
+        {"hybrid_bow_half_soft",
+         [](AgentParams& p) {
+             p.method.bow_shared_half = true;
+             p.method.specific_neighbours = 2;
+             p.method.dictionary_update = oe3d::representation::DictionaryUpdate::kSequential;
+         }},
+        {"local_lda_proportions",
+         [](AgentParams& p) {
+             p.method.method = "local-lda";
+             p.method.local_space = oe3d::representation::LocalLdaSpace::kProportions;
+         }},
+        {"local_lda_words",
+         [](AgentParams& p) {
+             p.method.method = "local-lda";
+             p.method.local_space = oe3d::representation::LocalLdaSpace::kWords;
+             p.method.specific_neighbours = 2;
+         }},
+    };
+    for (const auto& [name, change] : options) {
+        AgentParams params = small;
+        change(params);
+        oe3d::fuzz::WriteSeeds(name, params, argv[1], argv[2]);
+    }
+    return 0;
+} catch (const oe3d::Error& error) {
+    std::fprintf(stderr, "oe3d_make_agent_seeds: %s\n", error.what());
+    return 1;
+}
