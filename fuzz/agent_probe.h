@@ -1,7 +1,7 @@
 // What the agent fuzz targets ask of an agent a decoder accepted: it must recognize a view of
 // its params' width, ranking every category once with no NaN distance, or refuse it with
 // InvalidInput (a one-line error: the state's feature params and its method's width are not
-// checked against each other, see the report); any other exception, a crash or garbage later
+// checked against each other when a state is loaded); any other exception, a crash or garbage later
 // means a corrupted blob was not refused when it was read.
 #pragma once
 

@@ -137,7 +137,6 @@ struct Agent::State {
     std::unique_ptr<representation::Method> method;
     std::vector<std::string> names;            // index = the method's category index
     std::vector<std::vector<Vector>> colours;  // colours[c][i], empty when the view had none
-    bool has_features = true;                  // false after LoadWithoutFeatures
     mutable std::shared_mutex lock;
 
     // Learned from the stored instances; recomputed when instances change (dirty).
@@ -161,7 +160,7 @@ struct Agent::State {
     bool NeedsScales() const { return UsesColour() || params.unknown_threshold > 0.0; }
 
     void RequireFeatures(const char* change) const {
-        if (!has_features) {
+        if (!method->HasSpinImages()) {
             throw std::logic_error(std::string(change) +
                                    ": agent restored without its instances' spin images");
         }
@@ -452,9 +451,9 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
         state->colours.emplace_back();
         for (std::uint64_t i = 0; i < count; ++i) {
             state->colours.back().push_back(in.GetVector());
-            // A histogram (bins in [0, 1] up to rounding): a huge bin makes chi2 inf / inf = NaN.
-            const auto& colour = state->colours.back().back().array();
-            if (!((colour >= 0.0f) && (colour <= 1.0f + 1e-4f)).all()) {
+            // A histogram: a huge bin would make chi2 inf / inf = NaN.
+            const Vector& colour = state->colours.back().back();
+            if (!representation::BinsInUnitRange({colour.data(), std::size_t(colour.size())})) {
                 in.Fail("a colour histogram has a bin outside [0, 1]");
             }
         }
@@ -512,20 +511,20 @@ std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in, ByteReader
         caches.Fail("the distance scales are missing");
     }
     if (!state->method->LoadWithoutFeatures(state_in, caches, counts)) return std::nullopt;
-    state->has_features = false;
     return Agent(std::move(state));
 }
 
 void Agent::AttachFeatures(std::vector<std::vector<FeatureMatrix>> spin_images) {
     std::unique_lock guard(state_->lock);
-    if (state_->has_features) throw std::logic_error("agent: spin images attached twice");
+    if (state_->method->HasSpinImages()) {
+        throw std::logic_error("agent: spin images attached twice");
+    }
     state_->method->AttachFeatures(std::move(spin_images));
-    state_->has_features = true;
 }
 
 bool Agent::HasFeatures() const {
     std::shared_lock guard(state_->lock);
-    return state_->has_features;
+    return state_->method->HasSpinImages();
 }
 
 }  // namespace oe3d::learning

@@ -422,15 +422,16 @@ std::vector<CategoryInfo> Memory::Categories() {
 std::vector<InstanceInfo> Memory::Instances(const std::string& category) {
     return state_->Read([&] {
         auto& store = state_->store;
-        const auto categories = store.Categories();
-        if (!category.empty() &&
-            std::none_of(categories.begin(), categories.end(),
-                         [&](const auto& row) { return row.name == category; })) {
+        std::vector<detail::StoredCategory> categories;
+        if (category.empty()) {
+            categories = store.Categories();
+        } else if (auto row = store.FindCategory(category)) {
+            categories.push_back(std::move(*row));
+        } else {
             throw InvalidInput(state_->Name() + ": no category '" + category + "'");
         }
         std::vector<InstanceInfo> instances;
         for (const auto& row : categories) {
-            if (!category.empty() && row.name != category) continue;
             for (auto& stored : store.Instances(row.id)) {
                 const std::string what = state_->Name() + ": instance " + std::to_string(stored.id);
                 const int keypoints = KeypointCount(store.FeaturesPrefix(stored.id, 64), what);

@@ -385,28 +385,29 @@ std::vector<std::uint8_t> Store::FeaturesPrefix(std::int64_t instance_id, int by
     return db_.ReadBlob("instances", "features", instance_id, bytes);
 }
 
+std::vector<std::uint8_t> Store::CheckedBlob(const char* table, std::int64_t checksum,
+                                             const std::string& what) {
+    auto blob = db_.ReadBlob(table, "blob", 1);
+    if (static_cast<std::int64_t>(Checksum(blob)) != checksum) {
+        throw FormatError(path().string() + ": corrupted memory file: " + what +
+                          " fails its checksum");
+    }
+    return blob;
+}
+
 std::vector<std::uint8_t> Store::State() {
     auto query = db_.Prepare("SELECT checksum FROM state WHERE id = 1");
     if (!query.Step()) {
         throw FormatError(path().string() + ": corrupted memory file: no agent state");
     }
-    auto blob = db_.ReadBlob("state", "blob", 1);
-    if (static_cast<std::int64_t>(Checksum(blob)) != query.Int(0)) {
-        throw FormatError(path().string() +
-                          ": corrupted memory file: agent state fails its checksum");
-    }
-    return blob;
+    return CheckedBlob("state", query.Int(0), "agent state");
 }
 
 std::optional<std::vector<std::uint8_t>> Store::Caches(std::int64_t generation) {
     if (SchemaVersion() < 2) return std::nullopt;
     auto query = db_.Prepare("SELECT generation, checksum FROM caches WHERE id = 1");
     if (!query.Step() || query.Int(0) != generation) return std::nullopt;
-    auto blob = db_.ReadBlob("caches", "blob", 1);
-    if (static_cast<std::int64_t>(Checksum(blob)) != query.Int(1)) {
-        throw FormatError(path().string() + ": corrupted memory file: caches fail their checksum");
-    }
-    return blob;
+    return CheckedBlob("caches", query.Int(1), "the caches blob");
 }
 
 int Store::SchemaVersion() {

@@ -114,6 +114,10 @@ class Store {
 
   private:
     Store(Database db, bool writable) : db_(std::move(db)), writable_(writable) {}
+    // Row 1's blob of `table` (state, caches), checked against `checksum` (FormatError naming
+    // `what` when it fails).
+    std::vector<std::uint8_t> CheckedBlob(const char* table, std::int64_t checksum,
+                                          const std::string& what);
     Database db_;
     bool writable_ = false;
     bool in_transaction_ = false;

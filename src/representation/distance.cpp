@@ -8,6 +8,13 @@
 
 namespace oe3d::representation {
 
+bool BinsInUnitRange(std::span<const float> bins) {
+    for (const float bin : bins) {
+        if (!(bin >= 0.0f && bin <= 1.0f + 1e-4f)) return false;
+    }
+    return true;
+}
+
 double ChiSquared(std::span<const float> p, std::span<const float> q) {
     assert(p.size() == q.size());
     double sum = 0.0;

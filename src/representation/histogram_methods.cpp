@@ -48,14 +48,8 @@ std::uint64_t HashWords(std::span<const int> words, std::uint64_t salt) {
     return hash;
 }
 
-// Every bin in [0, 1] up to rounding (NaN is not), as in every representation, phi and theta: a
-// saved value outside it could make distances overflow into NaN.
-template <typename T>
-bool InUnitRange(const T& values) {
-    return ((values.array() >= 0.0f) && (values.array() <= 1.0f + 1e-4f)).all();
-}
-
 std::span<const float> Span(const Vector& v) { return {v.data(), std::size_t(v.size())}; }
+std::span<const float> Span(const FeatureMatrix& m) { return {m.data(), std::size_t(m.size())}; }
 
 // A list of vectors (Vector) or matrices (FeatureMatrix): its size, then each.
 template <typename T>
@@ -336,6 +330,8 @@ class HistogramMethod final : public Method {
         spin_images_missing_ = false;
     }
 
+    bool HasSpinImages() const override { return !spin_images_missing_; }
+
     int SpecificWordCount(int category) const {
         CheckCategory(name(), category, NumCategories());
         return kind_ == Kind::kHybrid ? dictionaries_[category].NumWords() : -1;
@@ -429,14 +425,14 @@ class HistogramMethod final : public Method {
                 in.Fail("caches of other instances");
             }
             for (const auto& vector : generic_[c]) {
-                if (vector.size() != GenericSize() || !InUnitRange(vector)) {
+                if (vector.size() != GenericSize() || !BinsInUnitRange(Span(vector))) {
                     in.Fail("a stored representation does not match the parameters");
                 }
             }
             const Eigen::Index specific =
                 kind_ == Kind::kHybrid ? SpecificSize(static_cast<int>(c)) : 0;
             for (const auto& vector : specific_[c]) {
-                if (vector.size() != specific || !InUnitRange(vector)) {
+                if (vector.size() != specific || !BinsInUnitRange(Span(vector))) {
                     in.Fail("a stored specific representation does not match its dictionary");
                 }
             }
@@ -456,17 +452,16 @@ class HistogramMethod final : public Method {
         for (const int topic : most_probable_) {
             if (topic < 0 || topic >= params_.topics) in.Fail("topic out of range");
         }
-        if (kind_ == Kind::kLocalLda &&
-            (local_phi_.size() != categories || local_topic_vectors_.size() != categories)) {
-            in.Fail("caches of other categories");
-        }
         if (kind_ == Kind::kLocalLda) {
+            if (local_phi_.size() != categories || local_topic_vectors_.size() != categories) {
+                in.Fail("caches of other categories");
+            }
             const bool vectors = params_.local_space == LocalLdaSpace::kTopicVectors;
             for (std::size_t c = 0; c < categories; ++c) {
                 const FeatureMatrix& phi = local_phi_[c];
                 const FeatureMatrix& z = local_topic_vectors_[c];
                 if (phi.rows() != params_.topics || phi.cols() != params_.shared_words ||
-                    !InUnitRange(phi) ||
+                    !BinsInUnitRange(Span(phi)) ||
                     (vectors && (z.rows() != params_.topics || z.cols() != bins_)) ||
                     !z.allFinite()) {
                     in.Fail("category " + std::to_string(c) +

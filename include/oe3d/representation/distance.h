@@ -30,6 +30,11 @@ double SquaredEuclidean(std::span<const float> p, std::span<const float> q);
 // sum |p-q|.
 double Manhattan(std::span<const float> p, std::span<const float> q);
 
+// True when every bin is in [0, 1] up to float rounding (NaN is not): what the bins of a
+// normalised histogram, of topic proportions or of phi are. Decoders check saved values with
+// it, so that a corrupted one cannot make a distance overflow into NaN.
+bool BinsInUnitRange(std::span<const float> bins);
+
 // The distance `kind`.
 double HistogramDistance(DistanceKind kind, std::span<const float> p, std::span<const float> q);
 

@@ -140,6 +140,8 @@ class Method {
     virtual void AttachFeatures(std::vector<std::vector<FeatureMatrix>> /*instances*/) {
         throw std::logic_error("method: AttachFeatures without LoadWithoutFeatures");
     }
+    // False between LoadWithoutFeatures and AttachFeatures.
+    virtual bool HasSpinImages() const { return true; }
 };
 
 // Every method name CreateMethod accepts.
