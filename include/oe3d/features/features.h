@@ -30,6 +30,11 @@ struct FeatureParams {
                                      // with the keypoint's normal are ignored (PCL semantics)
     int min_points = 10;             // fewer finite points than this: InvalidInput
     int threads = 1;                 // 0 = every core
+    // ESF (esf.h), a global shape descriptor beside the spin images: computed only when `esf`
+    // is on (learning::AgentParams turns it on when its method or channels read it).
+    bool esf = false;
+    int esf_samples = 20000;     // point triplets
+    std::uint64_t esf_seed = 1;  // the triplets' seed: the same view always gets the same bins
 
     int Bins() const { return (image_width + 1) * (2 * image_width + 1); }
     // Throws InvalidArgument naming the parameter when a value cannot work: voxel_size,
@@ -52,6 +57,8 @@ struct ViewFeatures {
     // Optional colour channel (issue 7): an HSV histogram of the view's points summing to 1,
     // empty when the view has no colour.
     Vector colour;
+    // Dim: (kEsfBins) summing to 1 (esf.h); empty unless FeatureParams::esf was on.
+    Vector esf;
 };
 
 // Runs the whole pipeline on one view, in parallel with params.threads; the result does not
