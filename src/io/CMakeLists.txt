@@ -1,2 +1,3 @@
 find_package(liblzf REQUIRED)
-oe3d_add_module(io DEPS core PRIVATE_LIBS liblzf::liblzf)
+find_package(PNG REQUIRED)  # Debian libpng-dev: the Washington RGB-D crops (wrgbd_crop.h)
+oe3d_add_module(io DEPS core PRIVATE_LIBS liblzf::liblzf PNG::PNG)

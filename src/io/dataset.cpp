@@ -155,8 +155,9 @@ Dataset LoadDataset(const fs::path& root_in) {
         dataset.views.push_back(DatasetView{path, relative, -1, {}});
     }
     if (dataset.views.empty()) {
-        throw InvalidInput(root_in.string() +
-                           ": no .pcd or .ply views in <category>/ folders (empty dataset)");
+        throw InvalidInput(
+            root_in.string() +
+            ": no .pcd, .ply or _depthcrop.png views in <category>/ folders (empty dataset)");
     }
 
     const fs::path tsv = root / kInstancesFile;
@@ -197,6 +198,26 @@ Dataset LoadDataset(const fs::path& root_in) {
     return dataset;
 }
 
+Dataset WithoutViews(const Dataset& dataset, const std::set<std::string>& drop) {
+    Dataset out;
+    out.root = dataset.root;
+    std::vector<int> renumbered(dataset.categories.size(), -1);
+    for (const auto& view : dataset.views) {
+        if (drop.count(view.relative) != 0) continue;
+        const auto c = static_cast<std::size_t>(view.category);
+        if (renumbered[c] < 0) renumbered[c] = 0;  // kept; numbered below
+        out.views.push_back(view);
+    }
+    for (std::size_t c = 0; c < dataset.categories.size(); ++c) {
+        if (renumbered[c] < 0) continue;
+        renumbered[c] = static_cast<int>(out.categories.size());
+        out.categories.push_back(dataset.categories[c]);
+    }
+    for (auto& view : out.views)
+        view.category = renumbered[static_cast<std::size_t>(view.category)];
+    return out;
+}
+
 Dataset LoadViewList(const fs::path& list_file) {
     std::error_code error;
     if (!fs::is_regular_file(list_file, error)) {
@@ -222,7 +243,8 @@ Dataset LoadViewList(const fs::path& list_file) {
                                " is not inside a category folder");
         }
         if (!IsCloudFile(path)) {
-            throw InvalidInput(where + ": " + std::string(line) + " is not a .pcd or .ply file");
+            throw InvalidInput(where + ": " + std::string(line) +
+                               " is not a .pcd, .ply or _depthcrop.png file");
         }
         if (!fs::is_regular_file(path, error)) {
             throw InvalidInput(where + ": view " + std::string(line) + " does not exist");

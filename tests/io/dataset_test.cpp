@@ -179,7 +179,8 @@ TEST(ViewList, BadLists) {
            "line 2: view cup/../cup/cup_1.pcd listed twice");
     expect("cup_1.pcd\n", "not inside a category folder");
     expect("../elsewhere/a.pcd\n", "outside the list's folder");
-    expect("cup/notes.txt\n", "is not a .pcd or .ply file");
+    expect("cup/notes.txt\n", "is not a .pcd, .ply or _depthcrop.png file");
+    expect("cup/cup_1_crop.png\n", "is not a .pcd, .ply or _depthcrop.png file");
     Touch(dir / "instances.tsv", "cup/other.pcd\tA\n");
     expect("cup/cup_1.pcd\n", "does not list view cup/cup_1.pcd");
 }

@@ -1,12 +1,15 @@
 // Labelled collections of object views on disk, the input of cross-validation and of the
 // simulated-teacher protocol.
 //
-// Layout: <root>/<category>/**/<view>.pcd|.ply. The category of a view is its first-level
-// folder. Its instance (the physical object it shows) comes from <root>/instances.tsv when that
-// file exists (lines `view<TAB>instance`, view path relative to root, '#' comments and blank
-// lines ignored); otherwise from the second-level folder when the view lies in one (Washington
-// RGB-D layout <category>/<instance>/<view>.pcd); otherwise it is empty (no instances).
-// Files directly in <root> are ignored. Categories and views are sorted in natural order
+// Layout: <root>/<category>/**/<view>.pcd|.ply|_depthcrop.png (any file io::IsCloudFile
+// accepts; a Washington RGB-D crop view is listed once, by its _depthcrop.png). The category of a
+// view is its first-level folder. Its instance (the physical object it shows) comes from
+// <root>/instances.tsv when that file exists (lines `view<TAB>instance`, view path relative to
+// root, '#' comments and blank lines ignored); otherwise from the second-level folder when the view
+// lies in one (Washington RGB-D layout <category>/<instance>/<view>, e.g.
+// ball/ball_1/ball_1_1_2_depthcrop.png, so that holding out instances holds out whole objects);
+// otherwise it is empty (no instances). Files directly in <root> are ignored. Categories and views
+// are sorted in natural order
 // ("bowl_2" before "bowl_10"), so a dataset loads identically on every machine.
 //
 // Errors: a missing root is IoError; an empty dataset, an instances.tsv with a malformed
@@ -15,6 +18,7 @@
 #pragma once
 
 #include <filesystem>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -44,8 +48,13 @@ Dataset LoadDataset(const std::filesystem::path& root);
 // component of its path relative to that folder, and instances follow the same rules as
 // LoadDataset (instances.tsv beside the list, else the second-level folder). Views keep the
 // order of the list. Errors: missing list (IoError), an empty list, a listed view that does
-// not exist or is not a .pcd/.ply file, a duplicate (InvalidInput).
+// not exist or is not a file io::IsCloudFile accepts, a duplicate (InvalidInput).
 Dataset LoadViewList(const std::filesystem::path& list_file);
+
+// The dataset without the views whose `relative` is in `drop` (the views that failed to load,
+// for --skip-bad-views): categories left without a view are removed and the others renumbered,
+// keeping their order; instances are kept.
+Dataset WithoutViews(const Dataset& dataset, const std::set<std::string>& drop);
 
 // Natural-order comparison: digit runs compare by value ("a2" < "a10"), the rest bytewise.
 bool NaturalLess(const std::string& a, const std::string& b);

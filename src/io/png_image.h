@@ -1,0 +1,72 @@
+// Private to src/io: PNG decoding from memory with libpng (the Debian libpng-dev 1.6), for the
+// Washington RGB-D crop reader (wrgbd_crop.h).
+//
+// Decoding is in two steps so that a caller can check the image's size against what it expects
+// before anything the size of the image is allocated: PngDecoder reads the header, Decode the
+// pixels. libpng reports errors by longjmp; every libpng call here runs inside a setjmp frame
+// holding only trivially destructible locals, and a libpng error becomes a FormatError naming
+// the file (one line).
+//
+// Threading: one decoder per thread; decoders share nothing.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace oe3d::io::detail {
+
+// The file's own header, before any transformation.
+struct PngHeader {
+    int width = 0;
+    int height = 0;
+    int bit_depth = 0;    // 1, 2, 4, 8 or 16 bits per sample (per palette index for palettes)
+    int colour_type = 0;  // PNG_COLOR_TYPE_*
+    bool interlaced = false;
+
+    bool Grey() const;             // grey or grey + alpha
+    std::string Describe() const;  // e.g. "8-bit RGB", "16-bit grey", "4-bit palette"
+};
+
+// Decoded samples, row-major, `channels` per pixel: 1 for grey images, 3 (R, G, B) for colour
+// and palette images; alpha is dropped. 8-bit and smaller images give values 0..255 (samples
+// of 1, 2 and 4 bits are scaled up to 8 bits as PNG defines), 16-bit images 0..65535.
+// Dim: (height * width * channels).
+struct PngPixels {
+    int width = 0;
+    int height = 0;
+    int channels = 0;
+    int bit_depth = 0;  // 8 or 16
+    std::vector<std::uint16_t> samples;
+};
+
+class PngDecoder {
+  public:
+    // Reads the signature and the header chunks; FormatError ("<name>: not a PNG file", or
+    // "<name>: PNG: <libpng's message>") when they are not a valid PNG.
+    PngDecoder(std::span<const std::uint8_t> bytes, std::string name);
+    PngDecoder(const PngDecoder&) = delete;
+    PngDecoder& operator=(const PngDecoder&) = delete;
+
+    const PngHeader& header() const { return header_; }
+
+    // Decodes the image (once). FormatError for corrupt or truncated image data.
+    PngPixels Decode();
+
+    struct Reader;  // defined in png_image.cpp
+
+  private:
+    struct ReaderDeleter {
+        void operator()(Reader* reader) const;  // frees libpng's structures too
+    };
+    [[noreturn]] void Fail() const;
+
+    std::string name_;
+    PngHeader header_;
+    std::unique_ptr<Reader, ReaderDeleter> reader_;
+    bool decoded_ = false;
+};
+
+}  // namespace oe3d::io::detail
