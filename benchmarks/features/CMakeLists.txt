@@ -1,9 +1,14 @@
 # oe3d_features_benchmark: our pipeline alone (no PCL). With OE3D_WITH_PCL_TESTS,
 # oe3d_features_pcl_benchmark runs PCL 1.13's pipeline beside ours in one process.
+# oe3d_esf_benchmark / oe3d_esf_pcl_benchmark: the same for ESF (esf.h).
 add_executable(oe3d_features_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/features_benchmark.cpp)
 target_link_libraries(oe3d_features_benchmark PRIVATE oe3d::features oe3d_test_support
   benchmark::benchmark)
 oe3d_set_warnings(oe3d_features_benchmark)
+add_executable(oe3d_esf_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/esf_benchmark.cpp)
+target_link_libraries(oe3d_esf_benchmark PRIVATE oe3d::features oe3d_test_support
+  benchmark::benchmark)
+oe3d_set_warnings(oe3d_esf_benchmark)
 
 if(OE3D_WITH_PCL_TESTS)
   include(${PROJECT_SOURCE_DIR}/tests/features/pcl/pcl_reference.cmake)
@@ -12,4 +17,8 @@ if(OE3D_WITH_PCL_TESTS)
   target_link_libraries(oe3d_features_pcl_benchmark PRIVATE oe3d::features oe3d_test_support
     oe3d_features_pcl_reference benchmark::benchmark)
   oe3d_set_warnings(oe3d_features_pcl_benchmark)
+  add_executable(oe3d_esf_pcl_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/pcl/esf_pcl_benchmark.cpp)
+  target_link_libraries(oe3d_esf_pcl_benchmark PRIVATE oe3d::features oe3d_test_support
+    oe3d_features_pcl_reference benchmark::benchmark)
+  oe3d_set_warnings(oe3d_esf_pcl_benchmark)
 endif()
