@@ -311,7 +311,10 @@ Vector Esf(std::span<const Eigen::Vector3f> input, const EsfParams& params) {
     for (const auto& p : points) centroid += p.cast<double>();
     centroid /= static_cast<double>(n);
     double radius = 0.0;
-    for (const auto& p : points) radius = std::max(radius, (p.cast<double>() - centroid).norm());
+    for (const auto& p : points) {
+        const Eigen::Vector3d d = p.cast<double>() - centroid;  // written out: no SIMD reordering
+        radius = std::max(radius, std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z()));
+    }
     const double scale = half / radius;  // radius > 0: there are distinct points
     std::vector<Eigen::Vector3d> scaled(n);
     std::vector<std::array<int, 3>> cells(n);

@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "oe3d/core/error.h"
+#include "oe3d/core/text.h"
 #include "oe3d/features/colour.h"
+#include "oe3d/features/esf.h"
 #include "oe3d/features/normals.h"
 #include "oe3d/features/point_index.h"
 #include "oe3d/features/spin_image.h"
@@ -57,6 +59,13 @@ void FeatureParams::Validate() const {
         throw InvalidArgument("feature parameter threads = " + std::to_string(threads) +
                               ": must be in 0..1024 (0 = every core)");
     }
+    try {
+        EsfParams{esf_samples, 64, esf_seed}.Validate();
+    } catch (const InvalidArgument&) {
+        throw InvalidArgument("feature parameter esf_samples = " + std::to_string(esf_samples) +
+                              ": must be in 1..1000000");
+    }
+    colour.Validate();
 }
 
 std::string FeatureParams::Key() const {
@@ -64,7 +73,78 @@ std::string FeatureParams::Key() const {
            ";kp=" + (keypoint_mode == KeypointMode::kNearestToCentre ? "centre" : "centroid") +
            ";nr=" + Number(normal_radius) + ";iw=" + std::to_string(image_width) +
            ";sl=" + Number(support_length) + ";sac=" + Number(support_angle_cos) +
-           ";min=" + std::to_string(min_points);
+           ";min=" + std::to_string(min_points) +
+           (esf ? ";esf=" + std::to_string(esf_samples) + "," + std::to_string(esf_seed) : "") +
+           (colour == ColourParams{}
+                ? ""
+                : ";colour=" + std::string(ColourSpaceName(colour.space)) + colour.BinsText());
+}
+
+namespace {
+
+const char* KeypointModeName(KeypointMode mode) {
+    return mode == KeypointMode::kNearestToCentre ? "nearest-to-centre" : "nearest-to-centroid";
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> FeatureParams::Fields() const {
+    return {
+        {"voxel_size", NumberText(voxel_size)},
+        {"keypoint_mode", KeypointModeName(keypoint_mode)},
+        {"normal_radius", NumberText(normal_radius)},
+        {"image_width", std::to_string(image_width)},
+        {"support_length", NumberText(support_length)},
+        {"support_angle_cos", NumberText(support_angle_cos)},
+        {"min_points", std::to_string(min_points)},
+        {"esf", esf ? "true" : "false"},
+        {"esf_samples", std::to_string(esf_samples)},
+        {"esf_seed", std::to_string(esf_seed)},
+        {"colour_space", ColourSpaceName(colour.space)},
+        {"colour_bins", colour.BinsText()},
+    };
+}
+
+bool FeatureParams::Set(std::string_view name, std::string_view value) {
+    const std::string what = "feature parameter " + std::string(name);
+    if (name == "voxel_size") {
+        voxel_size = ParseNumber<float>(what, value);
+    } else if (name == "keypoint_mode") {
+        if (value == "nearest-to-centroid") {
+            keypoint_mode = KeypointMode::kNearestToCentroid;
+        } else if (value == "nearest-to-centre") {
+            keypoint_mode = KeypointMode::kNearestToCentre;
+        } else {
+            throw InvalidArgument(what + ": " + Quoted(value) +
+                                  " is not nearest-to-centroid or nearest-to-centre");
+        }
+    } else if (name == "normal_radius") {
+        normal_radius = ParseNumber<float>(what, value);
+    } else if (name == "image_width") {
+        image_width = ParseNumber<int>(what, value);
+    } else if (name == "support_length") {
+        support_length = ParseNumber<float>(what, value);
+    } else if (name == "support_angle_cos") {
+        support_angle_cos = ParseNumber<float>(what, value);
+    } else if (name == "min_points") {
+        min_points = ParseNumber<int>(what, value);
+    } else if (name == "esf") {
+        if (value != "true" && value != "false") {
+            throw InvalidArgument(what + ": " + Quoted(value) + " is not true or false");
+        }
+        esf = value == "true";
+    } else if (name == "esf_samples") {
+        esf_samples = ParseNumber<int>(what, value);
+    } else if (name == "esf_seed") {
+        esf_seed = ParseNumber<std::uint64_t>(what, value);
+    } else if (name == "colour_space") {
+        colour.space = ParseColourSpace(what, value);
+    } else if (name == "colour_bins") {
+        colour.SetBins(what, value);
+    } else {
+        return false;
+    }
+    return true;
 }
 
 ViewFeatures ExtractFeatures(const io::PointCloud& cloud, const FeatureParams& params) {
@@ -108,7 +188,8 @@ ViewFeatures ExtractFeatures(const io::PointCloud& cloud, const FeatureParams& p
     for (std::size_t k = 0; k < keypoints.size(); ++k) {
         features.keypoints.row(static_cast<Eigen::Index>(k)) = points[keypoints[k]].transpose();
     }
-    features.colour = ColourHistogram(cloud);
+    features.colour = ColourHistogram(cloud, params.colour);
+    if (params.esf) features.esf = Esf(cloud, EsfParams{params.esf_samples, 64, params.esf_seed});
     return features;
 }
 

@@ -374,9 +374,17 @@ TEST(Esf, PinnedOnARealView) {
     const io::PointCloud cloud = io::LoadCloud(path);
     const Vector h = Esf(cloud, EsfParams{});
     ExpectHistogram(h);
-    // Pinned values of this implementation (seed 1): a change of definition or of the random
-    // draws shows here.
-    EXPECT_FLOAT_EQ(h(0), h(0));
+    // Pinned values of this implementation (seed 1, 20,000 triplets): a change of definition,
+    // of the random draws or of the arithmetic shows here.
+    const double masses[kEsfHistograms] = {0.0763357952,  0.00471636606, 0.0887699425, 0.0544676036,
+                                           0.00829656422, 0.0851780623,  0.240795255,  0.0202910267,
+                                           0.280766249,   0.140383124};
+    for (int k = 0; k < kEsfHistograms; ++k) EXPECT_NEAR(Mass(h, k), masses[k], 1e-6) << k;
+    EXPECT_FLOAT_EQ(h(0), 3.96720607e-05f);
+    EXPECT_FLOAT_EQ(h(200), 0.000595245569f);
+    EXPECT_FLOAT_EQ(h(400), 0.00814380217f);
+    EXPECT_FLOAT_EQ(h(600), 0.000663725135f);
+    EXPECT_FLOAT_EQ(h(620), 0.0046882173f);
 }
 
 }  // namespace

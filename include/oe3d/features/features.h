@@ -11,8 +11,12 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "oe3d/core/types.h"
+#include "oe3d/features/colour.h"
 #include "oe3d/features/keypoints.h"
 #include "oe3d/io/point_cloud.h"
 
@@ -35,16 +39,34 @@ struct FeatureParams {
     bool esf = false;
     int esf_samples = 20000;     // point triplets
     std::uint64_t esf_seed = 1;  // the triplets' seed: the same view always gets the same bins
+    // The colour histogram's space and bins per channel (colour.h); default HSV 8 x 3 x 3.
+    ColourParams colour;
 
     int Bins() const { return (image_width + 1) * (2 * image_width + 1); }
     // Throws InvalidArgument naming the parameter when a value cannot work: voxel_size,
     // normal_radius and support_length must be in (0, 10] metres, image_width in 1..64,
-    // support_angle_cos in [0, 1], min_points >= 1, threads in 0..1024; NaN never passes.
+    // support_angle_cos in [0, 1], min_points >= 1, threads in 0..1024, esf_samples in
+    // 1..1000000, 1..64 colour bins per channel; NaN never passes.
     void Validate() const;
     // A stable text form of every field that changes the result (all but threads), used as a
     // cache key and recorded in results, e.g.
-    // "vs=0.02;kp=centroid;nr=0.05;iw=8;sl=0.09;sac=0;min=10".
+    // "vs=0.02;kp=centroid;nr=0.05;iw=8;sl=0.09;sac=0;min=10". With esf on it ends in
+    // ";esf=<samples>,<seed>", and a colour histogram other than HSV 8x3x3 adds
+    // ";colour=<space><bins>" (e.g. ";colour=lab4x4x4"): the key of the defaults is the key
+    // every cache written before issue 12 holds.
     std::string Key() const;
+
+    // The text form of every field but threads, one name each, in this order: voxel_size,
+    // keypoint_mode (nearest-to-centroid | nearest-to-centre), normal_radius, image_width,
+    // support_length, support_angle_cos, min_points, esf (true | false), esf_samples,
+    // esf_seed, colour_space (hsv | rgb | lab), colour_bins ("8x3x3"). Numbers print as the
+    // shortest text that reads back to the same value (core/text.h).
+    std::vector<std::pair<std::string, std::string>> Fields() const;
+    // Sets the field `name` from its Fields() text and returns true; returns false (changing
+    // nothing) when `name` is not one of Fields()' names, so that a caller can try its own;
+    // throws InvalidArgument("feature parameter <name>: ...") for a value that does not parse.
+    // It does not Validate().
+    bool Set(std::string_view name, std::string_view value);
 };
 
 // What the pipeline makes of one object view.
@@ -54,8 +76,9 @@ struct ViewFeatures {
     // Dim: (keypoints, Bins()); row i is the spin image at keypoint i, each row sums to 1
     // (a row with no neighbour in its support is all zeros).
     FeatureMatrix spin_images;
-    // Optional colour channel (issue 7): an HSV histogram of the view's points summing to 1,
-    // empty when the view has no colour.
+    // Optional colour channel (issue 7): the colour histogram of the view's points
+    // (FeatureParams::colour, default HSV 8 x 3 x 3) summing to 1, empty when the view has no
+    // colour.
     Vector colour;
     // Dim: (kEsfBins) summing to 1 (esf.h); empty unless FeatureParams::esf was on.
     Vector esf;
@@ -63,7 +86,8 @@ struct ViewFeatures {
 
 // Runs the whole pipeline on one view, in parallel with params.threads; the result does not
 // depend on the thread count. Throws InvalidArgument for invalid params (Validate) and
-// InvalidInput for a cloud with fewer than params.min_points points.
+// InvalidInput for a cloud with fewer than params.min_points points, or, with esf on, a view
+// ESF cannot describe (fewer than 3 distinct points, collinear; esf.h).
 ViewFeatures ExtractFeatures(const io::PointCloud& cloud, const FeatureParams& params);
 
 }  // namespace oe3d::features
