@@ -13,7 +13,8 @@ gtest_discover_tests(oe3d_features_tests DISCOVERY_TIMEOUT 60
 
 if(OE3D_WITH_PCL_TESTS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/pcl/pcl_reference.cmake)
-  add_executable(oe3d_features_pcl_tests ${CMAKE_CURRENT_SOURCE_DIR}/pcl/pcl_oracle_test.cpp)
+  add_executable(oe3d_features_pcl_tests ${CMAKE_CURRENT_SOURCE_DIR}/pcl/pcl_oracle_test.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/pcl/pcl_esf_test.cpp)
   target_link_libraries(oe3d_features_pcl_tests PRIVATE oe3d::features oe3d_test_support
     oe3d_features_pcl_reference GTest::gtest GTest::gtest_main)
   target_compile_options(oe3d_features_pcl_tests PRIVATE -ffp-contract=off)
