@@ -1,5 +1,6 @@
 #include "oe3d/representation/method.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -45,12 +46,7 @@ const char* LocalLdaSpaceName(LocalLdaSpace space) {
 }  // namespace
 
 void MethodParams::Validate() const {
-    bool known = false;
-    for (const auto& name : MethodNames()) known = known || name == method;
-    if (!known) {
-        Bad("method",
-            "unknown method '" + method + "' (bow, lda, local-lda, generic, hybrid, race)");
-    }
+    (void)NeedsPool(method);  // InvalidArgument naming the known methods for an unknown one
     constexpr int kMaxWords = 100000;
     if (shared_words < 1 || shared_words > kMaxWords) Bad("shared_words", "must be in 1..100000");
     if (topics < 1 || topics > 10000) Bad("topics", "must be in 1..10000");
@@ -167,28 +163,265 @@ MethodParams MethodParams::RecordBase() {
     return params;
 }
 
-std::vector<std::string> MethodNames() {
-    return {"bow", "lda", "local-lda", "generic", "hybrid", "race"};
+namespace {
+
+// The factory: one row per method.
+struct MethodEntry {
+    const char* name;
+    bool needs_pool;  // a shared dictionary clustered from the pool
+    bool reads_esf;
+    // The MethodParams fields it reads beside "method" and "threads" (UsesParameter).
+    std::vector<std::string_view> fields;
+    std::unique_ptr<Method> (*create)(const MethodParams& params, const FeatureMatrix* pool);
+};
+
+using Names = std::vector<std::string_view>;
+
+Names operator+(Names a, const Names& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
 }
 
-bool NeedsPool(std::string_view method) { return method != "race"; }
+// The fields of the methods over shared words (the dictionary), and of their topic models.
+const Names kWords = {"shared_words", "kmeans_iterations", "seed", "distance"};
+const Names kTopics = {"topics", "alpha", "beta", "gibbs_iterations", "rejuvenation_tokens"};
+
+const std::vector<MethodEntry>& Entries() {
+    static const std::vector<MethodEntry> entries = {
+        {"bow", true, false, kWords, detail::CreateBow},
+        {"lda", true, false, kWords + kTopics, detail::CreateLda},
+        {"local-lda", true, false, kWords + kTopics + Names{"local_space", "specific_neighbours"},
+         detail::CreateLocalLda},
+        {"generic", true, false, kWords + kTopics + Names{"topic_assignment"},
+         detail::CreateGeneric},
+        {"hybrid", true, false,
+         kWords + kTopics +
+             Names{"topic_assignment", "specific_words", "specific_weight", "dictionary_update",
+                   "specific_neighbours", "bow_shared_half"},
+         detail::CreateHybrid},
+        {"race", false, false, {}, detail::CreateRace},
+        {"esf", false, true, {"distance"}, detail::CreateEsf},
+    };
+    return entries;
+}
+
+const MethodEntry& Entry(std::string_view method) {
+    for (const auto& entry : Entries()) {
+        if (entry.name == method) return entry;
+    }
+    std::string known;
+    for (const auto& entry : Entries())
+        known += (known.empty() ? "" : ", ") + std::string(entry.name);
+    throw InvalidArgument("method parameter method: unknown method " + Quoted(method) + " (" +
+                          known + ")");
+}
+
+bool IsField(std::string_view field) {
+    for (const auto& [name, value] : MethodParams().Fields()) {
+        if (name == field) return true;
+    }
+    return false;
+}
+
+}  // namespace
+
+std::vector<std::string> MethodNames() {
+    std::vector<std::string> names;
+    for (const auto& entry : Entries()) names.emplace_back(entry.name);
+    return names;
+}
+
+bool NeedsPool(std::string_view method) { return Entry(method).needs_pool; }
+
+bool ReadsEsf(std::string_view method) { return Entry(method).reads_esf; }
+
+bool UsesParameter(std::string_view method, std::string_view field) {
+    const MethodEntry& entry = Entry(method);
+    if (!IsField(field)) {
+        throw InvalidArgument("method parameter " + std::string(field) + ": no such parameter");
+    }
+    if (field == "method" || field == "threads") return true;
+    return std::find(entry.fields.begin(), entry.fields.end(), field) != entry.fields.end();
+}
+
+std::vector<std::string> MethodsUsing(std::string_view field) {
+    std::vector<std::string> methods;
+    for (const auto& entry : Entries()) {
+        if (UsesParameter(entry.name, field)) methods.emplace_back(entry.name);
+    }
+    return methods;
+}
 
 std::unique_ptr<Method> CreateMethod(const MethodParams& params, const FeatureMatrix& pool) {
     params.Validate();
-    if (params.method == "race") return detail::CreateRace(params);
+    const MethodEntry& entry = Entry(params.method);
+    if (!entry.needs_pool) return entry.create(params, nullptr);
     if (pool.rows() < params.shared_words) {
         throw InvalidInput("method " + params.method + ": the pool has " +
                            std::to_string(pool.rows()) + " spin images, fewer than the " +
                            std::to_string(params.shared_words) + " shared words");
     }
     if (!pool.allFinite()) throw InvalidInput("method " + params.method + ": pool is not finite");
-    return detail::CreateHistogramMethod(params, &pool);
+    return entry.create(params, &pool);
 }
 
 std::unique_ptr<Method> CreateEmptyMethod(const MethodParams& params) {
     params.Validate();
-    if (params.method == "race") return detail::CreateRace(params);
-    return detail::CreateHistogramMethod(params, nullptr);
+    return Entry(params.method).create(params, nullptr);
+}
+
+FeatureMatrix StackPool(std::span<const features::ViewFeatures> views,
+                        std::span<const std::size_t> indices) {
+    auto view_at = [&](std::size_t k) -> const FeatureMatrix& {
+        return views[indices.empty() ? k : indices[k]].spin_images;
+    };
+    const std::size_t count = indices.empty() ? views.size() : indices.size();
+    Eigen::Index rows = 0;
+    Eigen::Index cols = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        const FeatureMatrix& spins = view_at(k);
+        if (spins.rows() == 0) continue;
+        if (cols != 0 && spins.cols() != cols) {
+            throw InvalidInput("pool: spin images of " + std::to_string(spins.cols()) + " and of " +
+                               std::to_string(cols) + " bins");
+        }
+        cols = spins.cols();
+        rows += spins.rows();
+    }
+    FeatureMatrix pool(rows, cols);
+    Eigen::Index at = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        const FeatureMatrix& spins = view_at(k);
+        if (spins.rows() == 0) continue;
+        pool.middleRows(at, spins.rows()) = spins;
+        at += spins.rows();
+    }
+    return pool;
+}
+
+namespace detail {
+
+int CheckSpinImages(std::string_view method, std::span<const features::ViewFeatures> views,
+                    int bins) {
+    int width = bins;
+    for (const auto& view : views) {
+        const FeatureMatrix& spins = view.spin_images;
+        if (width <= 0) width = static_cast<int>(spins.cols());
+        if (spins.cols() != width) {
+            throw InvalidInput("method " + std::string(method) + ": a view has " +
+                               std::to_string(spins.cols()) + " bins per spin image, expected " +
+                               std::to_string(width));
+        }
+        if (!spins.allFinite()) {
+            throw InvalidInput("method " + std::string(method) + ": a view is not finite");
+        }
+    }
+    return width;
+}
+
+void CheckTarget(std::string_view method, const features::ViewFeatures& target, int bins) {
+    const FeatureMatrix& spins = target.spin_images;
+    if (bins >= 0 && spins.rows() > 0 && spins.cols() != bins) {
+        throw InvalidInput("method " + std::string(method) + ": target has " +
+                           std::to_string(spins.cols()) + " bins per spin image, expected " +
+                           std::to_string(bins));
+    }
+    if (!spins.allFinite()) {
+        throw InvalidInput("method " + std::string(method) + ": target is not finite");
+    }
+}
+
+void CheckCategory(std::string_view method, int category, int num_categories) {
+    if (category < 0 || category >= num_categories) {
+        throw InvalidArgument("method " + std::string(method) + ": category " +
+                              std::to_string(category) + " out of range 0.." +
+                              std::to_string(num_categories - 1));
+    }
+}
+
+}  // namespace detail
+
+// The base class: the instance store and the restore-without-features protocol.
+
+int Method::NumInstances(int category) const {
+    detail::CheckCategory(name(), category, NumCategories());
+    return static_cast<int>(instances_[category].size());
+}
+
+const features::ViewFeatures& Method::Instance(int category, int instance) const {
+    RequireFeatures("Instance");
+    detail::CheckCategory(name(), category, NumCategories());
+    if (instance < 0 || instance >= NumInstances(category)) {
+        throw InvalidArgument("method " + std::string(name()) + ": instance " +
+                              std::to_string(instance) + " out of range");
+    }
+    return instances_[category][instance];
+}
+
+void Method::AddInstances(int category, std::span<const features::ViewFeatures> views) {
+    RequireFeatures("AddInstances");
+    if (category < 0 || category > NumCategories()) {
+        throw InvalidArgument("method " + std::string(name()) + ": category " +
+                              std::to_string(category) + " out of range 0.." +
+                              std::to_string(NumCategories()));
+    }
+    if (views.empty()) throw InvalidArgument("method " + std::string(name()) + ": no views to add");
+    Learn(category, views);
+    if (category == NumCategories()) instances_.emplace_back();
+    instances_[category].insert(instances_[category].end(), views.begin(), views.end());
+}
+
+void Method::RemoveCategory(int category) {
+    RequireFeatures("RemoveCategory");
+    detail::CheckCategory(name(), category, NumCategories());
+    Unlearn(category);
+    instances_.erase(instances_.begin() + category);
+}
+
+void Method::UpdateTopics() {
+    RequireFeatures("UpdateTopics");
+    Relearn();
+}
+
+void Method::Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures>> instances) {
+    instances_ = std::move(instances);
+    features_missing_ = false;
+    LoadState(in);
+}
+
+bool Method::LoadWithoutFeatures(ByteReader& state, ByteReader& caches,
+                                 std::span<const int> counts) {
+    if (!LoadDerived(state, caches, counts)) return false;
+    instances_.assign(counts.size(), {});
+    for (std::size_t c = 0; c < counts.size(); ++c) instances_[c].resize(counts[c]);
+    features_missing_ = true;
+    return true;
+}
+
+void Method::AttachFeatures(std::vector<std::vector<features::ViewFeatures>> instances) {
+    if (!features_missing_) {
+        throw FeaturesNotAttached("method " + std::string(name()) +
+                                  ": features attached to a method that has them");
+    }
+    bool same = instances.size() == instances_.size();
+    for (std::size_t c = 0; same && c < instances.size(); ++c) {
+        same = instances[c].size() == instances_[c].size();
+        for (const auto& view : instances[c]) same = same && Fits(view);
+    }
+    if (!same) {
+        throw InvalidArgument("method " + std::string(name()) +
+                              ": features of other instances than the restored state's");
+    }
+    instances_ = std::move(instances);
+    features_missing_ = false;
+}
+
+void Method::RequireFeatures(const char* call) const {
+    if (features_missing_) {
+        throw FeaturesNotAttached("method " + std::string(name()) + ": " + call +
+                                  " needs the instances' features, and the method was restored "
+                                  "without them (AttachFeatures first)");
+    }
 }
 
 }  // namespace oe3d::representation

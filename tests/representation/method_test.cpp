@@ -15,6 +15,9 @@
 namespace oe3d::representation {
 namespace {
 
+using features::ViewFeatures;
+using oe3d::testing::AsView;
+using oe3d::testing::AsViews;
 using oe3d::testing::SyntheticCategories;
 
 constexpr int kRows = 30;  // spin images per synthetic view
@@ -53,9 +56,9 @@ class EveryMethodTest : public ::testing::TestWithParam<std::string> {
   protected:
     EveryMethodTest() : data_(3, 4, 5), pool_(data_.Pool(6, kRows)) {
         for (int c = 0; c < 3; ++c) {
-            first_.push_back(data_.Views(c, 3, kRows));
-            later_.push_back(data_.Views(c, 2, kRows));
-            test_.push_back(data_.Views(c, 4, kRows));
+            first_.push_back(AsViews(data_.Views(c, 3, kRows)));
+            later_.push_back(AsViews(data_.Views(c, 2, kRows)));
+            test_.push_back(AsViews(data_.Views(c, 4, kRows)));
         }
     }
 
@@ -65,7 +68,7 @@ class EveryMethodTest : public ::testing::TestWithParam<std::string> {
         return method;
     }
 
-    static void AddLater(Method& method, const std::vector<std::vector<FeatureMatrix>>& later) {
+    static void AddLater(Method& method, const std::vector<std::vector<ViewFeatures>>& later) {
         for (int c = 0; c < 3; ++c) {
             for (const auto& view : later[c]) method.AddInstances(c, {&view, 1});
         }
@@ -73,7 +76,7 @@ class EveryMethodTest : public ::testing::TestWithParam<std::string> {
 
     SyntheticCategories data_;
     FeatureMatrix pool_;
-    std::vector<std::vector<FeatureMatrix>> first_, later_, test_;
+    std::vector<std::vector<ViewFeatures>> first_, later_, test_;
 };
 
 TEST_P(EveryMethodTest, RecognisesClearlyDifferentCategories) {
@@ -136,10 +139,10 @@ TEST_P(EveryMethodTest, SaveLoadIsExactAndContinuesIdentically) {
     (void)method->Distances(test_[0][0]);
     ByteWriter out;
     method->Save(out);
-    std::vector<std::vector<FeatureMatrix>> instances(3);
+    std::vector<std::vector<ViewFeatures>> instances(3);
     for (int c = 0; c < 3; ++c) {
         for (int i = 0; i < method->NumInstances(c); ++i) {
-            instances[c].push_back(method->InstanceFeatures(c, i));
+            instances[c].push_back(method->Instance(c, i));
         }
     }
     auto loaded = CreateEmptyMethod(params);
@@ -169,7 +172,8 @@ TEST_P(EveryMethodTest, RemoveCategoryMovesLaterCategoriesDown) {
     ASSERT_EQ(method->NumCategories(), 2);
     const auto after = method->Distances(test_[2][0]);
     ASSERT_EQ(after.size(), 2u);
-    if (GetParam() == "race" || GetParam() == "bow" || GetParam() == "local-lda") {
+    if (GetParam() == "race" || GetParam() == "bow" || GetParam() == "local-lda" ||
+        GetParam() == "esf") {
         // Nothing shared changes: the remaining distances are the same.
         EXPECT_EQ(after[0], before[0]);
         EXPECT_EQ(after[1], before[2]);
@@ -182,12 +186,13 @@ TEST_P(EveryMethodTest, BadCallsThrow) {
     auto method = Build(SmallParams(GetParam()));
     EXPECT_THROW(method->AddInstances(5, first_[0]), InvalidArgument);
     EXPECT_THROW(method->AddInstances(0, {}), InvalidArgument);
-    const FeatureMatrix wrong = FeatureMatrix::Constant(4, 7, 0.1f);
+    ViewFeatures wrong = AsView(FeatureMatrix::Constant(4, 7, 0.1f));
+    if (GetParam() == "esf") wrong.esf = Vector::Constant(7, 1.0f / 7.0f);  // what esf reads
     EXPECT_THROW(method->AddInstances(0, {&wrong, 1}), InvalidInput);
     EXPECT_THROW((void)method->Distances(wrong), InvalidInput);
-    EXPECT_THROW((void)method->InstanceFeatures(0, 99), InvalidArgument);
+    EXPECT_THROW((void)method->Instance(0, 99), InvalidArgument);
     // A view without spin images is allowed and gives finite distances.
-    const FeatureMatrix none(0, oe3d::testing::kSyntheticBins);
+    const ViewFeatures none = AsView(FeatureMatrix(0, oe3d::testing::kSyntheticBins));
     method->AddInstances(0, {&none, 1});
     for (const auto& row : method->Distances(none)) {
         for (double v : row) EXPECT_FALSE(std::isnan(v));
@@ -204,13 +209,13 @@ INSTANTIATE_TEST_SUITE_P(Methods, EveryMethodTest, ::testing::ValuesIn(MethodNam
 TEST(RaceTest, MatchesABruteForceSetDistance) {
     SyntheticCategories data(2, 3, 9);
     auto method = CreateMethod(SmallParams("race"), FeatureMatrix());
-    method->AddInstances(0, data.Views(0, 3, 12));
-    method->AddInstances(1, data.Views(1, 2, 17));
+    method->AddInstances(0, AsViews(data.Views(0, 3, 12)));
+    method->AddInstances(1, AsViews(data.Views(1, 2, 17)));
     const FeatureMatrix target = data.View(0, 9);
-    const auto d = method->Distances(target);
+    const auto d = method->Distances(AsView(target));
     for (int c = 0; c < 2; ++c) {
         for (int i = 0; i < method->NumInstances(c); ++i) {
-            const auto& object = method->InstanceFeatures(c, i);
+            const auto& object = method->Instance(c, i).spin_images;
             double sum = 0.0;
             for (int r = 0; r < target.rows(); ++r) {
                 double best = std::numeric_limits<double>::infinity();
@@ -234,7 +239,7 @@ TEST(BowTest, DistanceIsChiSquaredOfWordHistograms) {
     const FeatureMatrix pool = data.Pool(5, kRows);
     auto params = SmallParams("bow");
     auto method = CreateMethod(params, pool);
-    method->AddInstances(0, data.Views(0, 2, kRows));
+    method->AddInstances(0, AsViews(data.Views(0, 2, kRows)));
     dictionary::KMeansParams kmeans;
     kmeans.clusters = params.shared_words;
     kmeans.max_iterations = params.kmeans_iterations;
@@ -242,9 +247,9 @@ TEST(BowTest, DistanceIsChiSquaredOfWordHistograms) {
     const FeatureMatrix words = dictionary::KMeans(pool, kmeans).centres;
     const FeatureMatrix target = data.View(1, kRows);
     const Vector t = dictionary::WordHistogram(words, target);
-    const auto d = method->Distances(target);
+    const auto d = method->Distances(AsView(target));
     for (int i = 0; i < 2; ++i) {
-        const Vector s = dictionary::WordHistogram(words, method->InstanceFeatures(0, i));
+        const Vector s = dictionary::WordHistogram(words, method->Instance(0, i).spin_images);
         EXPECT_DOUBLE_EQ(d[0][i], ChiSquared({t.data(), std::size_t(t.size())},
                                              {s.data(), std::size_t(s.size())}));
     }
@@ -259,7 +264,7 @@ TEST(HybridTest, DistanceIsTheWeightedSumOfItsHalves) {
         auto params = SmallParams(name);
         params.specific_weight = w;
         auto method = CreateMethod(params, pool);
-        for (int c = 0; c < 2; ++c) method->AddInstances(c, views.Views(c, 3, kRows));
+        for (int c = 0; c < 2; ++c) method->AddInstances(c, AsViews(views.Views(c, 3, kRows)));
         return method;
     };
     auto generic = build("generic", 0.5);
@@ -267,7 +272,7 @@ TEST(HybridTest, DistanceIsTheWeightedSumOfItsHalves) {
     auto only_specific = build("hybrid", 1.0);
     auto half = build("hybrid", 0.5);
     auto quarter = build("hybrid", 0.25);
-    const FeatureMatrix target = data.View(1, kRows);
+    const ViewFeatures target = AsView(data.View(1, kRows));
     const auto g = generic->Distances(target);
     const auto h0 = only_generic->Distances(target);
     const auto h1 = only_specific->Distances(target);
@@ -282,7 +287,10 @@ TEST(HybridTest, DistanceIsTheWeightedSumOfItsHalves) {
     }
 }
 
-void AddOne(Method& method, const FeatureMatrix& view) { method.AddInstances(0, {&view, 1}); }
+void AddOne(Method& method, const FeatureMatrix& spins) {
+    const ViewFeatures view = AsView(spins);
+    method.AddInstances(0, {&view, 1});
+}
 
 TEST(HybridTest, CategoryDictionariesGrowPerTheRules) {
     SyntheticCategories data(2, 3, 8);
@@ -301,7 +309,7 @@ TEST(HybridTest, CategoryDictionariesGrowPerTheRules) {
         AddOne(*method, data.View(0, 20));
         EXPECT_EQ(detail::SpecificWords(*method, 0), 10);
         // A new category taught with many views: V^c words at once.
-        method->AddInstances(1, data.Views(1, 2, kRows));
+        method->AddInstances(1, AsViews(data.Views(1, 2, kRows)));
         EXPECT_EQ(detail::SpecificWords(*method, 1), 10);
         EXPECT_EQ(detail::SpecificWords(*method, 0), 10);
     }
@@ -316,8 +324,8 @@ TEST(MethodVariantsTest, RecogniseAndReloadExactly) {
     };
     SyntheticCategories data(3, 4, 31);
     const FeatureMatrix pool = data.Pool(5, kRows);
-    std::vector<std::vector<FeatureMatrix>> taught;
-    for (int c = 0; c < 3; ++c) taught.push_back(data.Views(c, 3, kRows));
+    std::vector<std::vector<ViewFeatures>> taught;
+    for (int c = 0; c < 3; ++c) taught.push_back(AsViews(data.Views(c, 3, kRows)));
     std::vector<Distances> first_target;
     for (const auto& [method_name, field, value] : variants) {
         const std::string variant = std::string(method_name) + " " + field + "=" + value;
@@ -331,7 +339,7 @@ TEST(MethodVariantsTest, RecogniseAndReloadExactly) {
         ByteReader in(out.bytes(), "variant");
         loaded->Load(in, taught);
         for (int c = 0; c < 3; ++c) {
-            const FeatureMatrix target = data.View(c, kRows);
+            const ViewFeatures target = AsView(data.View(c, kRows));
             const auto d = method->Distances(target);
             EXPECT_EQ(Nearest(d), c) << variant;
             EXPECT_EQ(d, loaded->Distances(target)) << variant;
@@ -423,9 +431,19 @@ TEST(MethodParamsTest, BadValuesAreInvalidArgument) {
 }
 
 TEST(FactoryTest, NamesPoolsAndErrors) {
-    EXPECT_EQ(MethodNames().size(), 6u);
+    EXPECT_EQ(MethodNames(), (std::vector<std::string>{"bow", "lda", "local-lda", "generic",
+                                                       "hybrid", "race", "esf"}));
     EXPECT_FALSE(NeedsPool("race"));
+    EXPECT_FALSE(NeedsPool("esf"));
+    EXPECT_TRUE(ReadsEsf("esf"));
+    EXPECT_FALSE(ReadsEsf("hybrid"));
     EXPECT_TRUE(NeedsPool("hybrid"));
+    // An unknown name is an error everywhere (it was read as hybrid once).
+    EXPECT_THROW(NeedsPool("svm"), InvalidArgument);
+    EXPECT_THROW(ReadsEsf("svm"), InvalidArgument);
+    EXPECT_THROW(UsesParameter("svm", "topics"), InvalidArgument);
+    EXPECT_THROW(UsesParameter("bow", "no_such_field"), InvalidArgument);
+    EXPECT_THROW(MethodsUsing("no_such_field"), InvalidArgument);
     MethodParams params;
     params.method = "svm";
     EXPECT_THROW(CreateMethod(params, FeatureMatrix()), InvalidArgument);
@@ -434,6 +452,135 @@ TEST(FactoryTest, NamesPoolsAndErrors) {
     EXPECT_THROW(CreateMethod(params, FeatureMatrix::Constant(10, 45, 0.1f)), InvalidInput);
     params.method = "race";
     EXPECT_NO_THROW(CreateMethod(params, FeatureMatrix()));
+}
+
+TEST(FactoryTest, WhichMethodsReadWhichParameters) {
+    EXPECT_FALSE(UsesParameter("bow", "specific_neighbours"));
+    EXPECT_TRUE(UsesParameter("hybrid", "specific_neighbours"));
+    EXPECT_EQ(MethodsUsing("specific_neighbours"),
+              (std::vector<std::string>{"local-lda", "hybrid"}));
+    EXPECT_EQ(MethodsUsing("local_space"), std::vector<std::string>{"local-lda"});
+    EXPECT_EQ(MethodsUsing("threads"), MethodNames());
+    EXPECT_EQ(MethodsUsing("method"), MethodNames());
+    for (const auto& method : MethodNames()) {
+        for (const auto& [field, value] : MethodParams().Fields()) {
+            const auto users = MethodsUsing(field);
+            EXPECT_EQ(UsesParameter(method, field),
+                      std::find(users.begin(), users.end(), method) != users.end());
+        }
+    }
+}
+
+// What UsesParameter calls ignored is ignored: every method, given another value of each
+// parameter it ignores, gives the same distances bit for bit.
+TEST(FactoryTest, AnIgnoredParameterChangesNothing) {
+    const std::vector<std::pair<std::string, std::string>> other = {
+        {"shared_words", "15"},
+        {"topics", "6"},
+        {"specific_words", "7"},
+        {"alpha", "0.5"},
+        {"beta", "0.05"},
+        {"gibbs_iterations", "10"},
+        {"rejuvenation_tokens", "50"},
+        {"specific_weight", "0.3"},
+        {"topic_assignment", "most-probable"},
+        {"dictionary_update", "sequential"},
+        {"distance", "jensen-shannon"},
+        {"kmeans_iterations", "5"},
+        {"seed", "99"},
+        {"specific_neighbours", "3"},
+        {"bow_shared_half", "true"},
+        {"local_space", "words"},
+    };
+    // Every field but method and threads (read by all) has another value here.
+    EXPECT_EQ(other.size() + 2, MethodParams().Fields().size());
+    SyntheticCategories data(3, 4, 41);
+    const FeatureMatrix pool = data.Pool(5, kRows);
+    std::vector<std::vector<ViewFeatures>> taught;
+    for (int c = 0; c < 3; ++c) taught.push_back(AsViews(data.Views(c, 3, kRows)));
+    const ViewFeatures target = AsView(data.View(1, kRows));
+    auto distances = [&](const MethodParams& params) {
+        auto method = CreateMethod(params, pool);
+        for (int c = 0; c < 3; ++c) method->AddInstances(c, taught[c]);
+        method->UpdateTopics();
+        return method->Distances(target);
+    };
+    int ignored = 0;
+    for (const auto& method : MethodNames()) {
+        const auto reference = distances(SmallParams(method));
+        for (const auto& [field, value] : other) {
+            if (UsesParameter(method, field)) continue;
+            auto params = SmallParams(method);
+            params.Set(field, value);
+            EXPECT_EQ(distances(params), reference) << method << " " << field << "=" << value;
+            ++ignored;
+        }
+    }
+    EXPECT_GT(ignored, 30);
+}
+
+TEST(MethodTest, RestoredWithoutFeaturesAMethodRefusesChangesWithATypedError) {
+    SyntheticCategories data(2, 3, 5);
+    const FeatureMatrix pool = data.Pool(4, kRows);
+    auto params = SmallParams("hybrid");
+    auto method = CreateMethod(params, pool);
+    for (int c = 0; c < 2; ++c) method->AddInstances(c, AsViews(data.Views(c, 2, kRows)));
+    ByteWriter state;
+    method->Save(state);
+    ByteWriter caches;
+    method->SaveCaches(caches);
+    auto light = CreateEmptyMethod(params);
+    ByteReader state_in(state.bytes(), "state");
+    ByteReader caches_in(caches.bytes(), "caches");
+    const std::vector<int> counts = {2, 2};
+    ASSERT_TRUE(light->LoadWithoutFeatures(state_in, caches_in, counts));
+    EXPECT_FALSE(light->HasFeatures());
+    EXPECT_EQ(light->NumInstances(1), 2);
+    const ViewFeatures target = AsView(data.View(0, kRows));
+    EXPECT_EQ(light->Distances(target), method->Distances(target));
+    const auto more = AsViews(data.Views(0, 1, kRows));
+    EXPECT_THROW(light->AddInstances(0, more), FeaturesNotAttached);
+    EXPECT_THROW(light->RemoveCategory(0), FeaturesNotAttached);
+    EXPECT_THROW(light->UpdateTopics(), FeaturesNotAttached);
+    EXPECT_THROW((void)light->Instance(0, 0), FeaturesNotAttached);
+    EXPECT_EQ(light->NumCategories(), 2);  // nothing changed
+    std::vector<std::vector<ViewFeatures>> stored(2);
+    for (int c = 0; c < 2; ++c) {
+        for (int i = 0; i < 2; ++i) stored[c].push_back(method->Instance(c, i));
+    }
+    light->AttachFeatures(stored);
+    EXPECT_THROW(light->AttachFeatures(stored), FeaturesNotAttached);
+    method->AddInstances(0, more);
+    light->AddInstances(0, more);
+    EXPECT_EQ(light->Distances(target), method->Distances(target));
+    // Race cannot recognize without the spin images: false, and nothing restored.
+    auto race = CreateMethod(SmallParams("race"), FeatureMatrix());
+    race->AddInstances(0, more);
+    ByteWriter race_state;
+    race->Save(race_state);
+    ByteWriter race_caches;
+    race->SaveCaches(race_caches);
+    auto race_light = CreateEmptyMethod(SmallParams("race"));
+    ByteReader race_in(race_state.bytes(), "state");
+    ByteReader race_caches_in(race_caches.bytes(), "caches");
+    EXPECT_FALSE(race_light->LoadWithoutFeatures(race_in, race_caches_in, std::vector<int>{1}));
+    EXPECT_TRUE(race_light->HasFeatures());
+    EXPECT_EQ(race_light->NumCategories(), 0);
+}
+
+TEST(StackPoolTest, StacksTheSpinImagesOfTheChosenViewsInOrder) {
+    SyntheticCategories data(2, 3, 6);
+    const auto views = AsViews({data.View(0, 3), data.View(1, 0), data.View(1, 4)});
+    const FeatureMatrix all = StackPool(views);
+    ASSERT_EQ(all.rows(), 7);
+    EXPECT_TRUE((all.topRows(3).array() == views[0].spin_images.array()).all());
+    EXPECT_TRUE((all.bottomRows(4).array() == views[2].spin_images.array()).all());
+    const std::vector<std::size_t> some = {2, 0};
+    const FeatureMatrix chosen = StackPool(views, some);
+    ASSERT_EQ(chosen.rows(), 7);
+    EXPECT_TRUE((chosen.topRows(4).array() == views[2].spin_images.array()).all());
+    const auto mixed = AsViews({data.View(0, 3), FeatureMatrix::Constant(2, 7, 0.1f)});
+    EXPECT_THROW(StackPool(mixed), InvalidInput);
 }
 
 }  // namespace

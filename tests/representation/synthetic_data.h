@@ -7,6 +7,7 @@
 
 #include "oe3d/core/random.h"
 #include "oe3d/core/types.h"
+#include "oe3d/features/features.h"
 
 namespace oe3d::testing {
 
@@ -70,5 +71,32 @@ class SyntheticCategories {
     Rng rng_;
     std::vector<FeatureMatrix> prototypes_;
 };
+
+// A stand-in for a view's 640-bin ESF histogram (the esf method's input), made from its spin
+// images so that it is as category-dependent as they are: the mean spin image tiled over the
+// bins, plus a floor, normalised; flat for a view without spin images.
+inline Vector SyntheticEsf(const FeatureMatrix& spin_images) {
+    constexpr int kBins = 640;
+    Vector esf = Vector::Constant(kBins, 1e-3f);
+    if (spin_images.rows() > 0 && spin_images.cols() > 0) {
+        const Vector mean = spin_images.colwise().mean().transpose();
+        for (int b = 0; b < kBins; ++b) esf[b] += mean[b % mean.size()];
+    }
+    return esf / esf.sum();
+}
+
+// The features of a view that has spin images (Dim: (rows, bins)) and their SyntheticEsf.
+inline features::ViewFeatures AsView(FeatureMatrix spin_images) {
+    features::ViewFeatures view;
+    view.esf = SyntheticEsf(spin_images);
+    view.spin_images = std::move(spin_images);
+    return view;
+}
+
+inline std::vector<features::ViewFeatures> AsViews(std::vector<FeatureMatrix> spin_images) {
+    std::vector<features::ViewFeatures> views;
+    for (auto& spins : spin_images) views.push_back(AsView(std::move(spins)));
+    return views;
+}
 
 }  // namespace oe3d::testing

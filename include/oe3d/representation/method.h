@@ -1,10 +1,12 @@
 // The one interface behind which the paper's representation and each baseline sit.
 //
-// A Method holds the stored instances of every known category (their spin images, which it
-// keeps so that representations can be recomputed when topics or dictionaries change, as the
-// paper does) and whatever it learns from them. Categories are dense indices 0..n-1; the
-// agent (oe3d::learning) maps names to indices. Methods are built by name (CreateMethod), so
-// evaluation, memory and the command line never change when a method is added.
+// A Method holds the stored instances of every known category (their features, which it keeps
+// so that representations can be recomputed when topics or dictionaries change, as the paper
+// does) and whatever it learns from them. Categories are dense indices 0..n-1; the agent
+// (oe3d::learning) maps names to indices. Methods are built by name (CreateMethod), so
+// evaluation, memory and the command line never change when a method is added: each method is
+// one file in src/representation/ and one row of the factory table in method.cpp
+// (docs/methods.md, "Adding a method").
 //
 // Methods (names as the command line uses them):
 //   bow        Kasaei et al. 2018: normalised histogram of nearest shared words
@@ -14,6 +16,8 @@
 //              spin-image-like vectors, histogram of nearest topic vectors
 //   hybrid     the paper's method: generic histogram + category-specific dictionary histogram
 //   race       Oliveira et al. 2016: the object is its set of spin images
+//   esf        Wohlkinger and Vincze 2011: the view's global ESF histogram (features/esf.h),
+//              chi-squared, nearest instance (issue 12; reads ViewFeatures::esf, not spin images)
 //
 // Threading: const member functions may be called from many threads at once; a non-const
 // call must not overlap any other call (the agent enforces one writer, many readers).
@@ -22,14 +26,15 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
 #include "oe3d/core/bytes.h"
+#include "oe3d/core/error.h"
 #include "oe3d/core/types.h"
+#include "oe3d/features/features.h"
 
 namespace oe3d::representation {
 
@@ -92,71 +97,143 @@ struct MethodParams {
     static MethodParams RecordBase();
 };
 
+// Thrown when a method (or an agent) restored by LoadWithoutFeatures is asked for what needs
+// its instances' features (a change, Instance) before AttachFeatures, and by AttachFeatures when
+// the features are there already. A misuse of the API, not of the data.
+class FeaturesNotAttached : public Error {
+  public:
+    using Error::Error;
+};
+
+// The base of every method. It owns the stored instances (their ViewFeatures, which it keeps so
+// that representations can be recomputed when topics or dictionaries change, as the paper does)
+// and the restore-without-features protocol; each method implements the protected hooks.
 class Method {
   public:
     virtual ~Method() = default;
+    Method(const Method&) = delete;
+    Method& operator=(const Method&) = delete;
 
-    virtual std::string_view name() const = 0;
+    std::string_view name() const { return params_.method; }
+    const MethodParams& params() const { return params_; }
 
     // Stores each view as a new instance of `category` and updates what the method learns from
     // them. category == NumCategories() creates a new category (its dictionary, for hybrid, is
-    // made by k-means on these views); an existing category is updated incrementally.
-    // Dim: views[i] is (keypoints, bins).
-    virtual void AddInstances(int category, std::span<const FeatureMatrix> views) = 0;
+    // made by k-means on these views); an existing category is updated incrementally. The
+    // method reads the view's fields it uses (spin_images, or esf for esf).
+    // InvalidArgument for a category out of 0..NumCategories() or no views; InvalidInput for a
+    // view whose features do not fit (width, not finite, no ESF for esf).
+    void AddInstances(int category, std::span<const features::ViewFeatures> views);
     // Removes category `category`; later categories move down by one index.
-    virtual void RemoveCategory(int category) = 0;
+    void RemoveCategory(int category);
     // Re-learns the shared topics from every stored instance (the paper's "update topics");
-    // a no-op for methods without shared topics.
-    virtual void UpdateTopics() = 0;
+    // a no-op for methods without topics.
+    void UpdateTopics();
 
-    virtual int NumCategories() const = 0;
-    virtual int NumInstances(int category) const = 0;
-    // Dim: (keypoints, bins) — the spin images stored for instance i of category c.
-    virtual const FeatureMatrix& InstanceFeatures(int category, int instance) const = 0;
+    int NumCategories() const { return static_cast<int>(instances_.size()); }
+    int NumInstances(int category) const;
+    // The features stored for instance i of category c, as taught.
+    const features::ViewFeatures& Instance(int category, int instance) const;
 
     // result[c][i] = distance from `target` to stored instance i of category c, with the target
     // described as the method compares it with category c.
-    virtual std::vector<std::vector<double>> Distances(const FeatureMatrix& target) const = 0;
+    std::vector<std::vector<double>> Distances(const features::ViewFeatures& target) const {
+        return Compare(target);
+    }
 
-    // Saves everything the method has learned except the instances' spin images, which the
-    // caller stores itself and hands back to Load in the same order (category, instance).
-    virtual void Save(ByteWriter& out) const = 0;
-    virtual void Load(ByteReader& in, std::vector<std::vector<FeatureMatrix>> instances) = 0;
+    // Saves everything the method has learned except the instances' features, which the caller
+    // stores itself and hands back to Load in the same order (category, instance).
+    void Save(ByteWriter& out) const { SaveState(out); }
+    void Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures>> instances);
 
-    // What the method derives from the stored spin images (each instance's words and stored
+    // What the method derives from the stored features (each instance's words and stored
     // representation, topic vectors), brought up to date and saved apart from Save's state, so
     // that restoring the method recomputes nothing. Race derives nothing and writes nothing.
-    virtual void SaveCaches(ByteWriter& /*out*/) const {}
+    void SaveCaches(ByteWriter& out) const { SaveDerived(out); }
     // Restores the method from Save's state and the SaveCaches written with it, without the
-    // instances' spin images: `counts[c]` is the number of instances of category c. The method
-    // then answers Distances and every const call but InstanceFeatures; InstanceFeatures and
-    // every change throw std::logic_error until AttachFeatures gives it the spin images.
-    // Returns false when the method cannot recognize without them (race): use Load.
-    virtual bool LoadWithoutFeatures(ByteReader& /*state*/, ByteReader& /*caches*/,
-                                     std::span<const int> /*counts*/) {
+    // instances' features: `counts[c]` is the number of instances of category c. The method
+    // then answers Distances and every const call but Instance; Instance and every change throw
+    // FeaturesNotAttached until AttachFeatures gives it the features. Returns false (and
+    // changes nothing) when the method cannot recognize without them (race): use Load.
+    bool LoadWithoutFeatures(ByteReader& state, ByteReader& caches, std::span<const int> counts);
+    // The features of a method restored by LoadWithoutFeatures, in Load's order.
+    // FeaturesNotAttached when it has them already; InvalidArgument for features of other
+    // instances than the restored state's.
+    void AttachFeatures(std::vector<std::vector<features::ViewFeatures>> instances);
+    // False between LoadWithoutFeatures and AttachFeatures.
+    bool HasFeatures() const { return !features_missing_; }
+
+  protected:
+    explicit Method(const MethodParams& params) : params_(params) {}
+
+    // Every stored instance: instances()[c][i]. Between LoadWithoutFeatures and AttachFeatures
+    // they are default ViewFeatures (the counts are right).
+    const std::vector<std::vector<features::ViewFeatures>>& instances() const { return instances_; }
+
+    // AddInstances, after the category and the views' count were checked and before the views
+    // are stored (instances()[category] holds the earlier ones; category == NumCategories() is
+    // a new category). Must check the views and throw before changing anything.
+    virtual void Learn(int category, std::span<const features::ViewFeatures> views) = 0;
+    // RemoveCategory, after the index was checked and before the instances are erased.
+    virtual void Unlearn(int category) = 0;
+    // UpdateTopics.
+    virtual void Relearn() {}
+    virtual std::vector<std::vector<double>> Compare(
+        const features::ViewFeatures& target) const = 0;
+    virtual void SaveState(ByteWriter& out) const = 0;
+    // Load: instances() hold the given features; reads SaveState's bytes, derives the rest.
+    virtual void LoadState(ByteReader& in) = 0;
+    virtual void SaveDerived(ByteWriter& /*out*/) const {}
+    // LoadWithoutFeatures: reads SaveState's and SaveDerived's bytes for categories of counts[c]
+    // instances; false when the method needs the features to recognize.
+    virtual bool LoadDerived(ByteReader& /*state*/, ByteReader& /*caches*/,
+                             std::span<const int> /*counts*/) {
         return false;
     }
-    // The spin images of a method restored by LoadWithoutFeatures, in Load's order.
-    virtual void AttachFeatures(std::vector<std::vector<FeatureMatrix>> /*instances*/) {
-        throw std::logic_error("method: AttachFeatures without LoadWithoutFeatures");
-    }
-    // False between LoadWithoutFeatures and AttachFeatures.
-    virtual bool HasSpinImages() const { return true; }
+    // AttachFeatures: true when `view` fits what LoadDerived restored (e.g. its width).
+    virtual bool Fits(const features::ViewFeatures& /*view*/) const { return true; }
+
+  private:
+    void RequireFeatures(const char* call) const;
+
+    MethodParams params_;
+    std::vector<std::vector<features::ViewFeatures>> instances_;
+    bool features_missing_ = false;  // LoadWithoutFeatures until AttachFeatures
 };
 
-// Every method name CreateMethod accepts.
+// Every method name CreateMethod accepts, in the factory's order.
 std::vector<std::string> MethodNames();
 
 // True when `method` needs a shared dictionary (and so a pool) to be created.
+// InvalidArgument for an unknown method name.
 bool NeedsPool(std::string_view method);
 
+// True when `method` reads ViewFeatures::esf (the features must be extracted with
+// FeatureParams::esf on). InvalidArgument for an unknown method name.
+bool ReadsEsf(std::string_view method);
+
+// True when `method` reads MethodParams field `field` (a name of MethodParams::Fields()), so a
+// value given for it changes what the method does. "method" and "threads" are read by
+// every method. InvalidArgument for an unknown method or field name.
+bool UsesParameter(std::string_view method, std::string_view field);
+
+// The methods that read `field`, in MethodNames() order (every method for a field they all
+// read). InvalidArgument for an unknown field name.
+std::vector<std::string> MethodsUsing(std::string_view field);
+
 // Builds params.method. `pool` is the spin images of the pool views (75% of the training data
-// in the paper), from which the shared dictionary is clustered; unused by race.
-// Throws InvalidArgument for an unknown method or bad params, InvalidInput for a pool with
-// fewer spin images than shared words.
+// in the paper), from which the shared dictionary is clustered; unused by the methods that do
+// not NeedsPool (race, esf). Throws InvalidArgument for an unknown method or bad params,
+// InvalidInput for a pool with fewer spin images than shared words.
 std::unique_ptr<Method> CreateMethod(const MethodParams& params, const FeatureMatrix& pool);
 
 // An empty method of the given params, ready for Load (no k-means is run).
 std::unique_ptr<Method> CreateEmptyMethod(const MethodParams& params);
+
+// The spin images of `views` (of views[indices], when indices are given) stacked into one pool
+// for CreateMethod, in order. Dim: (sum of their keypoints, bins). InvalidInput when their
+// widths differ.
+FeatureMatrix StackPool(std::span<const features::ViewFeatures> views,
+                        std::span<const std::size_t> indices = {});
 
 }  // namespace oe3d::representation

@@ -1,0 +1,292 @@
+#include "word_method.h"
+
+#include <string>
+
+#include "methods.h"
+#include "oe3d/core/error.h"
+#include "oe3d/core/parallel.h"
+#include "oe3d/core/random.h"
+#include "oe3d/dictionary/kmeans.h"
+#include "oe3d/representation/distance.h"
+#include "word_histograms.h"
+
+namespace oe3d::representation::detail {
+namespace {
+
+constexpr std::uint32_t kVersion = 1;       // SaveState, tag OEHM
+constexpr std::uint32_t kCacheVersion = 1;  // SaveDerived, tag OEHC
+
+}  // namespace
+
+WordMethod::WordMethod(const MethodParams& params, const FeatureMatrix* pool, bool shared_topics)
+    : Method(params), shared_topics_(shared_topics) {
+    if (pool != nullptr) {
+        dictionary::KMeansParams kmeans;
+        kmeans.clusters = params.shared_words;
+        kmeans.max_iterations = params.kmeans_iterations;
+        kmeans.seed = params.seed;
+        kmeans.threads = params.threads;
+        words_ = dictionary::KMeans(*pool, kmeans).centres;
+        bins_ = static_cast<int>(words_.cols());
+        if (shared_topics_) shared_lda_.emplace(LdaParamsFor(0));
+    }
+    // Without a pool the method is empty until Load: no model of the (unchecked) params yet.
+}
+
+std::span<const features::ViewFeatures> WordMethod::Earlier(int category) const {
+    if (category >= NumCategories()) return {};
+    return instances()[category];
+}
+
+topics::LdaParams WordMethod::LdaParamsFor(std::int64_t stream) const {
+    topics::LdaParams lda;
+    lda.words = params().shared_words;
+    lda.topics = params().topics;
+    lda.alpha = params().alpha;
+    lda.beta = params().beta;
+    lda.gibbs_iterations = params().gibbs_iterations;
+    lda.rejuvenation_tokens = params().rejuvenation_tokens;
+    lda.seed = Rng(params().seed).Fork(static_cast<std::uint64_t>(stream)).Next();
+    return lda;
+}
+
+topics::DocumentId WordMethod::AddDocument(int /*category*/, std::span<const int> words) {
+    return shared_lda_ ? shared_lda_->AddDocument(words) : -1;
+}
+
+void WordMethod::CompareCategory(int category, const Vector& shared,
+                                 const features::ViewFeatures& /*target*/,
+                                 const std::vector<int>& /*words*/,
+                                 std::vector<double>& out) const {
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        out[i] =
+            HistogramDistance(params().distance, Span(shared), Span(stored_.whole[category][i]));
+    }
+}
+
+void WordMethod::Learn(int category, std::span<const features::ViewFeatures> views) {
+    if (words_.rows() == 0) throw InvalidInput("method " + params().method + ": no dictionary");
+    CheckSpinImages(name(), views, bins_);
+    std::vector<std::vector<int>> words(views.size());
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        words[v] = WordsOf(words_, views[v].spin_images, params().threads);
+    }
+    if (category == NumCategories()) {
+        words_of_.emplace_back();
+        documents_.emplace_back();
+        stored_.AddCategory();
+        streams_.push_back(categories_created_ + 1);
+        NewCategoryModel(streams_.back());
+        ++categories_created_;
+    }
+    // Category models first: they read the category's earlier views.
+    LearnCategoryModel(category, views);
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        documents_[category].push_back(AddDocument(category, words[v]));
+        words_of_[category].push_back(std::move(words[v]));
+    }
+    if (shared_topics_) stored_.all_dirty = true;
+    stored_.whole_dirty[category] = 1;
+}
+
+void WordMethod::Unlearn(int category) {
+    if (shared_lda_) shared_lda_->RemoveDocuments(documents_[category]);
+    words_of_.erase(words_of_.begin() + category);
+    documents_.erase(documents_.begin() + category);
+    streams_.erase(streams_.begin() + category);
+    stored_.EraseCategory(category);
+    EraseCategoryModel(category);
+    if (shared_topics_) stored_.all_dirty = true;
+}
+
+void WordMethod::Relearn() {
+    if (shared_lda_) {
+        shared_lda_->Sweep(params().gibbs_iterations);
+        stored_.all_dirty = true;
+    }
+    SweepCategoryModels();
+}
+
+std::vector<std::vector<double>> WordMethod::Compare(const features::ViewFeatures& target) const {
+    CheckTarget(name(), target, bins_);
+    Refresh();
+    const FeatureMatrix& spins = target.spin_images;
+    const std::vector<int> words = spins.rows() > 0 && words_.rows() > 0
+                                       ? dictionary::NearestCentres(words_, spins, 1)
+                                       : std::vector<int>{};
+    const Vector shared = DescribeShared(target, words);
+    const int categories = NumCategories();
+    std::vector<std::vector<double>> result(categories);
+    ParallelFor(static_cast<std::size_t>(categories), params().threads, [&](std::size_t c) {
+        result[c].resize(instances()[c].size());
+        CompareCategory(static_cast<int>(c), shared, target, words, result[c]);
+    });
+    return result;
+}
+
+void WordMethod::SaveState(ByteWriter& out) const {
+    out.Header("OEHM", kVersion);
+    out.PutString(params().method);
+    out.Put<std::int32_t>(bins_);
+    out.PutMatrix(words_);
+    out.Put<std::int64_t>(categories_created_);
+    out.Put<std::uint64_t>(streams_.size());
+    for (std::size_t c = 0; c < streams_.size(); ++c) {
+        out.Put<std::int64_t>(streams_[c]);
+        out.PutArray<std::int64_t>(documents_[c]);
+        SaveCategoryModel(out, static_cast<int>(c));
+    }
+    out.Put<std::uint8_t>(shared_lda_ ? 1 : 0);
+    if (shared_lda_) shared_lda_->Save(out);
+}
+
+void WordMethod::ReadState(ByteReader& in, std::span<const int> counts) {
+    in.ExpectHeader("OEHM", kVersion);
+    if (in.GetString() != params().method) in.Fail("saved for another method");
+    bins_ = in.Get<std::int32_t>();
+    words_ = in.GetMatrix();
+    if (bins_ <= 0 || words_.cols() != bins_ || words_.rows() != params().shared_words) {
+        in.Fail("dictionary does not match the parameters");
+    }
+    if (!words_.allFinite()) in.Fail("a shared word is not finite");
+    categories_created_ = in.Get<std::int64_t>();
+    const auto categories = in.Get<std::uint64_t>();
+    if (categories != counts.size()) {
+        in.Fail("saved " + std::to_string(categories) + " categories, given " +
+                std::to_string(counts.size()));
+    }
+    words_of_.clear();
+    documents_.clear();
+    streams_.clear();
+    ClearModels();
+    for (std::size_t c = 0; c < categories; ++c) {
+        streams_.push_back(in.Get<std::int64_t>());
+        documents_.push_back(in.GetArray<std::int64_t>());
+        if (documents_.back().size() != static_cast<std::size_t>(counts[c])) {
+            in.Fail("category " + std::to_string(c) + ": instance count mismatch");
+        }
+        LoadCategoryModel(in, static_cast<int>(c));
+    }
+    shared_lda_.reset();
+    if (in.Get<std::uint8_t>() != 0) shared_lda_.emplace(topics::Lda::Load(in));
+    if (shared_topics_ != shared_lda_.has_value()) in.Fail("topic model missing");
+    if (shared_lda_) {
+        for (const auto& documents : documents_) {
+            CheckTopicModel(in, *shared_lda_, params(), documents);
+        }
+    }
+}
+
+void WordMethod::LoadState(ByteReader& in) {
+    const auto& views = instances();
+    std::vector<int> counts;
+    for (const auto& category : views) counts.push_back(static_cast<int>(category.size()));
+    ReadState(in, counts);
+    words_of_.assign(views.size(), {});
+    for (std::size_t c = 0; c < views.size(); ++c) {
+        for (const auto& view : views[c]) {
+            const FeatureMatrix& spins = view.spin_images;
+            if (spins.rows() > 0 && spins.cols() != bins_) in.Fail("instance width mismatch");
+            if (!spins.allFinite()) in.Fail("an instance is not finite");
+            words_of_[c].push_back(WordsOf(words_, spins, params().threads));
+        }
+    }
+    stored_.Reset(views.size());
+    ResetModels();
+}
+
+void WordMethod::SaveDerived(ByteWriter& out) const {
+    Refresh();
+    out.Header("OEHC", kCacheVersion);
+    out.Put<std::uint64_t>(words_of_.size());
+    for (std::size_t c = 0; c < words_of_.size(); ++c) {
+        out.Put<std::uint64_t>(words_of_[c].size());
+        for (const auto& words : words_of_[c]) out.PutArray<std::int32_t>(words);
+        PutList(out, stored_.whole[c]);
+        PutList(out, stored_.specific[c]);
+    }
+    ModelCaches models;
+    SaveModels(models);
+    PutModelCaches(out, models);
+}
+
+void WordMethod::ReadCaches(ByteReader& in, std::span<const int> counts) {
+    in.ExpectHeader("OEHC", kCacheVersion);
+    if (in.Get<std::uint64_t>() != counts.size()) in.Fail("caches of other categories");
+    const std::size_t categories = counts.size();
+    words_of_.assign(categories, {});
+    stored_.Reset(categories);
+    for (std::size_t c = 0; c < categories; ++c) {
+        const auto count = static_cast<std::size_t>(counts[c]);
+        if (in.Get<std::uint64_t>() != count) in.Fail("caches of other instances");
+        for (std::size_t i = 0; i < count; ++i) {
+            words_of_[c].push_back(in.GetArray<std::int32_t>());
+            for (const int word : words_of_[c].back()) {
+                if (word < 0 || word >= params().shared_words) in.Fail("word out of range");
+            }
+        }
+        stored_.whole[c] = GetList<Vector>(in);
+        stored_.specific[c] = GetList<Vector>(in);
+        if (stored_.whole[c].size() != count ||
+            (HasSpecificHalf() && stored_.specific[c].size() != count)) {
+            in.Fail("caches of other instances");
+        }
+        for (const auto& vector : stored_.whole[c]) {
+            if (vector.size() != RepresentationSize() || !BinsInUnitRange(Span(vector))) {
+                in.Fail("a stored representation does not match the parameters");
+            }
+        }
+        const Eigen::Index specific = SpecificSize(static_cast<int>(c));
+        for (const auto& vector : stored_.specific[c]) {
+            if (vector.size() != specific || !BinsInUnitRange(Span(vector))) {
+                in.Fail("a stored specific representation does not match its dictionary");
+            }
+        }
+    }
+    ModelCaches models = GetModelCaches(in);
+    for (const int topic : models.most_probable) {
+        if (topic < 0 || topic >= params().topics) in.Fail("topic out of range");
+    }
+    LoadModels(in, std::move(models), categories);
+    stored_.MarkClean();
+}
+
+bool WordMethod::LoadDerived(ByteReader& state, ByteReader& caches, std::span<const int> counts) {
+    ReadState(state, counts);
+    ReadCaches(caches, counts);
+    return true;
+}
+
+bool WordMethod::Fits(const features::ViewFeatures& view) const {
+    return view.spin_images.rows() == 0 || view.spin_images.cols() == bins_;
+}
+
+void WordMethod::Refresh() const {
+    std::lock_guard guard(cache_mutex_);
+    const int categories = NumCategories();
+    if (stored_.all_dirty) {
+        RefreshSharedModels();
+        std::fill(stored_.whole_dirty.begin(), stored_.whole_dirty.end(), 1);
+        stored_.all_dirty = false;
+    }
+    RefreshCategoryModels();
+    const bool specific = HasSpecificHalf();
+    std::vector<std::pair<int, int>> work;  // (category, instance)
+    for (int c = 0; c < categories; ++c) {
+        const bool whole_dirty = stored_.whole_dirty[c] != 0;
+        const bool specific_dirty = specific && stored_.specific_dirty[c] != 0;
+        if (!whole_dirty && !specific_dirty) continue;
+        const std::size_t count = instances()[c].size();
+        if (whole_dirty) stored_.whole[c].resize(count);
+        if (specific_dirty) stored_.specific[c].resize(count);
+        for (int i = 0; i < static_cast<int>(count); ++i) work.emplace_back(c, i);
+    }
+    ParallelFor(work.size(), params().threads, [&](std::size_t w) {
+        const auto [c, i] = work[w];
+        if (stored_.whole_dirty[c]) stored_.whole[c][i] = Represent(c, i);
+        if (specific && stored_.specific_dirty[c]) stored_.specific[c][i] = RepresentSpecific(c, i);
+    });
+    stored_.MarkClean();
+}
+
+}  // namespace oe3d::representation::detail
