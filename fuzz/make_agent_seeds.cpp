@@ -12,6 +12,7 @@
 #include "agent_inputs.h"
 #include "oe3d/core/random.h"
 #include "oe3d/features/colour.h"
+#include "oe3d/features/esf.h"
 #include "oe3d/learning/agent.h"
 #include "oe3d/representation/method.h"
 
@@ -50,13 +51,16 @@ void WriteSeeds(const std::string& name, const learning::AgentParams& params,
         for (std::size_t i = 0; i < category.size(); ++i) {
             category[i].spin_images = Histograms(rng, 3 + c, bins);
             if (i == 0) category[i].colour = Histograms(rng, 1, features::kColourBins).row(0);
+            if (params.ReadsEsf()) category[i].esf = Histograms(rng, 1, features::kEsfBins).row(0);
         }
         agent.Teach("category " + std::to_string(c), category);
         views.push_back(std::move(category));
     }
     for (int round = 0; round < 2; ++round) {
         if (round == 1) {
-            views[0].push_back({{}, Histograms(rng, 2, bins), {}});
+            views[0].push_back({{}, Histograms(rng, 2, bins), {}, {}});
+            if (params.ReadsEsf())
+                views[0].back().esf = Histograms(rng, 1, features::kEsfBins).row(0);
             agent.Teach("category 0", std::span(&views[0].back(), 1));
         }
         ByteWriter state;

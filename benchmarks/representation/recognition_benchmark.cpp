@@ -37,24 +37,20 @@ const Setup& GetSetup() {
         for (const auto& view : dataset.views) {
             auto& taught = s.taught[view.category];
             if (taught.size() < 10) {
-                taught.push_back(oe3d::features::ExtractFeatures(oe3d::io::LoadCloud(view.path),
-                                                                 s.params.features));
+                // With ESF, which the esf method reads (the others ignore it).
+                auto with_esf = s.params.features;
+                with_esf.esf = true;
+                taught.push_back(
+                    oe3d::features::ExtractFeatures(oe3d::io::LoadCloud(view.path), with_esf));
             } else if (s.target.empty() && view.category == 5) {
                 s.target = oe3d::io::LoadCloud(view.path);
             }
         }
-        Eigen::Index rows = 0;
+        std::vector<oe3d::features::ViewFeatures> pool_views;
         for (const auto& category : s.taught) {
-            for (const auto& view : category) rows += view.spin_images.rows();
+            pool_views.insert(pool_views.end(), category.begin(), category.end());
         }
-        s.pool.resize(rows, s.params.features.Bins());
-        Eigen::Index at = 0;
-        for (const auto& category : s.taught) {
-            for (const auto& view : category) {
-                s.pool.middleRows(at, view.spin_images.rows()) = view.spin_images;
-                at += view.spin_images.rows();
-            }
-        }
+        s.pool = oe3d::representation::StackPool(pool_views);
         s.ok = true;
         return s;
     }();
@@ -77,11 +73,13 @@ void BM_Recognize(benchmark::State& state, const std::string& method, bool with_
         return;
     }
     const auto agent = Taught(method);
-    const auto features = oe3d::features::ExtractFeatures(s.target, s.params.features);
+    // What this method's agent extracts (ESF only for the esf method).
+    const auto extraction = agent->params().Extraction();
+    const auto features = oe3d::features::ExtractFeatures(s.target, extraction);
     benchmark::DoNotOptimize(agent->Recognize(features));  // the lazy recomputation
     for (auto _ : state) {
         if (with_features) {
-            const auto view = oe3d::features::ExtractFeatures(s.target, s.params.features);
+            const auto view = oe3d::features::ExtractFeatures(s.target, extraction);
             benchmark::DoNotOptimize(agent->Recognize(view));
         } else {
             benchmark::DoNotOptimize(agent->Recognize(features));

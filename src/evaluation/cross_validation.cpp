@@ -25,25 +25,6 @@ void CrossValParams::Validate() const {
     }
 }
 
-FeatureMatrix StackSpinImages(std::span<const features::ViewFeatures> features,
-                              std::span<const std::size_t> views) {
-    Eigen::Index rows = 0, cols = 0;
-    for (const auto v : views) {
-        rows += features[v].spin_images.rows();
-        if (features[v].spin_images.rows() > 0) cols = features[v].spin_images.cols();
-    }
-    FeatureMatrix stacked(rows, cols);
-    Eigen::Index row = 0;
-    for (const auto v : views) {
-        const auto& s = features[v].spin_images;
-        if (s.rows() == 0) continue;
-        if (s.cols() != cols) throw InvalidInput("pool: views with different spin-image sizes");
-        stacked.middleRows(row, s.rows()) = s;
-        row += s.rows();
-    }
-    return stacked;
-}
-
 CrossValResult CrossValidate(const LabelledSet& set,
                              std::span<const features::ViewFeatures> features,
                              const learning::AgentParams& params, const CrossValParams& cv) {
@@ -85,7 +66,7 @@ CrossValResult CrossValidate(const LabelledSet& set,
         if (needs_pool) {
             const auto pool_views = SamplePool(train, cv.pool_fraction, out.pool_seed);
             out.pool_views = pool_views.size();
-            pool = StackSpinImages(features, pool_views);
+            pool = representation::StackPool(features, pool_views);
         }
         learning::Agent agent(fold_params, pool);
         std::vector<std::vector<features::ViewFeatures>> per_category(

@@ -66,7 +66,7 @@ OpenEndedResult RunOpenEnded(const LabelledSet& set,
         const auto pool_seed = Rng(protocol.teacher.seed).Fork(kOpenEndedPoolStream).Next();
         const auto pool_views = SamplePool(all, protocol.pool_fraction, pool_seed);
         result.pool_views = pool_views.size();
-        pool = StackSpinImages(features, pool_views);
+        pool = representation::StackPool(features, pool_views);
     }
     learning::AgentParams run_params = params;
     run_params.method.threads = 1;  // the runs are the parallel axis

@@ -6,7 +6,6 @@
 #include <limits>
 #include <mutex>
 #include <numeric>
-#include <stdexcept>
 #include <string>
 
 #include "oe3d/core/error.h"
@@ -17,8 +16,19 @@
 namespace oe3d::learning {
 namespace {
 
-constexpr std::uint32_t kAgentVersion = 1;
-constexpr std::uint32_t kCachesVersion = 1;  // SaveCaches
+// Version 2 adds each instance's ESF histogram; an agent without the ESF channel writes
+// version 1, the layout from before the channel existed.
+constexpr std::uint32_t kAgentVersion = 2;
+// SaveCaches. Version 2 adds the ESF channel's scale; an agent without the channel writes
+// version 1, byte for byte what it wrote before the channel existed.
+constexpr std::uint32_t kCachesVersion = 2;
+
+// chi2 of two histograms of one channel; nullopt when either view lacks it (or they differ).
+std::optional<double> ChannelDistance(const Vector& a, const Vector& b) {
+    if (a.size() == 0 || b.size() != a.size()) return std::nullopt;
+    return representation::ChiSquared({a.data(), std::size_t(a.size())},
+                                      {b.data(), std::size_t(b.size())});
+}
 
 [[noreturn]] void Bad(std::string_view field, const std::string& problem) {
     throw InvalidArgument("agent parameter " + std::string(field) + ": " + problem);
@@ -68,6 +78,9 @@ void AgentParams::Validate() const {
     if (!(colour_weight >= 0.0) || !std::isfinite(colour_weight)) {
         Bad("colour_weight", "must be a finite number >= 0");
     }
+    if (!(esf_weight >= 0.0) || !std::isfinite(esf_weight)) {
+        Bad("esf_weight", "must be a finite number >= 0");
+    }
     if (!(unknown_threshold >= 0.0) || !std::isfinite(unknown_threshold)) {
         Bad("unknown_threshold", "must be a finite number >= 0 (0 = off)");
     }
@@ -88,6 +101,7 @@ std::vector<std::pair<std::string, std::string>> AgentParams::Fields() const {
     fields.emplace_back("k", std::to_string(k));
     fields.emplace_back("colour_weight", NumberText(colour_weight));
     fields.emplace_back("unknown_threshold", NumberText(unknown_threshold));
+    fields.emplace_back("esf_weight", NumberText(esf_weight));
     return fields;
 }
 
@@ -118,6 +132,8 @@ void AgentParams::Set(std::string_view name, std::string_view value) {
         colour_weight = Number<double>(name, value);
     } else if (name == "unknown_threshold") {
         unknown_threshold = Number<double>(name, value);
+    } else if (name == "esf_weight") {
+        esf_weight = Number<double>(name, value);
     } else {
         method.Set(name, value);
         if (name == "threads") features.threads = method.threads;
@@ -130,6 +146,39 @@ AgentParams AgentParams::RecordBase() {
     return params;
 }
 
+bool AgentParams::ReadsEsf() const {
+    return esf_weight > 0.0 || representation::ReadsEsf(method.method);
+}
+
+features::FeatureParams AgentParams::Extraction() const {
+    features::FeatureParams extraction = features;
+    extraction.esf = extraction.esf || ReadsEsf();
+    return extraction;
+}
+
+bool AgentParams::UsesParameter(std::string_view method, std::string_view field) {
+    const AgentParams defaults;
+    for (const auto& [name, value] : defaults.method.Fields()) {
+        if (name == field) return representation::UsesParameter(method, field);
+    }
+    (void)representation::NeedsPool(method);  // InvalidArgument for an unknown method
+    for (const auto& [name, value] : defaults.Fields()) {
+        if (name == field) return true;
+    }
+    Bad(field, "no such parameter");
+}
+
+void AgentParams::RejectIgnored(std::span<const std::string> given) const {
+    for (const auto& field : given) {
+        if (UsesParameter(method.method, field)) continue;
+        std::string users;
+        for (const auto& name : representation::MethodsUsing(field)) {
+            users += (users.empty() ? "" : ", ") + name;
+        }
+        Bad(field, "not used by method " + method.method + " (used by " + users + ")");
+    }
+}
+
 // Per-agent state. `lock` is the one-writer-many-readers lock; `cache_lock` guards the lazily
 // learned distance scales, which concurrent readers may (re)compute.
 struct Agent::State {
@@ -137,12 +186,14 @@ struct Agent::State {
     std::unique_ptr<representation::Method> method;
     std::vector<std::string> names;            // index = the method's category index
     std::vector<std::vector<Vector>> colours;  // colours[c][i], empty when the view had none
+    std::vector<std::vector<Vector>> esfs;     // esfs[c][i], empty unless UsesEsf()
     mutable std::shared_mutex lock;
 
     // Learned from the stored instances; recomputed when instances change (dirty).
     struct Scales {
         double shape = 1.0;   // median within-category nearest-neighbour shape distance
         double colour = 1.0;  // the same for the colour histograms
+        double esf = 1.0;     // the same for the ESF histograms
         // Dim: (categories); mean within-category nearest-neighbour combined distance, 0 when
         // the category has a single instance.
         std::vector<double> category_spread;
@@ -157,29 +208,38 @@ struct Agent::State {
     }
 
     bool UsesColour() const { return params.colour_weight > 0.0; }
-    bool NeedsScales() const { return UsesColour() || params.unknown_threshold > 0.0; }
+    bool UsesEsf() const { return params.esf_weight > 0.0; }
+    bool UsesChannels() const { return UsesColour() || UsesEsf(); }
+    bool NeedsScales() const { return UsesChannels() || params.unknown_threshold > 0.0; }
 
     void RequireFeatures(const char* change) const {
-        if (!method->HasSpinImages()) {
-            throw std::logic_error(std::string(change) +
-                                   ": agent restored without its instances' spin images");
+        if (!method->HasFeatures()) {
+            throw representation::FeaturesNotAttached(
+                std::string(change) +
+                ": the agent was restored without its instances' features (AttachFeatures "
+                "first)");
         }
     }
 
-    // Distances from a target (its shape distances and colour) to every stored instance,
-    // combined as shape / s_shape + w * chi2(colour) / s_colour when colour is on.
+    // Distances from a target (its shape distances, colour and ESF) to every stored instance,
+    // combined as shape / s_shape + w_colour chi2(colour) / s_colour + w_esf chi2(esf) / s_esf
+    // when a channel is on; a channel is left out where either view lacks it.
     std::vector<std::vector<double>> Combined(std::vector<std::vector<double>> shape,
-                                              const Vector& colour, const Scales& s) const {
-        if (!UsesColour()) return shape;
+                                              const Vector& colour, const Vector& esf,
+                                              const Scales& s) const {
+        if (!UsesChannels()) return shape;
         for (std::size_t c = 0; c < shape.size(); ++c) {
             for (std::size_t i = 0; i < shape[c].size(); ++i) {
                 double d = shape[c][i] / s.shape;
-                const Vector& stored = colours[c][i];
-                if (colour.size() > 0 && stored.size() == colour.size()) {
-                    d += params.colour_weight *
-                         representation::ChiSquared({colour.data(), std::size_t(colour.size())},
-                                                    {stored.data(), std::size_t(stored.size())}) /
-                         s.colour;
+                if (UsesColour()) {
+                    if (const auto chi2 = ChannelDistance(colour, colours[c][i])) {
+                        d += params.colour_weight * *chi2 / s.colour;
+                    }
+                }
+                if (UsesEsf()) {
+                    if (const auto chi2 = ChannelDistance(esf, esfs[c][i])) {
+                        d += params.esf_weight * *chi2 / s.esf;
+                    }
                 }
                 shape[c][i] = d;
             }
@@ -203,7 +263,7 @@ struct Agent::State {
         }
         ParallelForDynamic(flat.size(), params.method.threads, [&](std::size_t f) {
             const auto [c, i] = flat[f];
-            auto all = method->Distances(method->InstanceFeatures(c, i));
+            auto all = method->Distances(method->Instance(c, i));
             shape[c][i] = std::move(all[c]);
         });
         // The scales are medians over every ordered pair of distinct instances of one category
@@ -212,25 +272,30 @@ struct Agent::State {
         // colour scale would blow the colour term up).
         std::vector<double> shape_pairs;
         std::vector<double> colour_pairs;
+        std::vector<double> esf_pairs;
         for (int c = 0; c < categories; ++c) {
             for (std::size_t i = 0; i < shape[c].size(); ++i) {
-                const Vector& a = colours[c][i];
                 for (std::size_t j = 0; j < shape[c].size(); ++j) {
                     if (j == i) continue;
                     if (std::isfinite(shape[c][i][j])) shape_pairs.push_back(shape[c][i][j]);
-                    const Vector& b = colours[c][j];
-                    if (a.size() > 0 && b.size() == a.size()) {
-                        colour_pairs.push_back(representation::ChiSquared(
-                            {a.data(), std::size_t(a.size())}, {b.data(), std::size_t(b.size())}));
+                    if (const auto chi2 = ChannelDistance(colours[c][i], colours[c][j])) {
+                        colour_pairs.push_back(*chi2);
+                    }
+                    if (UsesEsf()) {
+                        if (const auto chi2 = ChannelDistance(esfs[c][i], esfs[c][j])) {
+                            esf_pairs.push_back(*chi2);
+                        }
                     }
                 }
             }
         }
-        if (UsesColour()) {
+        if (UsesChannels()) {
             const double s_shape = Median(std::move(shape_pairs));
             const double s_colour = Median(std::move(colour_pairs));
+            const double s_esf = Median(std::move(esf_pairs));
             fresh.shape = s_shape > 0.0 ? s_shape : 1.0;
             fresh.colour = s_colour > 0.0 ? s_colour : 1.0;
+            fresh.esf = s_esf > 0.0 ? s_esf : 1.0;
         }
         // Category spreads under the combined distance.
         fresh.category_spread.assign(categories, 0.0);
@@ -241,7 +306,7 @@ struct Agent::State {
             for (int i = 0; i < n; ++i) {
                 std::vector<std::vector<double>> one(categories);
                 one[c] = shape[c][i];
-                const auto combined = Combined(std::move(one), colours[c][i], fresh);
+                const auto combined = Combined(std::move(one), colours[c][i], esfs[c][i], fresh);
                 double best = std::numeric_limits<double>::infinity();
                 for (int j = 0; j < n; ++j) {
                     if (j != i) best = std::min(best, combined[c][j]);
@@ -256,15 +321,35 @@ struct Agent::State {
     }
 
     void Add(int category, std::span<const features::ViewFeatures> views) {
-        std::vector<FeatureMatrix> spins;
-        spins.reserve(views.size());
-        for (const auto& view : views) spins.push_back(view.spin_images);
-        method->AddInstances(category, spins);
-        if (category == static_cast<int>(colours.size())) colours.emplace_back();
-        for (const auto& view : views) colours[category].push_back(view.colour);
+        method->AddInstances(category, views);
+        if (category == static_cast<int>(colours.size())) {
+            colours.emplace_back();
+            esfs.emplace_back();
+        }
+        for (const auto& view : views) {
+            colours[category].push_back(view.colour);
+            esfs[category].push_back(UsesEsf() ? view.esf : Vector());
+        }
         dirty = true;
     }
 };
+
+double NormalisedDistance(double distance, std::size_t category, std::span<const double> spreads) {
+    double spread = spreads[category];
+    if (!(spread > 0.0)) {
+        // A single-instance category: the mean spread of the other categories.
+        double sum = 0.0;
+        int count = 0;
+        for (double value : spreads) {
+            if (value > 0.0) {
+                sum += value;
+                ++count;
+            }
+        }
+        spread = count > 0 ? sum / count : 0.0;
+    }
+    return spread > 0.0 ? distance / spread : 0.0;
+}
 
 Agent::Agent(const AgentParams& params, const FeatureMatrix& pool)
     : state_(std::make_unique<State>()) {
@@ -302,7 +387,7 @@ Recognition Agent::Recognize(const features::ViewFeatures& view) const {
     if (s.names.empty()) return result;
     static const State::Scales kUnit;
     const State::Scales& scales = s.NeedsScales() ? s.CurrentScales() : kUnit;
-    const auto distances = s.Combined(s.method->Distances(view.spin_images), view.colour, scales);
+    const auto distances = s.Combined(s.method->Distances(view), view.colour, view.esf, scales);
     std::vector<double> ocd(distances.size());
     for (std::size_t c = 0; c < distances.size(); ++c) {
         ocd[c] = MeanOfLeast(distances[c], s.params.k);
@@ -314,23 +399,10 @@ Recognition Agent::Recognize(const features::ViewFeatures& view) const {
     for (std::size_t c : order) result.ranking.push_back({s.names[c], ocd[c]});
     result.category = result.ranking.front().category;
     result.distance = result.ranking.front().distance;
-    if (s.params.unknown_threshold > 0.0) {
-        double spread = scales.category_spread[order.front()];
-        if (!(spread > 0.0)) {
-            // A single-instance category: the mean spread of the other categories.
-            double sum = 0.0;
-            int count = 0;
-            for (double value : scales.category_spread) {
-                if (value > 0.0) {
-                    sum += value;
-                    ++count;
-                }
-            }
-            spread = count > 0 ? sum / count : 0.0;
-        }
-        if (spread > 0.0 && result.distance / spread > s.params.unknown_threshold) {
-            result.category = kUnknown;
-        }
+    if (s.params.unknown_threshold > 0.0 &&
+        NormalisedDistance(result.distance, order.front(), scales.category_spread) >
+            s.params.unknown_threshold) {
+        result.category = kUnknown;
     }
     return result;
 }
@@ -354,6 +426,7 @@ void Agent::Forget(const std::string& category) {
     state_->method->RemoveCategory(index);
     state_->names.erase(state_->names.begin() + index);
     state_->colours.erase(state_->colours.begin() + index);
+    state_->esfs.erase(state_->esfs.begin() + index);
     state_->dirty = true;
 }
 
@@ -377,6 +450,11 @@ std::vector<std::string> Agent::Categories() const {
     return state_->names;
 }
 
+std::vector<double> Agent::CategorySpreads() const {
+    std::shared_lock guard(state_->lock);
+    return state_->CurrentScales().category_spread;
+}
+
 int Agent::InstanceCount(const std::string& category) const {
     std::shared_lock guard(state_->lock);
     const int index = state_->Index(category);
@@ -397,7 +475,8 @@ const representation::Method& Agent::method() const { return *state_->method; }
 
 void Agent::Save(ByteWriter& out) const {
     std::shared_lock guard(state_->lock);
-    out.Header("OEAG", kAgentVersion);
+    const bool esf = state_->UsesEsf();
+    out.Header("OEAG", esf ? 2 : 1);
     const auto fields = state_->params.Fields();
     out.Put<std::uint64_t>(fields.size());
     for (const auto& [name, value] : fields) {
@@ -409,6 +488,9 @@ void Agent::Save(ByteWriter& out) const {
         out.PutString(state_->names[c]);
         out.Put<std::uint64_t>(state_->colours[c].size());
         for (const auto& colour : state_->colours[c]) out.PutVector(colour);
+        if (esf) {
+            for (const auto& histogram : state_->esfs[c]) out.PutVector(histogram);
+        }
     }
     state_->method->Save(out);
 }
@@ -416,7 +498,7 @@ void Agent::Save(ByteWriter& out) const {
 // Reads what Save wrote up to the method's state, checking it holds counts[c] instances of
 // category c.
 std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const int> counts) {
-    in.ExpectHeader("OEAG", kAgentVersion);
+    const std::uint32_t version = in.ExpectHeader("OEAG", kAgentVersion);
     AgentParams params = AgentParams::RecordBase();
     const auto field_count = in.Get<std::uint64_t>();
     if (field_count > 1000) in.Fail("implausible parameter count");
@@ -436,6 +518,7 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
     }
     auto state = std::make_unique<State>();
     state->params = params;
+    if ((version >= 2) != state->UsesEsf()) in.Fail("a state of another ESF channel setting");
     const auto categories = in.Get<std::uint64_t>();
     if (categories != counts.size()) {
         in.Fail("saved " + std::to_string(categories) + " categories, given views for " +
@@ -448,15 +531,21 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
             in.Fail("category " + state->names.back() + ": saved " + std::to_string(count) +
                     " instances, given " + std::to_string(counts[c]));
         }
-        state->colours.emplace_back();
-        for (std::uint64_t i = 0; i < count; ++i) {
-            state->colours.back().push_back(in.GetVector());
-            // A histogram: a huge bin would make chi2 inf / inf = NaN.
-            const Vector& colour = state->colours.back().back();
-            if (!representation::BinsInUnitRange({colour.data(), std::size_t(colour.size())})) {
-                in.Fail("a colour histogram has a bin outside [0, 1]");
+        // Histograms: a huge bin would make chi2 inf / inf = NaN.
+        auto histograms = [&](const char* channel) {
+            std::vector<Vector> channel_of(count);
+            for (auto& histogram : channel_of) {
+                histogram = in.GetVector();
+                if (!representation::BinsInUnitRange(
+                        {histogram.data(), std::size_t(histogram.size())})) {
+                    in.Fail(std::string("a ") + channel + " histogram has a bin outside [0, 1]");
+                }
             }
-        }
+            return channel_of;
+        };
+        state->colours.push_back(histograms("colour"));
+        // Version 1 (before the ESF channel): no ESF histograms.
+        state->esfs.push_back(version >= 2 ? histograms("ESF") : std::vector<Vector>(count));
     }
     state->method = representation::CreateEmptyMethod(params.method);
     return state;
@@ -466,23 +555,20 @@ Agent Agent::Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures
     std::vector<int> counts;
     for (const auto& category : views) counts.push_back(static_cast<int>(category.size()));
     auto state = ReadState(in, counts);
-    std::vector<std::vector<FeatureMatrix>> spins(views.size());
-    for (std::size_t c = 0; c < views.size(); ++c) {
-        for (auto& view : views[c]) spins[c].push_back(std::move(view.spin_images));
-    }
-    state->method->Load(in, std::move(spins));
+    state->method->Load(in, std::move(views));
     return Agent(std::move(state));
 }
 
 void Agent::SaveCaches(ByteWriter& out) const {
     std::shared_lock guard(state_->lock);
-    out.Header("OEAC", kCachesVersion);
+    out.Header("OEAC", state_->UsesEsf() ? 2 : 1);
     const bool with_scales = state_->NeedsScales();
     out.Put<std::uint8_t>(with_scales ? 1 : 0);
     if (with_scales) {
         const State::Scales& scales = state_->CurrentScales();
         out.Put<double>(scales.shape);
         out.Put<double>(scales.colour);
+        if (state_->UsesEsf()) out.Put<double>(scales.esf);
         out.PutArray<double>(scales.category_spread);
     }
     state_->method->SaveCaches(out);
@@ -491,17 +577,22 @@ void Agent::SaveCaches(ByteWriter& out) const {
 std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in, ByteReader& caches,
                                                 std::span<const int> counts) {
     auto state = ReadState(state_in, counts);
-    caches.ExpectHeader("OEAC", kCachesVersion);
+    const std::uint32_t version = caches.ExpectHeader("OEAC", kCachesVersion);
+    if (version != (state->UsesEsf() ? 2u : 1u)) {
+        caches.Fail("caches of another ESF channel setting");
+    }
     if (caches.Get<std::uint8_t>() != 0) {
         state->scales.shape = caches.Get<double>();
         state->scales.colour = caches.Get<double>();
+        if (version >= 2) state->scales.esf = caches.Get<double>();
         state->scales.category_spread = caches.GetArray<double>();
         if (state->scales.category_spread.size() != counts.size()) {
             caches.Fail("distance scales of other categories");
         }
         // What CurrentScales makes: positive scales, finite non-negative spreads.
         bool plausible = state->scales.shape > 0.0 && std::isfinite(state->scales.shape) &&
-                         state->scales.colour > 0.0 && std::isfinite(state->scales.colour);
+                         state->scales.colour > 0.0 && std::isfinite(state->scales.colour) &&
+                         state->scales.esf > 0.0 && std::isfinite(state->scales.esf);
         for (const double spread : state->scales.category_spread) {
             plausible = plausible && spread >= 0.0 && std::isfinite(spread);
         }
@@ -514,17 +605,14 @@ std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in, ByteReader
     return Agent(std::move(state));
 }
 
-void Agent::AttachFeatures(std::vector<std::vector<FeatureMatrix>> spin_images) {
+void Agent::AttachFeatures(std::vector<std::vector<features::ViewFeatures>> views) {
     std::unique_lock guard(state_->lock);
-    if (state_->method->HasSpinImages()) {
-        throw std::logic_error("agent: spin images attached twice");
-    }
-    state_->method->AttachFeatures(std::move(spin_images));
+    state_->method->AttachFeatures(std::move(views));
 }
 
 bool Agent::HasFeatures() const {
     std::shared_lock guard(state_->lock);
-    return state_->method->HasSpinImages();
+    return state_->method->HasFeatures();
 }
 
 }  // namespace oe3d::learning

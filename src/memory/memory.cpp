@@ -7,36 +7,42 @@
 
 #include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
+#include "oe3d/features/esf.h"
 #include "store.h"
 
 namespace oe3d::memory {
 namespace {
 
 constexpr const char* kInstanceTag = "OEIV";
-constexpr std::uint32_t kInstanceVersion = 1;
+// Version 1: keypoints, spin images, colour. Version 2 adds the ESF histogram; a view without
+// one is written as version 1, so its bytes are what they always were.
+constexpr std::uint32_t kInstanceVersion = 2;
 
 std::vector<std::uint8_t> EncodeView(const features::ViewFeatures& view) {
     ByteWriter out;
-    out.Header(kInstanceTag, kInstanceVersion);
+    out.Header(kInstanceTag, view.esf.size() > 0 ? 2 : 1);
     out.PutMatrix(view.keypoints);
     out.PutMatrix(view.spin_images);
     out.PutVector(view.colour);
+    if (view.esf.size() > 0) out.PutVector(view.esf);
     return out.Release();
 }
 
 features::ViewFeatures DecodeView(std::span<const std::uint8_t> bytes, const std::string& what,
                                   int bins) {
     ByteReader in(bytes, what);
-    in.ExpectHeader(kInstanceTag, kInstanceVersion);
+    const std::uint32_t version = in.ExpectHeader(kInstanceTag, kInstanceVersion);
     features::ViewFeatures view;
     view.keypoints = in.GetMatrix();
     view.spin_images = in.GetMatrix();
     view.colour = in.GetVector();
+    if (version >= 2) view.esf = in.GetVector();  // version 1: no ESF (empty)
     in.ExpectEnd();
     if (view.spin_images.cols() != bins || view.spin_images.rows() == 0 ||
         (view.keypoints.rows() != 0 && view.keypoints.rows() != view.spin_images.rows())) {
         in.Fail("spin images of the wrong shape");
     }
+    if (version >= 2 && view.esf.size() == 0) in.Fail("a version 2 view without its ESF");
     return view;
 }
 
@@ -51,15 +57,6 @@ void ValidateCategoryName(const std::string& name) {
             throw InvalidArgument("category name: must not contain control characters");
         }
     }
-}
-
-std::vector<std::vector<FeatureMatrix>> SpinImages(
-    std::vector<std::vector<features::ViewFeatures>> views) {
-    std::vector<std::vector<FeatureMatrix>> spin_images(views.size());
-    for (std::size_t c = 0; c < views.size(); ++c) {
-        for (auto& view : views[c]) spin_images[c].push_back(std::move(view.spin_images));
-    }
-    return spin_images;
 }
 
 // The number of keypoints of an encoded view, from the first bytes of its blob (EncodeView's
@@ -101,7 +98,7 @@ struct Memory::State {
         const std::int64_t generation = store.Generation();
         if (agent && generation == loaded_generation) {
             if (need_features && !agent->HasFeatures()) {
-                agent->AttachFeatures(SpinImages(ReadViews(store.Categories())));
+                agent->AttachFeatures(ReadViews(store.Categories()));
             }
             return false;
         }
@@ -119,7 +116,7 @@ struct Memory::State {
             if (loaded) {
                 in.ExpectEnd();
                 caches.ExpectEnd();
-                if (need_features) loaded->AttachFeatures(SpinImages(ReadViews(categories)));
+                if (need_features) loaded->AttachFeatures(ReadViews(categories));
             }
         }
         if (!loaded) {  // race, or a version 1 file: the agent recomputes from the spin images
@@ -242,7 +239,7 @@ struct Memory::State {
         }
         for (std::size_t i = 0; i < views.size(); ++i) {
             const int ordinal = old_count + static_cast<int>(i);
-            const auto& stored = agent->method().InstanceFeatures(position, ordinal);
+            const auto& stored = agent->method().Instance(position, ordinal).spin_images;
             if (stored.rows() != views[i].spin_images.rows() ||
                 stored.cols() != views[i].spin_images.cols() ||
                 !(stored.array() == views[i].spin_images.array()).all()) {
@@ -263,6 +260,7 @@ struct Memory::State {
                                   std::to_string(views.size()) + " views");
         }
         const int bins = params.features.Bins();
+        const bool needs_esf = representation::ReadsEsf(params.method.method);
         for (std::size_t i = 0; i < views.size(); ++i) {
             const auto& view = views[i];
             const std::string label = sources.empty() ? "view " + std::to_string(i) : sources[i];
@@ -276,6 +274,11 @@ struct Memory::State {
             }
             if (!view.spin_images.allFinite()) {
                 throw InvalidInput(label + ": spin images hold NaN or infinite values");
+            }
+            if (needs_esf && view.esf.size() != features::kEsfBins) {
+                throw InvalidInput(label + ": no ESF histogram, which method " +
+                                   params.method.method +
+                                   " reads (extract with AgentParams::Extraction())");
             }
         }
     }

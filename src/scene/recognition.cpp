@@ -53,43 +53,21 @@ UnknownRule::UnknownRule(const learning::Agent& agent, double threshold) : thres
                               std::to_string(threshold));
     }
     if (threshold == 0.0) return;
-    if (agent.params().colour_weight > 0.0) {
-        throw InvalidArgument(
-            "--unknown-threshold needs a shape-only memory (colour_weight 0); create the memory "
-            "with unknown_threshold set instead");
+    // The agent's own spreads: its distances, colour channel included, on their own scale.
+    names_ = agent.Categories();
+    all_spreads_ = agent.CategorySpreads();
+    for (std::size_t c = 0; c < names_.size(); ++c) {
+        if (agent.InstanceCount(names_[c]) >= 2) spreads_[names_[c]] = all_spreads_[c];
     }
-    const auto& method = agent.method();
-    const auto names = agent.Categories();
-    double sum = 0.0;
-    int count = 0;
-    for (int c = 0; c < method.NumCategories(); ++c) {
-        const int n = method.NumInstances(c);
-        if (n < 2) continue;
-        double total = 0.0;
-        for (int i = 0; i < n; ++i) {
-            const auto distances = method.Distances(method.InstanceFeatures(c, i));
-            double best = std::numeric_limits<double>::infinity();
-            for (int j = 0; j < n; ++j) {
-                if (j != i) best = std::min(best, distances[c][j]);
-            }
-            total += best;
-        }
-        const double spread = total / n;
-        spreads_[names[static_cast<std::size_t>(c)]] = spread;
-        if (spread > 0.0) {
-            sum += spread;
-            ++count;
-        }
-    }
-    mean_spread_ = count > 0 ? sum / count : 0.0;
 }
 
 double UnknownRule::Normalised(const learning::Recognition& recognition) const {
     if (recognition.ranking.empty()) return 0.0;
-    const auto& nearest = recognition.ranking.front();
-    const auto it = spreads_.find(nearest.category);
-    const double spread = it != spreads_.end() && it->second > 0.0 ? it->second : mean_spread_;
-    return spread > 0.0 ? nearest.distance / spread : 0.0;
+    const auto it = std::find(names_.begin(), names_.end(), recognition.ranking.front().category);
+    if (it == names_.end()) return 0.0;
+    return learning::NormalisedDistance(recognition.ranking.front().distance,
+                                        static_cast<std::size_t>(it - names_.begin()),
+                                        all_spreads_);
 }
 
 learning::Recognition UnknownRule::Apply(learning::Recognition recognition) const {

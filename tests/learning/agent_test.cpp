@@ -31,8 +31,7 @@ AgentParams SmallParams(const std::string& method) {
 }
 
 features::ViewFeatures ToView(FeatureMatrix spins, Vector colour = {}) {
-    features::ViewFeatures view;
-    view.spin_images = std::move(spins);
+    features::ViewFeatures view = oe3d::testing::AsView(std::move(spins));  // with an ESF
     view.colour = std::move(colour);
     return view;
 }
@@ -83,7 +82,7 @@ TEST_F(AgentTest, RecognisesAndRanksEveryCategory) {
                 EXPECT_LE(result.ranking[r - 1].distance, result.ranking[r].distance);
             }
             // The OCD is the least distance to the category's instances.
-            const auto d = agent.method().Distances(view.spin_images);
+            const auto d = agent.method().Distances(view);
             const auto names_now = agent.Categories();
             for (const auto& score : result.ranking) {
                 const auto index = std::find(names_now.begin(), names_now.end(), score.category) -
@@ -100,7 +99,7 @@ TEST_F(AgentTest, KNearestIsTheMeanOfTheKLeast) {
     Agent agent = Taught(params);
     const auto view = ToView(data_.View(1, kRows));
     const auto result = agent.Recognize(view);
-    auto d = agent.method().Distances(view.spin_images);
+    auto d = agent.method().Distances(view);
     const auto names = agent.Categories();
     for (const auto& score : result.ranking) {
         const auto c = std::find(names.begin(), names.end(), score.category) - names.begin();
@@ -158,7 +157,7 @@ TEST_F(AgentTest, ColourScalesMatchADirectComputation) {
     std::vector<double> shape_pairs, colour_pairs;
     for (int c = 0; c < 2; ++c) {
         for (int i = 0; i < 4; ++i) {
-            const auto d = method.Distances(method.InstanceFeatures(c, i));
+            const auto d = method.Distances(method.Instance(c, i));
             for (int j = 0; j < 4; ++j) {
                 if (j == i) continue;
                 shape_pairs.push_back(d[c][j]);
@@ -182,7 +181,7 @@ TEST_F(AgentTest, ColourScalesMatchADirectComputation) {
     ASSERT_GT(s_colour, 0.0);
     const auto target = ToView(data_.View(0, kRows), colour());
     const auto result = agent.Recognize(target);
-    const auto d = method.Distances(target.spin_images);
+    const auto d = method.Distances(target);
     for (const auto& score : result.ranking) {
         const int c = score.category == "a" ? 0 : 1;
         double best = std::numeric_limits<double>::infinity();
@@ -224,7 +223,7 @@ TEST_F(AgentTest, SaveLoadRoundTripIsExact) {
         std::vector<std::vector<features::ViewFeatures>> views(3);
         for (int c = 0; c < 3; ++c) {
             for (int i = 0; i < agent.method().NumInstances(c); ++i) {
-                views[c].push_back(ToView(agent.method().InstanceFeatures(c, i)));
+                views[c].push_back(ToView(agent.method().Instance(c, i).spin_images));
             }
         }
         ByteReader in(out.bytes(), "test agent");
@@ -309,22 +308,27 @@ TEST_F(AgentTest, LoadWithoutFeaturesRecognizesExactlyAndNeedsSpinImagesToChange
 
         // Without the spin images nothing can change, and they cannot be handed out.
         const auto more = coloured(views.Views(0, 2, kRows), 0);
-        EXPECT_THROW(light->Teach("mug", more), std::logic_error);
-        EXPECT_THROW(light->UpdateTopics(), std::logic_error);
-        EXPECT_THROW(light->Forget("mug"), std::logic_error);
-        EXPECT_THROW(light->Rename("mug", "cup"), std::logic_error);
-        EXPECT_THROW((void)light->method().InstanceFeatures(0, 0), std::logic_error);
+        // A typed error, before anything changes.
+        using representation::FeaturesNotAttached;
+        EXPECT_THROW(light->Teach("mug", more), FeaturesNotAttached);
+        EXPECT_THROW(light->UpdateTopics(), FeaturesNotAttached);
+        EXPECT_THROW(light->Forget("mug"), FeaturesNotAttached);
+        EXPECT_THROW(light->Rename("mug", "cup"), FeaturesNotAttached);
+        EXPECT_THROW((void)light->method().Instance(0, 0), FeaturesNotAttached);
+        EXPECT_EQ(light->Categories(), agent.Categories());
+        EXPECT_EQ(light->TotalInstances(), 9);
 
-        std::vector<std::vector<FeatureMatrix>> spins(3);
+        std::vector<std::vector<features::ViewFeatures>> stored(3);
         for (int c = 0; c < 3; ++c) {
-            for (int i = 0; i < 3; ++i) spins[c].push_back(agent.method().InstanceFeatures(c, i));
+            for (int i = 0; i < 3; ++i) stored[c].push_back(agent.method().Instance(c, i));
         }
-        auto wrong = spins;
+        auto wrong = stored;
         wrong.pop_back();
         EXPECT_THROW(light->AttachFeatures(wrong), InvalidArgument);
-        light->AttachFeatures(spins);
+        EXPECT_FALSE(light->HasFeatures());
+        light->AttachFeatures(stored);
         EXPECT_TRUE(light->HasFeatures());
-        EXPECT_THROW(light->AttachFeatures(spins), std::logic_error);
+        EXPECT_THROW(light->AttachFeatures(stored), FeaturesNotAttached);
         // Given them, it continues exactly as the agent it was saved from.
         agent.Teach("mug", more);
         light->Teach("mug", more);
@@ -392,6 +396,209 @@ TEST(AgentParamsTest, FieldsRoundTripAndBadValuesThrow) {
     invalid("voxel_size", "0");
     invalid("image_width", "0");
     invalid("topics", "0");
+}
+
+// The ESF channel: d = shape / s_shape + w_colour chi2(colour) / s_colour + w_esf chi2(esf) /
+// s_esf, each scale the median over ordered within-category pairs of its channel's distances.
+TEST_F(AgentTest, EsfAndColourChannelsMatchADirectComputation) {
+    auto params = SmallParams("bow");
+    params.colour_weight = 0.3;
+    params.esf_weight = 0.7;
+    Agent agent(params, pool_);
+    Rng rng(9);
+    auto histogram = [&rng](int bins) {
+        Vector h(bins);
+        for (auto& v : h) v = static_cast<float>(rng.Uniform());
+        return Vector(h / h.sum());
+    };
+    std::vector<std::vector<features::ViewFeatures>> stored(2);
+    for (int c = 0; c < 2; ++c) {
+        for (int i = 0; i < 4; ++i) {
+            stored[c].push_back(ToView(data_.View(c, kRows), histogram(12)));
+            // One view without ESF: it contributes no ESF term.
+            stored[c].back().esf = i == 2 ? Vector() : histogram(640);
+        }
+        agent.Teach(c == 0 ? "a" : "b", stored[c]);
+    }
+    const auto& method = agent.method();
+    auto chi2 = [](const Vector& a, const Vector& b) {
+        return representation::ChiSquared({a.data(), std::size_t(a.size())},
+                                          {b.data(), std::size_t(b.size())});
+    };
+    std::vector<double> shape_pairs, colour_pairs, esf_pairs;
+    for (int c = 0; c < 2; ++c) {
+        for (int i = 0; i < 4; ++i) {
+            const auto d = method.Distances(method.Instance(c, i));
+            for (int j = 0; j < 4; ++j) {
+                if (j == i) continue;
+                shape_pairs.push_back(d[c][j]);
+                colour_pairs.push_back(chi2(stored[c][i].colour, stored[c][j].colour));
+                if (i != 2 && j != 2) esf_pairs.push_back(chi2(stored[c][i].esf, stored[c][j].esf));
+            }
+        }
+    }
+    auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        const std::size_t n = v.size();
+        return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    };
+    const double s_shape = median(shape_pairs);
+    const double s_colour = median(colour_pairs);
+    const double s_esf = median(esf_pairs);
+    ASSERT_GT(s_esf, 0.0);
+    auto target = ToView(data_.View(0, kRows), histogram(12));
+    target.esf = histogram(640);
+    const auto result = agent.Recognize(target);
+    const auto d = method.Distances(target);
+    for (const auto& score : result.ranking) {
+        const int c = score.category == "a" ? 0 : 1;
+        double best = std::numeric_limits<double>::infinity();
+        for (int i = 0; i < 4; ++i) {
+            double value =
+                d[c][i] / s_shape + 0.3 * chi2(target.colour, stored[c][i].colour) / s_colour;
+            if (i != 2) value += 0.7 * chi2(target.esf, stored[c][i].esf) / s_esf;
+            best = std::min(best, value);
+        }
+        EXPECT_NEAR(score.distance, best, 1e-12);
+    }
+}
+
+// esf_weight 0 is the agent without the channel, bit for bit, colour channel included, whether
+// or not the views carry ESF histograms; the memory records esf_weight like every field.
+TEST_F(AgentTest, EsfWeightZeroIsBitIdenticalToNoEsf) {
+    for (const auto& method : representation::MethodNames()) {
+        if (method == "esf") continue;  // reads the ESF itself
+        auto params = SmallParams(method);
+        params.colour_weight = 0.2;
+        params.unknown_threshold = 5.0;
+        Agent with(params, pool_);
+        Agent without(params, pool_);
+        SyntheticCategories views(3, 4, 29);
+        for (int c = 0; c < 3; ++c) {
+            auto taught = ToViews(views.Views(c, 3, kRows));
+            for (std::size_t i = 0; i < taught.size(); ++i) {
+                Vector colour = Vector::Constant(6, 1.0f + static_cast<float>(c + i));
+                colour[static_cast<Eigen::Index>(i)] += 3.0f;
+                taught[i].colour = colour / colour.sum();
+            }
+            with.Teach(std::to_string(c), taught);
+            for (auto& view : taught) view.esf = Vector();
+            without.Teach(std::to_string(c), taught);
+        }
+        for (int c = 0; c < 3; ++c) {
+            auto target = ToView(data_.View(c, kRows), Vector::Constant(6, 1.0f / 6.0f));
+            const auto x = with.Recognize(target);
+            target.esf = Vector();
+            const auto y = without.Recognize(target);
+            ASSERT_EQ(x.ranking.size(), y.ranking.size());
+            EXPECT_EQ(x.category, y.category) << method;
+            for (std::size_t r = 0; r < x.ranking.size(); ++r) {
+                EXPECT_EQ(x.ranking[r].distance, y.ranking[r].distance) << method;
+            }
+        }
+        ByteWriter a;
+        with.SaveCaches(a);
+        ByteWriter b;
+        without.SaveCaches(b);
+        EXPECT_EQ(a.bytes(), b.bytes()) << method;
+    }
+    AgentParams params;
+    params.Set("esf_weight", "0.25");
+    EXPECT_EQ(params.esf_weight, 0.25);
+    EXPECT_TRUE(params.ReadsEsf());
+    EXPECT_TRUE(params.Extraction().esf);
+    EXPECT_FALSE(AgentParams().Extraction().esf);
+    params.esf_weight = 0.0;
+    params.method.method = "esf";
+    EXPECT_TRUE(params.Extraction().esf);
+    params.esf_weight = -1.0;
+    EXPECT_THROW(params.Validate(), InvalidArgument);
+    // A record written before esf_weight existed reads as 0: the channel off.
+    EXPECT_EQ(AgentParams::RecordBase().esf_weight, 0.0);
+}
+
+// The ESF channel survives Save/Load and LoadWithoutFeatures exactly.
+TEST_F(AgentTest, EsfChannelRoundTripsExactly) {
+    auto params = SmallParams("hybrid");
+    params.esf_weight = 0.4;
+    params.colour_weight = 0.1;
+    Agent agent = Taught(params);
+    ByteWriter state;
+    agent.Save(state);
+    ByteWriter caches;
+    agent.SaveCaches(caches);
+    std::vector<std::vector<features::ViewFeatures>> views(3);
+    std::vector<int> counts;
+    for (int c = 0; c < 3; ++c) {
+        for (int i = 0; i < agent.method().NumInstances(c); ++i) {
+            views[c].push_back(agent.method().Instance(c, i));
+        }
+        counts.push_back(agent.method().NumInstances(c));
+    }
+    ByteReader in(state.bytes(), "state");
+    Agent loaded = Agent::Load(in, views);
+    ByteReader state_in(state.bytes(), "state");
+    ByteReader caches_in(caches.bytes(), "caches");
+    auto light = Agent::LoadWithoutFeatures(state_in, caches_in, counts);
+    ASSERT_TRUE(light.has_value());
+    for (int c = 0; c < 3; ++c) {
+        const auto target = ToView(data_.View(c, kRows));
+        const auto x = agent.Recognize(target);
+        const auto y = loaded.Recognize(target);
+        const auto z = light->Recognize(target);
+        for (std::size_t r = 0; r < x.ranking.size(); ++r) {
+            EXPECT_EQ(x.ranking[r].distance, y.ranking[r].distance);
+            EXPECT_EQ(x.ranking[r].distance, z.ranking[r].distance);
+        }
+    }
+}
+
+// Every method rejects every parameter it ignores, naming the methods that read it, and
+// accepts every parameter it reads.
+TEST(AgentParamsTest, EveryMethodRejectsEveryParameterItIgnores) {
+    int rejected = 0;
+    for (const auto& method : representation::MethodNames()) {
+        AgentParams params;
+        params.method.method = method;
+        for (const auto& [field, value] : params.Fields()) {
+            const std::vector<std::string> given = {field};
+            if (AgentParams::UsesParameter(method, field)) {
+                EXPECT_NO_THROW(params.RejectIgnored(given)) << method << " " << field;
+                continue;
+            }
+            ++rejected;
+            try {
+                params.RejectIgnored(given);
+                ADD_FAILURE() << method << " accepted " << field;
+            } catch (const InvalidArgument& error) {
+                const std::string message = error.what();
+                EXPECT_NE(message.find(field), std::string::npos) << message;
+                EXPECT_NE(message.find("not used by method " + method), std::string::npos)
+                    << message;
+                for (const auto& user : representation::MethodsUsing(field)) {
+                    EXPECT_NE(message.find(user), std::string::npos) << message;
+                }
+            }
+        }
+        // The feature and agent fields are read by every method.
+        for (const char* field : {"voxel_size", "image_width", "k", "colour_weight"}) {
+            EXPECT_TRUE(AgentParams::UsesParameter(method, field)) << method << " " << field;
+        }
+    }
+    EXPECT_GT(rejected, 30);
+    AgentParams bow;
+    bow.method.method = "bow";
+    const std::vector<std::string> neighbours = {"k", "specific_neighbours"};
+    try {
+        bow.RejectIgnored(neighbours);
+        ADD_FAILURE() << "bow accepted specific_neighbours";
+    } catch (const InvalidArgument& error) {
+        EXPECT_STREQ(error.what(),
+                     "agent parameter specific_neighbours: not used by method bow (used by "
+                     "local-lda, hybrid)");
+    }
+    EXPECT_THROW(AgentParams::UsesParameter("svm", "k"), InvalidArgument);
+    EXPECT_THROW(AgentParams::UsesParameter("bow", "no_such_field"), InvalidArgument);
 }
 
 }  // namespace

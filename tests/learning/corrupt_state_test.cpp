@@ -52,7 +52,7 @@ std::vector<std::vector<features::ViewFeatures>> NoSpinImages(const Agent& agent
         const int c = static_cast<int>(views.size());
         views.emplace_back(agent.InstanceCount(name));
         for (int i = 0; i < agent.InstanceCount(name); ++i) {
-            views.back()[i].spin_images = agent.method().InstanceFeatures(c, i);
+            views.back()[i].spin_images = agent.method().Instance(c, i).spin_images;
         }
     }
     return views;

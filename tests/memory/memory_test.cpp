@@ -466,5 +466,37 @@ TEST(Memory, TwoWritersAndAReader) {
     EXPECT_EQ(memory.Info().generation, 3 + 2 * kTeaches);
 }
 
+// A view's ESF is stored with it (view encoding version 2); a view without one is written in
+// the version 1 layout and reads back with an empty ESF; a memory whose method reads ESF
+// refuses a view without it, naming the view, and stores nothing.
+TEST(ViewEncoding, StoresTheEsfAndKeepsViewsWithoutOneInTheOldLayout) {
+    oe3d::testing::TempDir dir;
+    {
+        Memory memory = MakeTaught(dir / "esf.oe3d", "esf");
+        const auto stored = memory.agent().method().Instance(0, 1);
+        EXPECT_EQ(stored.esf, SyntheticView(0, 1).esf);  // read back from the file
+        auto bare = SyntheticView(0, 7);
+        bare.esf = Vector();
+        const std::string sources[] = {"bare.pcd"};
+        try {
+            memory.Teach("cup", std::span(&bare, 1), sources);
+            ADD_FAILURE() << "a view without ESF was taught to the esf method";
+        } catch (const InvalidInput& error) {
+            EXPECT_NE(std::string(error.what()).find("bare.pcd: no ESF histogram"),
+                      std::string::npos)
+                << error.what();
+        }
+        EXPECT_EQ(memory.Instances("cup").size(), 3u);
+    }
+    Memory memory = Memory::Create(dir / "bow.oe3d", SmallParams("bow"), SyntheticPool(3, 3), "p");
+    auto view = SyntheticView(1, 2);
+    view.esf = Vector();
+    memory.Teach("bowl", std::span(&view, 1));
+    Memory reopened = Memory::Open(dir / "bow.oe3d", Mode::kRead);
+    const auto& back = reopened.agent().method().Instance(0, 0);
+    EXPECT_EQ(back.esf.size(), 0);
+    EXPECT_TRUE((back.spin_images.array() == view.spin_images.array()).all());
+}
+
 }  // namespace
 }  // namespace oe3d::memory

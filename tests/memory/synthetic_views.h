@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "../representation/synthetic_data.h"
 #include "oe3d/core/random.h"
 #include "oe3d/features/features.h"
 #include "oe3d/learning/agent.h"
@@ -52,6 +53,7 @@ inline features::ViewFeatures SyntheticView(int category, int view, int keypoint
         result.spin_images.row(k) /= static_cast<float>(sum);
         for (int d = 0; d < 3; ++d) result.keypoints(k, d) = static_cast<float>(rng.Uniform());
     }
+    result.esf = oe3d::testing::SyntheticEsf(result.spin_images);  // for the esf method
     return result;
 }
 

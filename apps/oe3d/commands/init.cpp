@@ -45,14 +45,7 @@ int RunInit(const InitOptions& options) {
         std::vector<std::string> paths;
         for (const auto& view : dataset.views) paths.push_back(view.path.string());
         const auto views = LoadViews(paths, params.features, params.method.threads);
-        Eigen::Index rows = 0;
-        for (const auto& view : views) rows += view.spin_images.rows();
-        pool.resize(rows, params.features.Bins());
-        Eigen::Index at = 0;
-        for (const auto& view : views) {
-            pool.middleRows(at, view.spin_images.rows()) = view.spin_images;
-            at += view.spin_images.rows();
-        }
+        pool = representation::StackPool(views);
         pool_views = views.size();
     }
     memory::Memory memory = memory::Memory::Create(

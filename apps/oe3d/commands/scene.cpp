@@ -274,24 +274,6 @@ int RunRecognize(Options& options) {
     return 0;
 }
 
-// Stacks the spin images of `views` into one pool matrix. Dim: (spin images, bins).
-FeatureMatrix StackSpinImages(const std::vector<features::ViewFeatures>& views) {
-    Eigen::Index rows = 0;
-    Eigen::Index cols = 0;
-    for (const auto& view : views) {
-        rows += view.spin_images.rows();
-        if (view.spin_images.rows() > 0) cols = view.spin_images.cols();
-    }
-    FeatureMatrix pool(rows, cols);
-    Eigen::Index row = 0;
-    for (const auto& view : views) {
-        if (view.spin_images.rows() == 0) continue;
-        pool.middleRows(row, view.spin_images.rows()) = view.spin_images;
-        row += view.spin_images.rows();
-    }
-    return pool;
-}
-
 // The parameters of a new memory for `teach --create`: the agent's defaults, --method and
 // --set NAME=VALUE.
 learning::AgentParams CreateParams(const Options& options) {
@@ -312,7 +294,7 @@ learning::AgentParams CreateParams(const Options& options) {
 // every object of the teaching scene (the system starts knowing nothing).
 FeatureMatrix CreatePool(const Options& options, const learning::AgentParams& params,
                          const std::vector<features::ViewFeatures>& scene_views) {
-    if (options.pool.empty()) return StackSpinImages(scene_views);
+    if (options.pool.empty()) return representation::StackPool(scene_views);
     const io::Dataset dataset = fs::is_directory(options.pool) ? io::LoadDataset(options.pool)
                                                                : io::LoadViewList(options.pool);
     std::vector<features::ViewFeatures> views(dataset.views.size());
@@ -325,7 +307,7 @@ FeatureMatrix CreatePool(const Options& options, const learning::AgentParams& pa
             throw InvalidInput(dataset.views[v].path.string() + ": " + error.what());
         }
     });
-    return StackSpinImages(views);
+    return representation::StackPool(views);
 }
 
 int RunTeach(Options& options) {

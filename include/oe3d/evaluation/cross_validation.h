@@ -57,8 +57,4 @@ CrossValResult CrossValidate(const LabelledSet& set,
                              std::span<const features::ViewFeatures> features,
                              const learning::AgentParams& params, const CrossValParams& cv);
 
-// The spin images of `views`, stacked. Dim: (sum of keypoints, bins).
-FeatureMatrix StackSpinImages(std::span<const features::ViewFeatures> features,
-                              std::span<const std::size_t> views);
-
 }  // namespace oe3d::evaluation

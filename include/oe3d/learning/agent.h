@@ -29,17 +29,34 @@ struct AgentParams {
     features::FeatureParams features;
     representation::MethodParams method;
     int k = 1;  // k of k-NN for the OCD (1 = the paper's nearest instance)
-    // 0 = shape only (the paper); else shape / s_shape + w * chi2(colour) / s_colour, each scale
-    // the median of its distances over pairs of stored instances of one category.
+    // Channels beside the method's distance (issue 12). 0 = the method's distance alone (the
+    // paper); else d = shape / s_shape + colour_weight chi2(colour) / s_colour + esf_weight
+    // chi2(esf) / s_esf, each scale the median of its channel's distances over every ordered
+    // pair of distinct stored instances of one category; a channel a view lacks adds nothing.
     double colour_weight = 0.0;
     double unknown_threshold = 0.0;  // 0 = off; else answer unknown above this normalised OCD
+    double esf_weight = 0.0;         // the ESF channel (ViewFeatures::esf)
 
     void Validate() const;
+    // True when the method (esf) or the ESF channel reads ViewFeatures::esf.
+    bool ReadsEsf() const;
+    // The feature parameters to extract this agent's views with: `features`, with esf on
+    // when ReadsEsf(). Every caller that extracts features for an agent uses this.
+    features::FeatureParams Extraction() const;
     // Every field of features, method and the agent, as (name, text value).
     std::vector<std::pair<std::string, std::string>> Fields() const;
     void Set(std::string_view name, std::string_view value);
     // What a saved record of Fields() is read onto (representation::MethodParams::RecordBase).
     static AgentParams RecordBase();
+
+    // True when `method` reads field `field` (a name of Fields()): the method's own fields as
+    // representation::UsesParameter says, the feature and agent fields for every method.
+    // InvalidArgument for an unknown method or field.
+    static bool UsesParameter(std::string_view method, std::string_view field);
+    // Throws InvalidArgument when a field in `given` (names of Fields(), the ones the user set
+    // explicitly) is one method.method ignores, naming the methods that read it, e.g. "agent
+    // parameter specific_neighbours: not used by method bow (used by local-lda, hybrid)".
+    void RejectIgnored(std::span<const std::string> given) const;
 };
 
 struct CategoryScore {
@@ -53,9 +70,15 @@ struct Recognition {
     std::vector<CategoryScore> ranking;  // every known category, nearest first
 };
 
+// The unknown rule's normalised distance: `distance` over spreads[category], or, when that is
+// not positive, over the mean of the positive spreads; 0 when no spread is positive. Recognize
+// answers unknown when this exceeds unknown_threshold (scene::UnknownRule applies it after).
+double NormalisedDistance(double distance, std::size_t category, std::span<const double> spreads);
+
 class Agent {
   public:
-    // `pool` is the spin images of the pool views (may be empty for race).
+    // `pool` is the spin images of the pool views (representation::StackPool; may be empty
+    // for the methods that do not representation::NeedsPool).
     Agent(const AgentParams& params, const FeatureMatrix& pool);
     ~Agent();
     Agent(Agent&&) noexcept;
@@ -71,12 +94,17 @@ class Agent {
     void Rename(const std::string& old_name, const std::string& new_name);
 
     std::vector<std::string> Categories() const;
+    // What the unknown threshold divides an OCD by: per category (Categories() order), the mean
+    // over its instances of the distance, combined as Recognize combines distances, to their
+    // nearest other instance; 0 for a category of one instance. Learned lazily from the stored
+    // instances (and cached: SaveCaches keeps them when colour or the threshold is on).
+    std::vector<double> CategorySpreads() const;
     int InstanceCount(const std::string& category) const;
     int TotalInstances() const;
     const AgentParams& params() const;
     const representation::Method& method() const;
 
-    // Saves everything but the instances' spin images (see Method::Save); Load takes them back
+    // Saves everything but the instances' features (see Method::Save); Load takes them back
     // as views[c][i], in the order of Categories().
     void Save(ByteWriter& out) const;
     static Agent Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures>> views);
@@ -86,14 +114,16 @@ class Agent {
     // Save's state, so that LoadWithoutFeatures recomputes nothing.
     void SaveCaches(ByteWriter& out) const;
     // Restores an agent from Save's state and the SaveCaches written with it, without the
-    // instances' spin images: counts[c] instances of category c, in the order of Categories().
-    // The agent recognizes and answers every const query but method().InstanceFeatures; changes
-    // throw std::logic_error until AttachFeatures gives it the spin images. nullopt when its
-    // method cannot recognize without them (race): use Load.
+    // instances' features: counts[c] instances of category c, in the order of Categories().
+    // The agent recognizes and answers every const query but method().Instance; changes throw
+    // representation::FeaturesNotAttached (before changing anything) until AttachFeatures
+    // gives it the features. nullopt when its method cannot recognize without them (race):
+    // use Load.
     static std::optional<Agent> LoadWithoutFeatures(ByteReader& state, ByteReader& caches,
                                                     std::span<const int> counts);
-    // Dim: spin_images[c][i] is (keypoints, bins), in Load's order.
-    void AttachFeatures(std::vector<std::vector<FeatureMatrix>> spin_images);
+    // The instances' features, views[c][i] in Load's order. FeaturesNotAttached when the agent
+    // has them already; InvalidArgument for features of other instances.
+    void AttachFeatures(std::vector<std::vector<features::ViewFeatures>> views);
     // False for an agent restored by LoadWithoutFeatures until AttachFeatures.
     bool HasFeatures() const;
 

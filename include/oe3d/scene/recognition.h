@@ -31,12 +31,13 @@ std::vector<features::ViewFeatures> ObjectFeatures(const Segmentation& segmentat
 
 class UnknownRule {
   public:
-    // The spreads of every category of `agent` (shape distances: agents with colour_weight
-    // > 0 are InvalidArgument, their distances having another scale). threshold 0 = off.
+    // The spreads of every category of `agent` (learning::Agent::CategorySpreads, on the scale
+    // of its answers' distances, colour included). threshold 0 = off.
     UnknownRule(const learning::Agent& agent, double threshold);
 
-    // The nearest category's distance over its spread (a single-instance category takes the
-    // mean spread of the others); 0 when nothing is known or no spread exists.
+    // The nearest category's distance over its spread (learning::NormalisedDistance: a
+    // single-instance category takes the mean spread of the others); 0 when nothing is known
+    // or no spread exists.
     double Normalised(const learning::Recognition& recognition) const;
     // `recognition` with its category set to learning::kUnknown when rejected.
     learning::Recognition Apply(learning::Recognition recognition) const;
@@ -46,8 +47,9 @@ class UnknownRule {
 
   private:
     double threshold_ = 0.0;
-    std::map<std::string, double> spreads_;
-    double mean_spread_ = 0.0;
+    std::map<std::string, double> spreads_;  // categories of two or more instances
+    std::vector<std::string> names_;         // the agent's categories
+    std::vector<double> all_spreads_;        // per names_ entry
 };
 
 // A teacher's labels for the objects of a scene: "0=mug,2=bowl" (object indices) or
