@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -75,20 +76,38 @@ constexpr std::array<double, kBins - 1> kCosEdge = {
     0.16135776063280666,  0.1367036083100733,   0.11196447610330791, 0.08715574274765836,
     0.062292830244852174, 0.037391194276325604, 0.012466314595415145};
 
-// The A3 bin of |cos| of an angle (c in [0, 1]).
-int AngleBin(double c) {
-    // kCosEdge decreases, so {k : c <= kCosEdge[k]} is a prefix: find its length.
-    int bin = 0;
-    for (int step = 32; step > 0; step /= 2) {
-        if (bin + step <= kBins - 1 && c <= kCosEdge[std::size_t(bin + step - 1)]) bin += step;
-    }
-    return bin;
+// kAngleLut[j] = the number of edges >= (j + 1) / 4096: the bin of a c in cell
+// [j / 4096, (j + 1) / 4096) up to the one edge a cell can hold (consecutive edges are at least
+// 6e-4 apart, a cell is 2.4e-4 wide).
+constexpr int kAngleCells = 4096;
+const std::array<std::uint8_t, kAngleCells>& AngleLut() {
+    static const std::array<std::uint8_t, kAngleCells> lut = [] {
+        std::array<std::uint8_t, kAngleCells> table{};
+        for (int j = 0; j < kAngleCells; ++j) {
+            const double top = static_cast<double>(j + 1) / kAngleCells;
+            int count = 0;
+            for (const double edge : kCosEdge) count += edge >= top ? 1 : 0;
+            table[std::size_t(j)] = static_cast<std::uint8_t>(count);
+        }
+        return table;
+    }();
+    return lut;
+}
+
+// The A3 bin of |cos| of an angle (c in [0, 1]): the number of k with c <= kCosEdge[k] (checked
+// against counting by bisection on 2e7 values and at every edge; the PCL transcription test
+// compares the bins with std::acos).
+int AngleBin(double c, const std::array<std::uint8_t, kAngleCells>& lut) {
+    const int cell = std::min(static_cast<int>(c * kAngleCells), kAngleCells - 1);
+    const int base = lut[std::size_t(cell)];
+    return base +
+           (base < kBins - 1 && c <= kCosEdge[std::size_t(std::min(base, kBins - 2))] ? 1 : 0);
 }
 
 // round(x * 63) for x in [0, 1], half away from zero as PCL's pcl_round.
-int UnitBin(double x) {
-    return std::clamp(static_cast<int>(std::round(x * (kBins - 1))), 0, kBins - 1);
-}
+// (x * 63 + 0.5 truncated: std::round without the library call; they differ only when x * 63
+// is within one rounding of a half-integer.)
+int UnitBin(double x) { return std::clamp(static_cast<int>(x * (kBins - 1) + 0.5), 0, kBins - 1); }
 
 // The ratio bin of a mixed line, in float as PCL: in / count is often an exact tie
 // (1 / 14 * 63 = 4.5), which PCL's float rounding of the ratio decides.
@@ -103,7 +122,10 @@ int RatioBin(int in, int count) {
 class Occupancy {
   public:
     explicit Occupancy(int grid)
-        : grid_(grid), words_((grid + 63) / 64), bits_(std::size_t(grid) * grid * words_, 0) {}
+        : grid_(grid),
+          words_((grid + 63) / 64),
+          sentinel_(static_cast<std::int32_t>(std::size_t(grid) * grid * words_ * 64)),
+          bits_(std::size_t(grid) * grid * words_ + 1, 0) {}  // + the sentinel's empty word
 
     void Mark(int x, int y, int z) {
         bits_[Row(y, z) + std::size_t(x / 64)] |= std::uint64_t{1} << (x % 64);
@@ -157,7 +179,7 @@ class Occupancy {
         int in;
         int count;
     };
-    Line Walk(const std::array<int, 3>& a, const std::array<int, 3>& b) const {
+    Line Walk(const std::uint8_t* a, const std::uint8_t* b) const {
         std::array<int, 3> delta{}, extent{};
         for (int d = 0; d < 3; ++d) {
             delta[d] = b[d] - a[d];
@@ -198,10 +220,9 @@ class Occupancy {
         const auto s2 = static_cast<std::int32_t>(step2);
         int in = 0;
 #if defined(__AVX2__)
-        // Eight voxels at a time; the same integers as the scalar loop below (which a build
-        // without AVX2 runs), so the bins do not depend on the instruction set.
-        // The voxel indices eight at a time, the loads scalar (gathers are slow on the Intel
-        // parts with the GDS mitigation).
+        // The voxel indices eight at a time (the same integers as the scalar loop below, which
+        // a build without AVX2 runs, so the bins do not depend on the instruction set), the
+        // loads scalar (gathers are slower here).
         const std::uint64_t* bits = bits_.data();
         const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
         const __m256i v_l1 = _mm256_set1_epi32(l - 1);
@@ -212,9 +233,12 @@ class Occupancy {
         const __m256i v_s2 = _mm256_set1_epi32(s2);
         const __m256i v_base = _mm256_set1_epi32(base);
         const __m256 v_two_l = _mm256_set1_ps(two_l);
+        const __m256i v_l = _mm256_set1_epi32(l);
+        const __m256i v_sentinel = _mm256_set1_epi32(sentinel_);
         alignas(32) std::int32_t index[8];
         for (int i0 = 0; i0 < l; i0 += 8) {
             const __m256i i = _mm256_add_epi32(_mm256_set1_epi32(i0), lane);
+            const __m256i valid = _mm256_cmpgt_epi32(v_l, i);
             const __m256i k1 = _mm256_cvttps_epi32(_mm256_div_ps(
                 _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_mullo_epi32(i, v_m), v_l1)), v_two_l));
             const __m256i k2 = _mm256_cvttps_epi32(_mm256_div_ps(
@@ -222,9 +246,10 @@ class Occupancy {
             const __m256i bit = _mm256_add_epi32(
                 _mm256_add_epi32(v_base, _mm256_mullo_epi32(i, v_sm)),
                 _mm256_add_epi32(_mm256_mullo_epi32(k1, v_s1), _mm256_mullo_epi32(k2, v_s2)));
-            _mm256_store_si256(reinterpret_cast<__m256i*>(index), bit);
-            const int lanes = std::min(8, l - i0);
-            for (int j = 0; j < lanes; ++j) {
+            // Lanes past the end read the sentinel's empty word: no branch on the length.
+            _mm256_store_si256(reinterpret_cast<__m256i*>(index),
+                               _mm256_blendv_epi8(v_sentinel, bit, valid));
+            for (int j = 0; j < 8; ++j) {
                 in += static_cast<int>((bits[index[j] >> 6] >> (index[j] & 63)) & 1);
             }
         }
@@ -242,6 +267,119 @@ class Occupancy {
         return {in, l};
     }
 
+    // Walk for `count` lines, line i from cell end(i, 0) to cell end(i, 1) (each a
+    // const std::uint8_t[3]), into out[i]. With AVX2, eight lines at a time, each lane running
+    // PCL's Bresenham recurrence (adds and compares only), the lines of a batch sorted by
+    // length so that the lanes finish together; the same counts as Walk.
+    template <typename End>
+    void CountLines(std::size_t count, End end, Line* out) const {
+#if defined(__AVX2__)
+        constexpr std::size_t kChunk = 1024;
+        const std::int32_t row_bits = static_cast<std::int32_t>(words_ * 64);
+        const std::array<std::int32_t, 3> stride = {1, row_bits, row_bits * grid_};
+        // Per line of the chunk, in order of length: the start bit, length, error terms,
+        // increments and steps (structure of arrays, padded to a multiple of 8).
+        alignas(32) std::array<std::int32_t, kChunk + 8> bit, length, err1, err2, two_l, two_m,
+            two_n, step0, step1, step2;
+        std::array<std::uint32_t, kChunk + 8> order;
+        std::array<std::uint16_t, kChunk> major_length;
+        std::vector<std::uint32_t> histogram(std::size_t(grid_) + 1);
+        for (std::size_t first = 0; first < count; first += kChunk) {
+            const std::size_t n = std::min(kChunk, count - first);
+            // Counting sort of the chunk's lines by length.
+            std::fill(histogram.begin(), histogram.end(), 0);
+            for (std::size_t i = 0; i < n; ++i) {
+                const std::uint8_t* a = end(first + i, 0);
+                const std::uint8_t* b = end(first + i, 1);
+                int l = 0;
+                for (int d = 0; d < 3; ++d) l = std::max(l, std::abs(int(b[d]) - int(a[d])));
+                major_length[i] = static_cast<std::uint16_t>(l);
+                ++histogram[std::size_t(l) + 1];
+            }
+            for (std::size_t l = 1; l < histogram.size(); ++l) histogram[l] += histogram[l - 1];
+            for (std::size_t i = 0; i < n; ++i)
+                order[histogram[major_length[i]]++] = std::uint32_t(i);
+            for (std::size_t k = n; k < (n + 7) / 8 * 8; ++k) order[k] = order[n - 1];
+            const std::size_t padded = (n + 7) / 8 * 8;
+            for (std::size_t k = 0; k < padded; ++k) {
+                const std::uint8_t* a = end(first + order[k], 0);
+                const std::uint8_t* b = end(first + order[k], 1);
+                std::array<int, 3> delta{}, extent{};
+                for (int d = 0; d < 3; ++d) {
+                    delta[std::size_t(d)] = int(b[d]) - int(a[d]);
+                    extent[std::size_t(d)] = std::abs(delta[std::size_t(d)]);
+                }
+                // PCL's major axis (as in Walk), written so that it compiles to selects: when x
+                // is not major, y is major exactly when its extent is at least z's.
+                const int major = (extent[0] >= extent[1] && extent[0] >= extent[2]) ? 0
+                                  : extent[1] >= extent[2]                           ? 1
+                                                                                     : 2;
+                const int minor1 = major == 0 ? 1 : 0;
+                const int minor2 = major == 2 ? 1 : 2;
+                auto step = [&](int d) {
+                    return delta[std::size_t(d)] < 0 ? -stride[std::size_t(d)]
+                                                     : stride[std::size_t(d)];
+                };
+                const int l = extent[std::size_t(major)];
+                bit[k] = a[0] + a[1] * stride[1] + a[2] * stride[2];
+                length[k] = std::max(l, 1);  // PCL visits one voxel when both ends share it
+                two_l[k] = 2 * l;
+                two_m[k] = 2 * extent[std::size_t(minor1)];
+                two_n[k] = 2 * extent[std::size_t(minor2)];
+                err1[k] = two_m[k] - l;
+                err2[k] = two_n[k] - l;
+                step0[k] = step(major);
+                step1[k] = step(minor1);
+                step2[k] = step(minor2);
+            }
+            const std::uint64_t* bits = bits_.data();
+            const __m256i zero = _mm256_setzero_si256();
+            const __m256i v_sentinel = _mm256_set1_epi32(sentinel_);
+            alignas(32) std::int32_t index[8];
+            for (std::size_t g = 0; g < padded; g += 8) {
+                auto load = [&](const std::array<std::int32_t, kChunk + 8>& values) {
+                    return _mm256_load_si256(reinterpret_cast<const __m256i*>(&values[g]));
+                };
+                __m256i v_bit = load(bit);
+                __m256i v_err1 = load(err1);
+                __m256i v_err2 = load(err2);
+                const __m256i v_length = load(length);
+                const __m256i v_two_l = load(two_l);
+                const __m256i v_two_m = load(two_m);
+                const __m256i v_two_n = load(two_n);
+                const __m256i v_step0 = load(step0);
+                const __m256i v_step1 = load(step1);
+                const __m256i v_step2 = load(step2);
+                std::array<int, 8> in{};
+                const int steps = length[g + 7];  // the longest: sorted
+                for (int t = 0; t < steps; ++t) {
+                    const __m256i valid = _mm256_cmpgt_epi32(v_length, _mm256_set1_epi32(t));
+                    _mm256_store_si256(reinterpret_cast<__m256i*>(index),
+                                       _mm256_blendv_epi8(v_sentinel, v_bit, valid));
+                    for (int j = 0; j < 8; ++j) {
+                        in[std::size_t(j)] +=
+                            static_cast<int>((bits[index[j] >> 6] >> (index[j] & 63)) & 1);
+                    }
+                    const __m256i up1 = _mm256_cmpgt_epi32(v_err1, zero);
+                    const __m256i up2 = _mm256_cmpgt_epi32(v_err2, zero);
+                    v_bit = _mm256_add_epi32(_mm256_add_epi32(v_bit, v_step0),
+                                             _mm256_add_epi32(_mm256_and_si256(up1, v_step1),
+                                                              _mm256_and_si256(up2, v_step2)));
+                    v_err1 = _mm256_add_epi32(
+                        _mm256_sub_epi32(v_err1, _mm256_and_si256(up1, v_two_l)), v_two_m);
+                    v_err2 = _mm256_add_epi32(
+                        _mm256_sub_epi32(v_err2, _mm256_and_si256(up2, v_two_l)), v_two_n);
+                }
+                for (std::size_t j = 0; j < 8 && g + j < n; ++j) {
+                    out[first + order[g + j]] = {in[j], length[g + j]};
+                }
+            }
+        }
+#else
+        for (std::size_t i = 0; i < count; ++i) out[i] = Walk(end(i, 0), end(i, 1));
+#endif
+    }
+
   private:
     std::size_t Row(int y, int z) const { return (std::size_t(z) * grid_ + y) * words_; }
     int Occupied(std::int64_t bit) const {
@@ -250,6 +388,7 @@ class Occupancy {
 
     int grid_;
     std::size_t words_;
+    std::int32_t sentinel_;  // a bit of the always-empty word after the grid
     std::vector<std::uint64_t> bits_;
 };
 
@@ -262,10 +401,41 @@ int Cell(float v, int half) {
     return std::clamp(cell, 0, 2 * half - 1);
 }
 
-bool Lexicographic(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-    if (a.x() != b.x()) return a.x() < b.x();
-    if (a.y() != b.y()) return a.y() < b.y();
-    return a.z() < b.z();
+struct Lexicographic {
+    bool operator()(const Eigen::Vector3f& a, const Eigen::Vector3f& b) const {
+        if (a.x() != b.x()) return a.x() < b.x();
+        if (a.y() != b.y()) return a.y() < b.y();
+        return a.z() < b.z();
+    }
+};
+
+// One 16-byte record per point: the scaled position (float, as PCL) and its voxel.
+struct Scaled {
+    float x, y, z;
+    std::uint8_t cell[4];
+};
+static_assert(sizeof(Scaled) == 16);
+
+// Working memory of Esf, one per thread, kept between calls.
+struct Scratch {
+    std::vector<Eigen::Vector3f> points;
+    std::vector<Scaled> scaled;
+    std::vector<std::array<std::uint8_t, 4>> ends;
+    std::vector<std::array<std::uint8_t, 3>> angle_bins;
+    std::vector<double> heron, d2, d3;
+    std::vector<std::uint8_t> d2_class, d3_class;
+    std::vector<Occupancy::Line> lines;
+};
+
+Scratch& ThreadScratch() {
+    thread_local Scratch scratch;
+    return scratch;
+}
+
+template <typename T>
+std::vector<T>& Sized(std::vector<T>& values, std::size_t size) {
+    values.resize(size);
+    return values;
 }
 
 // One of PCL's line classes.
@@ -292,8 +462,9 @@ Vector Esf(std::span<const Eigen::Vector3f> input, const EsfParams& params) {
         }
     }
     // A canonical order (the bins depend on the points, never on their order in the file).
-    std::vector<Eigen::Vector3f> points(input.begin(), input.end());
-    std::sort(points.begin(), points.end(), Lexicographic);
+    std::vector<Eigen::Vector3f>& points = ThreadScratch().points;
+    points.assign(input.begin(), input.end());
+    std::sort(points.begin(), points.end(), Lexicographic{});
     std::size_t distinct = points.empty() ? 0 : 1;
     for (std::size_t i = 1; i < points.size() && distinct < 3; ++i) {
         if (points[i] != points[i - 1]) ++distinct;
@@ -316,25 +487,38 @@ Vector Esf(std::span<const Eigen::Vector3f> input, const EsfParams& params) {
         radius = std::max(radius, std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z()));
     }
     const double scale = half / radius;  // radius > 0: there are distinct points
-    std::vector<Eigen::Vector3d> scaled(n);
-    std::vector<std::array<int, 3>> cells(n);
+    std::vector<Scaled>& scaled = Sized(ThreadScratch().scaled, n);
     Occupancy occupancy(params.grid);
     for (std::size_t i = 0; i < n; ++i) {
         const Eigen::Vector3f q = ((points[i].cast<double>() - centroid) * scale).cast<float>();
-        scaled[i] = q.cast<double>();
-        for (int d = 0; d < 3; ++d) cells[i][d] = Cell(q[d], half);
-        occupancy.Mark(cells[i][0], cells[i][1], cells[i][2]);
+        Scaled& point = scaled[i];
+        point.x = q.x();
+        point.y = q.y();
+        point.z = q.z();
+        for (int d = 0; d < 3; ++d) point.cell[d] = static_cast<std::uint8_t>(Cell(q[d], half));
+        point.cell[3] = 0;
+        occupancy.Mark(point.cell[0], point.cell[1], point.cell[2]);
     }
     occupancy.Dilate();
 
     const auto samples = static_cast<std::size_t>(params.samples);
-    std::vector<double> d2(3 * samples);
-    std::vector<std::uint8_t> d2_class(3 * samples);
-    std::vector<double> d3(samples);
-    std::vector<std::uint8_t> d3_class(samples);
+    // Phase 1: draw the triplets (the geometry alone decides a redraw); phase 2: count the
+    // occupied voxels on their 3 * samples lines, in batches; phase 3: classify and bin.
+    // Per-sample arrays in this thread's scratch (reused: no fresh pages on every view; every
+    // element is written before it is read).
+    Scratch& scratch = ThreadScratch();
+    auto& ends = Sized(scratch.ends, 6 * samples);  // line k of sample s: ends[6 s + 2 k], + 1
+    auto& angle_bins = Sized(scratch.angle_bins, samples);
+    auto& heron_of = Sized(scratch.heron, samples);
+    auto& d2 = Sized(scratch.d2, 3 * samples);
+    auto& d2_class = Sized(scratch.d2_class, 3 * samples);
+    auto& d3 = Sized(scratch.d3, samples);
+    auto& d3_class = Sized(scratch.d3_class, samples);
     // Integer counts (A3: sums of voxel counts), weighted at the end: exact and order-free.
     std::array<std::array<std::int64_t, kBins>, kEsfHistograms> counts{};
+    std::array<std::int64_t, kBins + 1> ratio_counts{};
 
+    const auto& angle_lut = AngleLut();
     Rng rng(params.seed);
     const std::uint64_t max_attempts = std::uint64_t(kAttemptsPerSample) * samples + 1000;
     std::uint64_t attempts = 0;
@@ -349,9 +533,12 @@ Vector Esf(std::span<const Eigen::Vector3f> input, const EsfParams& params) {
         const auto i2 = static_cast<std::size_t>(rng.Below(n));
         const auto i3 = static_cast<std::size_t>(rng.Below(n));
         if (i1 == i2 || i1 == i3 || i2 == i3) continue;
-        const Eigen::Vector3d& p1 = scaled[i1];
-        const Eigen::Vector3d& p2 = scaled[i2];
-        const Eigen::Vector3d& p3 = scaled[i3];
+        auto position = [&](std::size_t i) {
+            return Eigen::Vector3d(scaled[i].x, scaled[i].y, scaled[i].z);
+        };
+        const Eigen::Vector3d p1 = position(i1);
+        const Eigen::Vector3d p2 = position(i2);
+        const Eigen::Vector3d p3 = position(i3);
         const Eigen::Vector3d v21 = p2 - p1;
         const Eigen::Vector3d v31 = p3 - p1;
         const Eigen::Vector3d v23 = p2 - p3;
@@ -365,52 +552,64 @@ Vector Esf(std::span<const Eigen::Vector3f> input, const EsfParams& params) {
             return u.x() * v.x() + u.y() * v.y() + u.z() * v.z();
         };
         // Angles folded into [0, pi/2] by |cos|, as PCL: th1 at p1, th2 at p3, th3 at p2.
-        const int th1 = AngleBin(std::min(1.0, std::abs(dot(v21, v31)) / (a * b)));
-        const int th2 = AngleBin(std::min(1.0, std::abs(dot(v23, v31)) / (c * b)));
-        const int th3 = AngleBin(std::min(1.0, std::abs(dot(v23, v21)) / (c * a)));
+        const int th1 = AngleBin(std::min(1.0, std::abs(dot(v21, v31)) / (a * b)), angle_lut);
+        const int th2 = AngleBin(std::min(1.0, std::abs(dot(v23, v31)) / (c * b)), angle_lut);
+        const int th3 = AngleBin(std::min(1.0, std::abs(dot(v23, v21)) / (c * a)), angle_lut);
 
         d2[3 * sample] = a;
         d2[3 * sample + 1] = b;
         d2[3 * sample + 2] = c;
-        const std::array<std::array<std::size_t, 2>, 3> line_ends = {
-            {{i1, i2}, {i1, i3}, {i2, i3}}};
+        // The lines' end voxels, read now while the points are in cache.
+        const std::array<std::size_t, 6> line_ends = {i1, i2, i1, i3, i2, i3};
+        for (std::size_t k = 0; k < 6; ++k) {
+            std::memcpy(ends[6 * sample + k].data(), scaled[line_ends[k]].cell, 4);
+        }
+        angle_bins[sample] = {std::uint8_t(th1), std::uint8_t(th2), std::uint8_t(th3)};
+        heron_of[sample] = heron;
+        ++sample;
+    }
+
+    auto& lines = Sized(scratch.lines, 3 * samples);
+    occupancy.CountLines(
+        3 * samples,
+        [&](std::size_t line, int end) { return ends[2 * line + std::size_t(end)].data(); },
+        lines.data());
+
+    for (std::size_t sample = 0; sample < samples; ++sample) {
+        const int th1 = angle_bins[sample][0];
+        const int th2 = angle_bins[sample][1];
+        const int th3 = angle_bins[sample][2];
         std::array<int, 3> line_count{};
         int in_sum = 0;
         int count_sum = 0;
         for (int k = 0; k < 3; ++k) {
-            const auto line = occupancy.Walk(cells[line_ends[std::size_t(k)][0]],
-                                             cells[line_ends[std::size_t(k)][1]]);
-            LineClass type = kMixed;
-            if (line.in >= line.count - 1) {
-                type = kIn;
-            } else if (line.in <= kLineOutMaxIn) {
-                type = kOut;
-            } else {
-                ++counts[kD2Ratio][std::size_t(RatioBin(line.in, line.count))];
-            }
-            d2_class[3 * sample + std::size_t(k)] = type;
+            const Occupancy::Line line = lines[3 * sample + std::size_t(k)];
+            // Branch-free (the classes are data-dependent): a line that is not mixed adds its
+            // ratio to the spare 65th bin, which is dropped.
+            const int type = line.in >= line.count - 1  ? kIn
+                             : line.in <= kLineOutMaxIn ? kOut
+                                                        : kMixed;
+            ++ratio_counts[std::size_t(type == kMixed ? RatioBin(line.in, line.count) : kBins)];
+            d2_class[3 * sample + std::size_t(k)] = static_cast<std::uint8_t>(type);
             line_count[std::size_t(k)] = line.count;
             in_sum += line.in;
             count_sum += line.count;
         }
 
-        d3[sample] = std::sqrt(std::sqrt(heron));
-        Histogram a3 = kA3Mixed;
-        LineClass type = kMixed;
-        if (in_sum <= kTriangleOutMaxIn) {
-            a3 = kA3Out;
-            type = kOut;
-        } else if (count_sum - in_sum <= kTriangleInMaxEmpty) {
-            a3 = kA3In;
-            type = kIn;
-        }
-        d3_class[sample] = type;
+        d3[sample] = std::sqrt(std::sqrt(heron_of[sample]));
+        const int type = in_sum <= kTriangleOutMaxIn                 ? kOut
+                         : count_sum - in_sum <= kTriangleInMaxEmpty ? kIn
+                                                                     : kMixed;
+        const int a3 = kA3In + type;
+        d3_class[sample] = static_cast<std::uint8_t>(type);
         // Each angle weighted by the voxel count of the side opposite it.
-        counts[a3][std::size_t(th1)] += line_count[2];
-        counts[a3][std::size_t(th2)] += line_count[0];
-        counts[a3][std::size_t(th3)] += line_count[1];
-        ++sample;
+        counts[std::size_t(a3)][std::size_t(th1)] += line_count[2];
+        counts[std::size_t(a3)][std::size_t(th2)] += line_count[0];
+        counts[std::size_t(a3)][std::size_t(th3)] += line_count[1];
     }
+
+    for (int bin = 0; bin < kBins; ++bin)
+        counts[kD2Ratio][std::size_t(bin)] = ratio_counts[std::size_t(bin)];
 
     // D2 and D3 relative to the largest sampled value (PCL's normalisation).
     const double max_d2 = *std::max_element(d2.begin(), d2.end());
