@@ -39,11 +39,6 @@ T Number(std::string_view field, std::string_view text) {
     return ParseNumber<T>("agent parameter " + std::string(field), text);
 }
 
-const char* KeypointModeName(features::KeypointMode mode) {
-    return mode == features::KeypointMode::kNearestToCentroid ? "nearest-to-centroid"
-                                                              : "nearest-to-centre";
-}
-
 double Median(std::vector<double> values) {
     if (values.empty()) return 0.0;
     const std::size_t mid = values.size() / 2;
@@ -87,15 +82,8 @@ void AgentParams::Validate() const {
 }
 
 std::vector<std::pair<std::string, std::string>> AgentParams::Fields() const {
-    std::vector<std::pair<std::string, std::string>> fields = {
-        {"voxel_size", NumberText(features.voxel_size)},
-        {"keypoint_mode", KeypointModeName(features.keypoint_mode)},
-        {"normal_radius", NumberText(features.normal_radius)},
-        {"image_width", std::to_string(features.image_width)},
-        {"support_length", NumberText(features.support_length)},
-        {"support_angle_cos", NumberText(features.support_angle_cos)},
-        {"min_points", std::to_string(features.min_points)},
-    };
+    // The feature fields are FeatureParams' own (the same names and text forms).
+    std::vector<std::pair<std::string, std::string>> fields = features.Fields();
     // "threads" is the method's and also sets the features' (Set keeps them equal).
     for (auto& field : method.Fields()) fields.push_back(std::move(field));
     fields.emplace_back("k", std::to_string(k));
@@ -106,27 +94,8 @@ std::vector<std::pair<std::string, std::string>> AgentParams::Fields() const {
 }
 
 void AgentParams::Set(std::string_view name, std::string_view value) {
-    if (name == "voxel_size") {
-        features.voxel_size = Number<float>(name, value);
-    } else if (name == "keypoint_mode") {
-        if (value == "nearest-to-centroid") {
-            features.keypoint_mode = features::KeypointMode::kNearestToCentroid;
-        } else if (value == "nearest-to-centre") {
-            features.keypoint_mode = features::KeypointMode::kNearestToCentre;
-        } else {
-            Bad(name, Quoted(value) + " is not nearest-to-centroid or nearest-to-centre");
-        }
-    } else if (name == "normal_radius") {
-        features.normal_radius = Number<float>(name, value);
-    } else if (name == "image_width") {
-        features.image_width = Number<int>(name, value);
-    } else if (name == "support_length") {
-        features.support_length = Number<float>(name, value);
-    } else if (name == "support_angle_cos") {
-        features.support_angle_cos = Number<float>(name, value);
-    } else if (name == "min_points") {
-        features.min_points = Number<int>(name, value);
-    } else if (name == "k") {
+    if (features.Set(name, value)) return;
+    if (name == "k") {
         k = Number<int>(name, value);
     } else if (name == "colour_weight") {
         colour_weight = Number<double>(name, value);
@@ -170,6 +139,13 @@ bool AgentParams::UsesParameter(std::string_view method, std::string_view field)
 
 void AgentParams::RejectIgnored(std::span<const std::string> given) const {
     for (const auto& field : given) {
+        // The channels' settings are read only when their channel (or method) is on.
+        if ((field == "esf_samples" || field == "esf_seed") && !ReadsEsf() && !features.esf) {
+            Bad(field, "not used: nothing reads ESF (method esf, or esf_weight > 0, does)");
+        }
+        if ((field == "colour_space" || field == "colour_bins") && !(colour_weight > 0.0)) {
+            Bad(field, "not used: colour_weight is 0 (the colour channel is off)");
+        }
         if (UsesParameter(method.method, field)) continue;
         std::string users;
         for (const auto& name : representation::MethodsUsing(field)) {

@@ -562,6 +562,11 @@ TEST(AgentParamsTest, EveryMethodRejectsEveryParameterItIgnores) {
         params.method.method = method;
         for (const auto& [field, value] : params.Fields()) {
             const std::vector<std::string> given = {field};
+            if (field == "esf_samples" || field == "esf_seed" || field == "colour_space" ||
+                field == "colour_bins") {
+                // Read only when their channel is on (checked below).
+                continue;
+            }
             if (AgentParams::UsesParameter(method, field)) {
                 EXPECT_NO_THROW(params.RejectIgnored(given)) << method << " " << field;
                 continue;
@@ -597,6 +602,18 @@ TEST(AgentParamsTest, EveryMethodRejectsEveryParameterItIgnores) {
                      "agent parameter specific_neighbours: not used by method bow (used by "
                      "local-lda, hybrid)");
     }
+    // The channels' own settings, only with their channel on.
+    const std::vector<std::string> esf_fields = {"esf_samples", "esf_seed"};
+    const std::vector<std::string> colour_fields = {"colour_space", "colour_bins"};
+    EXPECT_THROW(bow.RejectIgnored(esf_fields), InvalidArgument);
+    EXPECT_THROW(bow.RejectIgnored(colour_fields), InvalidArgument);
+    bow.esf_weight = 0.5;
+    bow.colour_weight = 0.2;
+    EXPECT_NO_THROW(bow.RejectIgnored(esf_fields));
+    EXPECT_NO_THROW(bow.RejectIgnored(colour_fields));
+    AgentParams esf;
+    esf.method.method = "esf";
+    EXPECT_NO_THROW(esf.RejectIgnored(esf_fields));
     EXPECT_THROW(AgentParams::UsesParameter("svm", "k"), InvalidArgument);
     EXPECT_THROW(AgentParams::UsesParameter("bow", "no_such_field"), InvalidArgument);
 }

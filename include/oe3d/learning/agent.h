@@ -55,7 +55,9 @@ struct AgentParams {
     static bool UsesParameter(std::string_view method, std::string_view field);
     // Throws InvalidArgument when a field in `given` (names of Fields(), the ones the user set
     // explicitly) is one method.method ignores, naming the methods that read it, e.g. "agent
-    // parameter specific_neighbours: not used by method bow (used by local-lda, hybrid)".
+    // parameter specific_neighbours: not used by method bow (used by local-lda, hybrid)"; and
+    // esf_samples / esf_seed when nothing reads ESF, colour_space / colour_bins when
+    // colour_weight is 0.
     void RejectIgnored(std::span<const std::string> given) const;
 };
 
