@@ -199,5 +199,70 @@ TEST(CorruptStateTest, ByteReaderBoundsEveryDimension) {
     in.ExpectEnd();
 }
 
+// Two categories of two views, each with an ESF histogram; the first view's is `esf`.
+Agent TaughtWithEsf(const AgentParams& params, const Vector& esf) {
+    SyntheticCategories data(2, 3, 5);
+    Agent agent(params, data.Pool(4, 12));
+    for (int c = 0; c < 2; ++c) {
+        std::vector<features::ViewFeatures> views(2);
+        for (auto& view : views) view = oe3d::testing::AsView(data.View(c, 12));
+        views[0].esf = esf;
+        agent.Teach(c == 0 ? "mug" : "bowl", views);
+    }
+    return agent;
+}
+
+// The ESF channel's histograms are checked as the colour ones are, and caches written for
+// another ESF channel setting (another layout) are refused.
+TEST(CorruptStateTest, EsfOutsideTheUnitRangeAndCachesOfAnotherChannelAreRefused) {
+    Vector esf = Vector::Constant(640, 1.0f / 640);
+    AgentParams params = Small("bow", 6);
+    params.esf_weight = 0.3;
+    const Agent good = TaughtWithEsf(params, esf);
+    esf[5] = 3e38f;
+    const Agent bad = TaughtWithEsf(params, esf);
+    ByteWriter state;
+    ByteWriter caches;
+    bad.Save(state);
+    bad.SaveCaches(caches);
+    ByteReader in(state.bytes(), "state");
+    EXPECT_THROW(Agent::Load(in, NoSpinImages(bad)), FormatError);
+    ByteReader state_in(state.bytes(), "state");
+    ByteReader caches_in(caches.bytes(), "caches");
+    EXPECT_THROW(Agent::LoadWithoutFeatures(state_in, caches_in, Counts(bad)), FormatError);
+
+    AgentParams off = params;
+    off.esf_weight = 0.0;
+    const Agent without = TaughtWithEsf(off, Vector::Constant(640, 1.0f / 640));
+    ByteWriter good_state;
+    good.Save(good_state);
+    ByteWriter other_caches;
+    without.SaveCaches(other_caches);
+    ByteReader good_in(good_state.bytes(), "state");
+    ByteReader other_in(other_caches.bytes(), "caches");
+    EXPECT_THROW(Agent::LoadWithoutFeatures(good_in, other_in, Counts(good)), FormatError);
+}
+
+// The esf method's cached histograms must be ESF histograms.
+TEST(CorruptStateTest, EsfMethodCachesOfAnotherWidthAreRefused) {
+    AgentParams params = Small("esf", 6);
+    const Agent agent = TaughtWithEsf(params, Vector::Constant(640, 1.0f / 640));
+    ByteWriter state;
+    ByteWriter caches;
+    agent.Save(state);
+    agent.SaveCaches(caches);
+    // The last histogram's length (a u64 before its 640 floats) made 639, one float dropped.
+    constexpr std::size_t kLast = 640 * sizeof(float) + sizeof(std::uint64_t);
+    ASSERT_GT(caches.bytes().size(), kLast);
+    std::vector<std::uint8_t> cut(caches.bytes().begin(), caches.bytes().end() - sizeof(float));
+    cut.at(cut.size() + sizeof(float) - kLast) = static_cast<std::uint8_t>(639 & 0xff);
+    ByteReader state_in(state.bytes(), "state");
+    ByteReader caches_in(cut, "caches");
+    EXPECT_THROW(Agent::LoadWithoutFeatures(state_in, caches_in, Counts(agent)), FormatError);
+    ByteReader good_state(state.bytes(), "state");
+    ByteReader good_caches(caches.bytes(), "caches");
+    EXPECT_TRUE(Agent::LoadWithoutFeatures(good_state, good_caches, Counts(agent)).has_value());
+}
+
 }  // namespace
 }  // namespace oe3d::learning
