@@ -13,6 +13,7 @@
 #include <limits>
 #include <numbers>
 #include <span>
+#include <thread>
 #include <tuple>
 #include <vector>
 
@@ -357,6 +358,35 @@ TEST(Esf, DegenerateViewsAreInvalidInput) {
         triangle.insert(triangle.end(), {{0, 0, 0}, {0.1f, 0, 0}, {0, 0.1f, 0}});
     }
     ExpectHistogram(Esf(triangle, params));
+}
+
+TEST(Esf, OneTripletIsAHistogramToo) { ExpectHistogram(Esf(Sphere(50, 12), EsfParams{1, 64, 3})); }
+
+TEST(Esf, ConcurrentCallsGiveTheSequentialBins) {
+    // Each thread keeps its own scratch: four threads at once, each on its own view and seed,
+    // give what one thread gives.
+    std::vector<Points> clouds;
+    std::vector<Vector> sequential;
+    for (int t = 0; t < 4; ++t) {
+        clouds.push_back(Sphere(1500 + 300 * std::size_t(t), 20 + std::uint64_t(t)));
+        sequential.push_back(Esf(clouds.back(), EsfParams{4000, 64, std::uint64_t(t)}));
+    }
+    std::vector<Vector> parallel(4);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t) {
+        threads.emplace_back([&, t] {
+            for (int repeat = 0; repeat < 3; ++repeat) {
+                parallel[std::size_t(t)] =
+                    Esf(clouds[std::size_t(t)], EsfParams{4000, 64, std::uint64_t(t)});
+            }
+        });
+    }
+    for (auto& thread : threads) thread.join();
+    for (std::size_t t = 0; t < 4; ++t) {
+        EXPECT_EQ(std::memcmp(parallel[t].data(), sequential[t].data(), sizeof(float) * kEsfBins),
+                  0)
+            << t;
+    }
 }
 
 TEST(Esf, RejectsParametersThatCannotWork) {
