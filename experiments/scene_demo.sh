@@ -38,12 +38,14 @@ rm -f "$memory"
 echo "== outputs in $out"
 
 echo "== 1. the teaching scene, segmented (learn33)"
-"$oe3d" scene segment "$scenes/learn33.pcd" --out "$out/learn33-objects" \
+# The teaching indices below are those of the Euclidean segmenter (the default convex one
+# numbers learn33's objects otherwise); recognition uses the default.
+"$oe3d" scene segment "$scenes/learn33.pcd" --segmenter euclidean --out "$out/learn33-objects" \
   --image "$out/learn33-segmented.png"
 
 echo "== 2. teaching: a new, empty memory (the race method: no shared dictionary to learn),"
 echo "      taught from the objects of learn33, by index and by image position"
-"$oe3d" scene teach "$memory" "$scenes/learn33.pcd" --create --method race \
+"$oe3d" scene teach "$memory" "$scenes/learn33.pcd" --segmenter euclidean --create --method race \
   --labels "0=cookie-tin,1=pot,2=mug,4=mug,3=bowl,130x270=bowl" \
   --image "$out/learn33-taught.png"
 

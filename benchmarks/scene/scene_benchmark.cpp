@@ -1,10 +1,12 @@
-// Segmentation plus recognition of a real 640x480 Kinect scene (mOSD learn33, five objects)
-// against an agent that knows 10 categories (restaurant20, 6 views each, the paper's hybrid
-// method at its defaults).
+// Segmentation (Euclidean and convex) plus recognition of a real 640x480 Kinect scene (mOSD
+// learn33, five objects, one of them in two parts; the counter "objects" is what the
+// segmenter returned) against an agent that knows 10 categories (restaurant20, 6 views each, the
+// paper's hybrid method at its defaults).
 //
 //   build-scene/benchmarks/scene/oe3d_scene_benchmark   (OE3D_DATA_DIR overrides the data)
 #include <benchmark/benchmark.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -64,30 +66,48 @@ const Fixture& Data() {
     return fixture;
 }
 
+// Argument 0: the segmenter (0 euclidean, 1 convex).
+scene::SegmentationParams Params(std::int64_t segmenter) {
+    scene::SegmentationParams params;
+    params.segmenter = segmenter == 0 ? scene::Segmenter::kEuclidean : scene::Segmenter::kConvex;
+    return params;
+}
+
 void BM_Segment(benchmark::State& state) {
     const auto& data = Data();
     if (!data.ok) {
         state.SkipWithError("data not found (set OE3D_DATA_DIR)");
         return;
     }
+    const auto params = Params(state.range(0));
+    std::size_t objects = 0;
     for (auto _ : state) {
-        auto segmentation = scene::SegmentTableTop(data.scene, {});
+        auto segmentation = scene::SegmentTableTop(data.scene, params);
         benchmark::DoNotOptimize(segmentation.objects.data());
+        objects = segmentation.objects.size();
     }
+    state.counters["objects"] = static_cast<double>(objects);
+    state.SetLabel(scene::SegmenterName(params.segmenter));
 }
-BENCHMARK(BM_Segment)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Segment)
+    ->ArgName("segmenter")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
-// Segmentation, features of every object (threads = the argument) and recognition.
+// Segmentation, features of every object (threads = the second argument) and recognition.
 void BM_SegmentAndRecognize(benchmark::State& state) {
     const auto& data = Data();
     if (!data.ok) {
         state.SkipWithError("data not found (set OE3D_DATA_DIR)");
         return;
     }
-    const int threads = static_cast<int>(state.range(0));
+    const auto params = Params(state.range(0));
+    const int threads = static_cast<int>(state.range(1));
     std::size_t objects = 0;
     for (auto _ : state) {
-        const auto segmentation = scene::SegmentTableTop(data.scene, {});
+        const auto segmentation = scene::SegmentTableTop(data.scene, params);
         const auto views =
             scene::ObjectFeatures(segmentation, data.agent->params().features, threads);
         for (const auto& view : views) {
@@ -98,8 +118,16 @@ void BM_SegmentAndRecognize(benchmark::State& state) {
     }
     state.counters["objects"] = static_cast<double>(objects);
     state.counters["categories"] = static_cast<double>(data.agent->Categories().size());
+    state.SetLabel(scene::SegmenterName(params.segmenter));
 }
-BENCHMARK(BM_SegmentAndRecognize)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SegmentAndRecognize)
+    ->ArgNames({"segmenter", "threads"})
+    ->Args({0, 1})
+    ->Args({0, 2})
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -170,6 +171,20 @@ void SegmentationParams::Validate() const {
     Require(min_cluster_size >= 1 && max_cluster_size >= min_cluster_size,
             "cluster sizes must satisfy 1 <= min_cluster_size <= max_cluster_size, got " +
                 std::to_string(min_cluster_size) + " and " + std::to_string(max_cluster_size));
+    Require(segmenter == Segmenter::kEuclidean || segmenter == Segmenter::kConvex,
+            "unknown segmenter");
+    if (segmenter == Segmenter::kConvex) convex.Validate();
+}
+
+std::string SegmenterName(Segmenter segmenter) {
+    return segmenter == Segmenter::kEuclidean ? "euclidean" : "convex";
+}
+
+Segmenter ParseSegmenter(std::string_view name) {
+    if (name == "euclidean") return Segmenter::kEuclidean;
+    if (name == "convex") return Segmenter::kConvex;
+    throw InvalidArgument("scene segmentation: unknown segmenter '" + std::string(name) +
+                          "' (expected euclidean or convex)");
 }
 
 std::pair<Eigen::Vector3f, Eigen::Vector3f> PlaneBasis(const Plane& plane) {
@@ -416,6 +431,23 @@ io::PointCloud SelectPoints(const io::PointCloud& cloud, const std::vector<int>&
     return out;
 }
 
+std::vector<int> ObjectPoints(const io::PointCloud& scene, const Plane& plane,
+                              const std::vector<Eigen::Vector2f>& hull,
+                              const SegmentationParams& params) {
+    const auto& points = scene.points;
+    const auto [u, v] = PlaneBasis(plane);
+    std::vector<int> candidates;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const float height = plane.SignedDistance(points[i]);
+        if (height < params.min_height || height > params.max_height) continue;
+        if (!InsideConvex(hull, Eigen::Vector2f(u.dot(points[i]), v.dot(points[i])))) {
+            continue;
+        }
+        candidates.push_back(static_cast<int>(i));
+    }
+    return candidates;
+}
+
 Segmentation SegmentTableTop(const io::PointCloud& scene, const SegmentationParams& params) {
     params.Validate();
     Segmentation result;
@@ -432,21 +464,24 @@ Segmentation SegmentTableTop(const io::PointCloud& scene, const SegmentationPara
     }
     result.hull = ConvexHull(std::move(projected));
 
-    std::vector<int> candidates;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        const float height = plane.SignedDistance(points[i]);
-        if (height < params.min_height || height > params.max_height) continue;
-        if (!InsideConvex(result.hull, Eigen::Vector2f(u.dot(points[i]), v.dot(points[i])))) {
-            continue;
-        }
-        candidates.push_back(static_cast<int>(i));
-    }
+    const std::vector<int> candidates = ObjectPoints(scene, plane, result.hull, params);
     std::vector<Eigen::Vector3f> candidate_points;
     candidate_points.reserve(candidates.size());
     for (int i : candidates) candidate_points.push_back(points[i]);
 
-    const auto clusters = EuclideanClusters(candidate_points, params.cluster_tolerance,
-                                            params.min_cluster_size, params.max_cluster_size);
+    std::vector<std::array<std::uint8_t, 3>> candidate_colours;
+    if (params.segmenter == Segmenter::kConvex && scene.has_colour()) {
+        candidate_colours.reserve(candidates.size());
+        for (int i : candidates) candidate_colours.push_back(scene.colours[i]);
+    }
+    const auto clusters =
+        params.segmenter == Segmenter::kEuclidean
+            ? EuclideanClusters(candidate_points, params.cluster_tolerance, params.min_cluster_size,
+                                params.max_cluster_size)
+            : ConvexSegments(
+                  candidate_points, candidate_colours, scene.sensor_origin, params.convex,
+                  params.min_cluster_size, params.max_cluster_size,
+                  Eigen::Vector4f(plane.normal.x(), plane.normal.y(), plane.normal.z(), plane.d));
     const bool has_pixels =
         scene.organized() && scene.pixel.size() == scene.size() && scene.width > 0;
     for (const auto& cluster : clusters) {

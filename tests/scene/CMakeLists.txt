@@ -1,9 +1,10 @@
 oe3d_add_tests(scene)
 
-# oe3d_scene_pcl_tests: PCL's SACSegmentation and EuclideanClusterExtraction as oracles.
+# oe3d_scene_pcl_tests: PCL's SACSegmentation and EuclideanClusterExtraction as oracles, and its
+# supervoxels + LCCP as the convex segmenter's peer.
 # Test-only; PCL is never linked into the library or the program.
 if(OE3D_WITH_PCL_TESTS)
-  find_package(PCL 1.13 REQUIRED COMPONENTS common io sample_consensus segmentation search kdtree)
+  find_package(PCL 1.13 REQUIRED COMPONENTS common io sample_consensus segmentation search kdtree octree)
   file(GLOB scene_pcl_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pcl/*_test.cpp)
   add_executable(oe3d_scene_pcl_tests ${scene_pcl_sources})
   target_link_libraries(oe3d_scene_pcl_tests PRIVATE oe3d::scene oe3d_test_support

@@ -46,6 +46,45 @@ TEST(ScoreSegmentation, CountsRecoveredObjectsByIntersectionOverUnion) {
     EXPECT_THROW(ScoreSegmentation(scene, segmentation), InvalidInput);
 }
 
+// Per part, every label of 10 and above is scored on its own: the segment holding both parts
+// of object 2 matches neither (IoU 2/4 with 20 at min_iou 0.6), the one holding part 30 does.
+TEST(ScoreSegmentation, ScoresPartsOnTheirOwn) {
+    io::PointCloud scene;
+    scene.labels = {1, 20, 20, 21, 21, 30, 30, 30, 0};
+    scene.points.assign(scene.labels.size(), Eigen::Vector3f::Zero());
+    Segmentation segmentation;
+    segmentation.objects.resize(2);
+    segmentation.objects[0].indices = {1, 2, 3, 4};
+    segmentation.objects[1].indices = {5, 6, 7};
+    const auto parts = ScoreSegmentation(scene, segmentation, 0.6, 1, LabelUnit::kPart);
+    EXPECT_EQ(parts.labelled, 3);
+    EXPECT_EQ(parts.recovered, 1);
+    EXPECT_EQ(parts.matched, 1);
+    EXPECT_EQ(parts.judged, 2);
+    ASSERT_EQ(parts.objects.size(), 3u);
+    EXPECT_EQ(parts.objects[0].object, 20u);
+    EXPECT_DOUBLE_EQ(parts.objects[0].iou, 0.5);
+    EXPECT_EQ(parts.objects[2].object, 30u);
+    const auto objects = ScoreSegmentation(scene, segmentation, 0.6, 1, LabelUnit::kObject);
+    EXPECT_EQ(objects.labelled, 2);
+    EXPECT_EQ(objects.recovered, 2);
+    EXPECT_DOUBLE_EQ(objects.precision, 1.0);
+}
+
+TEST(MosdGroup, NamesTheGroupsOfTheLearnAndTestSets) {
+    EXPECT_EQ(MosdGroup("a/learn0.pcd"), "boxes");
+    EXPECT_EQ(MosdGroup("learn16.pcd"), "boxes");
+    EXPECT_EQ(MosdGroup("learn17.pcd"), "stacked");
+    EXPECT_EQ(MosdGroup("learn32.pcd"), "occluded");
+    EXPECT_EQ(MosdGroup("learn33.pcd"), "cylindric");
+    EXPECT_EQ(MosdGroup("learn44.pcd"), "cylindric");
+    EXPECT_EQ(MosdGroup("learn45.pcd"), "");
+    EXPECT_EQ(MosdGroup("test43.pcd"), "mixed");
+    EXPECT_EQ(MosdGroup("test65.pcd"), "complex");
+    EXPECT_EQ(MosdGroup("learnx.pcd"), "");
+    EXPECT_EQ(MosdGroup("milk.pcd"), "");
+}
+
 struct MosdScene {
     const char* name;
     const char* kind;
@@ -59,17 +98,19 @@ const MosdScene kMosd[] = {
     {"learn33", "cylinders"}, {"learn38", "cylinders"}, {"learn44", "cylinders"},
 };
 
-// Golden figures at the default parameters (docs/scene.md): boxes and cylinders standing
-// apart are recovered; stacked boxes merge (one cluster per stack) and occluded objects split
-// (one cluster per visible part), as Euclidean clustering must.
+// Golden figures of the Euclidean segmenter at its default parameters (docs/scene.md): boxes and
+// cylinders standing apart are recovered; stacked boxes merge (one cluster per stack) and occluded
+// objects split (one cluster per visible part), as Euclidean clustering must.
 TEST(ScoreSegmentation, RecoversTheObjectsOfTheMosdLearnScenes) {
     const auto root = OE3D_DATA_OR_SKIP("mosd_learn");
+    SegmentationParams euclidean;
+    euclidean.segmenter = Segmenter::kEuclidean;
     std::map<std::string, std::array<int, 4>> by_kind;  // labelled, recovered, segmented, matched
     std::printf("scene    kind       objects  segments  IoU>=0.5  precision  recall\n");
     for (const auto& [name, kind] : kMosd) {
         SCOPED_TRACE(name);
         const auto cloud = io::LoadCloud(root / (std::string(name) + ".pcd"));
-        const auto score = ScoreSegmentation(cloud, SegmentTableTop(cloud, {}));
+        const auto score = ScoreSegmentation(cloud, SegmentTableTop(cloud, euclidean));
         std::printf("%-8s %-10s %7d %9d %9d %10.2f %7.2f\n", name, kind, score.labelled,
                     score.segmented, score.recovered, score.precision, score.recall);
         for (const std::string& k : {std::string(kind), std::string("all")}) {

@@ -224,9 +224,12 @@ SyntheticScene MakeScene(std::uint64_t seed) {
     return scene;
 }
 
-TEST(SegmentTableTop, FindsTheTableAndBothObjectsOfASyntheticScene) {
+class BothSegmenters : public ::testing::TestWithParam<Segmenter> {};
+
+TEST_P(BothSegmenters, FindTheTableAndBothObjectsOfASyntheticScene) {
     const auto scene = MakeScene(5);
     SegmentationParams params;
+    params.segmenter = GetParam();
     params.min_cluster_size = 100;
     const auto result = SegmentTableTop(scene.cloud, params);
     EXPECT_GT(result.plane.normal.dot(scene.table_normal), 0.9999f);
@@ -255,9 +258,10 @@ TEST(SegmentTableTop, FindsTheTableAndBothObjectsOfASyntheticScene) {
     EXPECT_FALSE(box.box.has_value());  // unorganized scene: no image box
 }
 
-TEST(SegmentTableTop, IsDeterministicInTheSeed) {
+TEST_P(BothSegmenters, AreDeterministicInTheSeed) {
     const auto scene = MakeScene(6);
     SegmentationParams params;
+    params.segmenter = GetParam();
     params.min_cluster_size = 100;
     const auto a = SegmentTableTop(scene.cloud, params);
     const auto b = SegmentTableTop(scene.cloud, params);
@@ -267,6 +271,22 @@ TEST(SegmentTableTop, IsDeterministicInTheSeed) {
     for (std::size_t i = 0; i < a.objects.size(); ++i) {
         EXPECT_EQ(a.objects[i].indices, b.objects[i].indices);
     }
+}
+
+INSTANTIATE_TEST_SUITE_P(SegmentTableTop, BothSegmenters,
+                         ::testing::Values(Segmenter::kEuclidean, Segmenter::kConvex),
+                         [](const auto& test) { return SegmenterName(test.param); });
+
+TEST(SegmentTableTop, NamesItsSegmenters) {
+    EXPECT_EQ(ParseSegmenter("euclidean"), Segmenter::kEuclidean);
+    EXPECT_EQ(ParseSegmenter("convex"), Segmenter::kConvex);
+    EXPECT_EQ(SegmenterName(Segmenter::kConvex), "convex");
+    EXPECT_THROW(ParseSegmenter("lccp"), InvalidArgument);
+    SegmentationParams params;
+    params.convex.seed_resolution = params.convex.voxel_resolution / 2;
+    EXPECT_THROW(params.Validate(), InvalidArgument);
+    params.segmenter = Segmenter::kEuclidean;  // the convex parameters are not used
+    EXPECT_NO_THROW(params.Validate());
 }
 
 TEST(SegmentTableTop, RespectsTheUpAxisConstraint) {

@@ -10,9 +10,13 @@
 //  2. the table: the plane's inliers, and its 2-D convex hull in the plane;
 //  3. object points: those above the plane (on the camera's side) by min_height to max_height
 //     whose projection falls inside the hull;
-//  4. Euclidean clustering (Rusu 2009, PCL's EuclideanClusterExtraction): the connected
-//     components of the graph joining points closer than cluster_tolerance, keeping those
-//     with min_cluster_size to max_cluster_size points, largest first.
+//  4. the objects, by one of two segmenters (SegmentationParams::segmenter):
+//     - kConvex (the default): locally convex connected patches over supervoxels (Stein et al.,
+//       CVPR 2014; convex_segmentation.h), which splits objects that touch, stand on each other
+//       or lean on each other at the concave edges between them;
+//     - kEuclidean: Euclidean clustering (Rusu 2009, PCL's EuclideanClusterExtraction), the
+//       connected components of the graph joining points closer than cluster_tolerance;
+//     keeping those with min_cluster_size to max_cluster_size points, largest first.
 //
 // Threading: SegmentTableTop is a pure function of its arguments; it may run on many threads.
 #pragma once
@@ -21,12 +25,21 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
 #include "oe3d/io/point_cloud.h"
+#include "oe3d/scene/convex_segmentation.h"
 
 namespace oe3d::scene {
+
+enum class Segmenter { kEuclidean, kConvex };
+
+// "euclidean" or "convex"; ParseSegmenter throws InvalidArgument for any other name.
+std::string SegmenterName(Segmenter segmenter);
+Segmenter ParseSegmenter(std::string_view name);
 
 // Defaults suit a Kinect-class sensor 0.5 to 1.5 m from a table.
 struct SegmentationParams {
@@ -40,9 +53,11 @@ struct SegmentationParams {
     int plane_sample_points = 20000;    // the plane is searched on a random sample this large
     float min_height = 0.006f;          // metres above the plane: object points start here
     float max_height = 0.5f;            // ... and end here
-    float cluster_tolerance = 0.02f;    // metres
-    int min_cluster_size = 300;         // points
-    int max_cluster_size = 200000;      // points
+    Segmenter segmenter = Segmenter::kConvex;
+    float cluster_tolerance = 0.02f;  // metres (kEuclidean)
+    ConvexParams convex;              // kConvex
+    int min_cluster_size = 300;       // points
+    int max_cluster_size = 200000;    // points
     std::uint64_t seed = 1;
 
     // Throws InvalidArgument naming the parameter when a value cannot work.
@@ -104,6 +119,12 @@ Plane FitTablePlane(const io::PointCloud& scene, const SegmentationParams& param
 // component's indices ascending. Exact (every pair of points is decided by its distance).
 std::vector<std::vector<int>> EuclideanClusters(const std::vector<Eigen::Vector3f>& points,
                                                 float tolerance, int min_size, int max_size);
+
+// Steps 1-3's result: the points of `scene` min_height to max_height above `plane` whose
+// projection lies inside `hull` (plane coordinates, counter-clockwise), ascending.
+std::vector<int> ObjectPoints(const io::PointCloud& scene, const Plane& plane,
+                              const std::vector<Eigen::Vector2f>& hull,
+                              const SegmentationParams& params);
 
 // The whole pipeline. Throws InvalidArgument for bad params, InvalidInput for a scene with
 // no table plane.
