@@ -1,8 +1,10 @@
 # libFuzzer targets over the in-memory readers and the decoders a memory file feeds:
 #   oe3d_pcd_fuzz, oe3d_ply_fuzz        ParsePcd, ParsePly
+#   oe3d_wrgbd_crop_fuzz                ParseWrgbdCrop (libpng, loc text, mask, depth band)
 #   oe3d_agent_load_fuzz                Agent::Load (state blob + instance features)
 #   oe3d_agent_caches_fuzz              Agent::LoadWithoutFeatures (state + caches blobs)
-# and oe3d_make_agent_seeds, which writes the agent targets' seeds (agent_inputs.h).
+# and oe3d_make_agent_seeds, oe3d_make_crop_seeds, which write the seeds of the agent targets
+# (agent_inputs.h) and of the crop target (wrgbd_crop_input.h).
 #
 # Built from the top level with -DOE3D_BUILD_FUZZERS=ON, or on its own (as scripts/fuzz does,
 # so that a half-written module elsewhere cannot stop fuzzing): cmake -S fuzz -B build-fuzz
@@ -21,6 +23,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "-DCMAKE_CXX_COMPILER=clang++")
 endif()
 find_package(liblzf REQUIRED)
+find_package(PNG REQUIRED)
 
 get_filename_component(oe3d_root ${CMAKE_CURRENT_SOURCE_DIR} DIRECTORY)
 
@@ -42,7 +45,7 @@ function(oe3d_add_fuzzing_library name)
 endfunction()
 
 oe3d_add_fuzzing_library(io io)
-target_link_libraries(oe3d_io_fuzzing PRIVATE liblzf::liblzf)
+target_link_libraries(oe3d_io_fuzzing PRIVATE liblzf::liblzf PNG::PNG)
 oe3d_add_fuzzing_library(agent core features dictionary topics representation learning)
 target_link_libraries(oe3d_agent_fuzzing PUBLIC Threads::Threads)
 
@@ -55,7 +58,11 @@ endfunction()
 
 oe3d_add_fuzzer(pcd oe3d_io_fuzzing)
 oe3d_add_fuzzer(ply oe3d_io_fuzzing)
+oe3d_add_fuzzer(wrgbd_crop oe3d_io_fuzzing)
 oe3d_add_fuzzer(agent_load oe3d_agent_fuzzing)
 oe3d_add_fuzzer(agent_caches oe3d_agent_fuzzing)
 add_executable(oe3d_make_agent_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_agent_seeds.cpp)
 target_link_libraries(oe3d_make_agent_seeds PRIVATE oe3d_agent_fuzzing)
+add_executable(oe3d_make_crop_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_crop_seeds.cpp)
+target_include_directories(oe3d_make_crop_seeds PRIVATE ${oe3d_root}/tests/support)
+target_link_libraries(oe3d_make_crop_seeds PRIVATE oe3d_io_fuzzing PNG::PNG)

@@ -13,6 +13,8 @@ target_link_libraries(oe3d_io_tests PRIVATE oe3d::io oe3d::features oe3d_test_su
 target_compile_definitions(oe3d_io_tests PRIVATE
   OE3D_IO_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/regressions"
   OE3D_IO_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../fuzz/corpus")
+# The crop fuzzer's input layout (fuzz/wrgbd_crop_input.h), for replaying its regressions.
+target_include_directories(oe3d_io_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 oe3d_set_warnings(oe3d_io_tests)
 gtest_discover_tests(oe3d_io_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

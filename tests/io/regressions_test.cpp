@@ -12,6 +12,9 @@
 #include "oe3d/core/error.h"
 #include "oe3d/io/pcd.h"
 #include "oe3d/io/ply.h"
+#include "oe3d/io/wrgbd_crop.h"
+#include "test_data.h"
+#include "wrgbd_crop_input.h"
 
 namespace oe3d::io {
 namespace {
@@ -58,6 +61,53 @@ TEST(FuzzRegressions, CrashInputsNowLoadOrFailCleanly) {
     const fs::path dir = OE3D_IO_REGRESSIONS_DIR;
     EXPECT_GE(Replay(dir / "pcd", true, false), 2);
     EXPECT_GE(Replay(dir / "ply", false, false), 1);
+}
+
+// Crop inputs (fuzz/wrgbd_crop_input.h): each must load or throw an oe3d::Error.
+int ReplayCrops(const fs::path& folder) {
+    int files = 0;
+    if (!fs::is_directory(folder)) return 0;
+    for (const auto& entry : fs::directory_iterator(folder)) {
+        if (!entry.is_regular_file()) continue;
+        SCOPED_TRACE(entry.path().string());
+        const auto bytes = ReadAll(entry.path());
+        const auto input = fuzz::SplitCropInput(bytes);
+        ++files;
+        try {
+            const PointCloud cloud = ParseWrgbdCrop(input.bytes, input.params);
+            ExpectContract(cloud);
+            EXPECT_FALSE(cloud.empty());
+        } catch (const Error& error) {
+            EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos);
+        }
+    }
+    return files;
+}
+
+TEST(FuzzRegressions, CropInputsLoadOrFailCleanly) {
+    ReplayCrops(fs::path(OE3D_IO_REGRESSIONS_DIR) / "wrgbd_crop");  // none found so far
+}
+
+// The fuzzer's input layout carries a real view intact: the same cloud as from its files.
+TEST(FuzzRegressions, CropInputLayoutRoundTrips) {
+    const fs::path depth =
+        OE3D_DATA_OR_SKIP("fixtures/wrgbd_crops/spray/spray_3/spray_3_2_30_depthcrop.png");
+    const WrgbdCropFiles files = WrgbdCropFilesOf(depth);
+    const auto d = ReadAll(files.depth), c = ReadAll(files.colour), l = ReadAll(files.loc);
+    const auto joined = fuzz::JoinCropInput(0, l, d, c, {});
+    const auto input = fuzz::SplitCropInput(joined);
+    EXPECT_FALSE(input.bytes.mask.has_value());
+    EXPECT_EQ(ParseWrgbdCrop(input.bytes, input.params).points, LoadWrgbdCrop(depth).points);
+    const auto banded = fuzz::SplitCropInput(fuzz::JoinCropInput(1, l, d, c, {}));
+    EXPECT_EQ(banded.params.depth_band, 0.15f);
+    // Cut anywhere, the input still loads or fails cleanly.
+    for (std::size_t cut = 0; cut < joined.size(); cut += 97) {
+        const auto part = fuzz::SplitCropInput(std::span(joined).first(cut));
+        try {
+            ExpectContract(ParseWrgbdCrop(part.bytes, part.params));
+        } catch (const Error&) {
+        }
+    }
 }
 
 TEST(FuzzRegressions, SeedCorpusLoads) {
