@@ -11,6 +11,7 @@
 #include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
 #include "oe3d/core/parallel.h"
+#include "oe3d/io/cloud_file.h"
 
 namespace oe3d::evaluation {
 
@@ -36,6 +37,17 @@ std::span<const std::uint8_t> AsBytes(const std::string& text) {
 }
 
 }  // namespace
+
+std::string ViewContentHash(const std::filesystem::path& view) {
+    // A .pcd or .ply view, or a file of another kind a custom ComputeFeatures reads: its bytes.
+    if (!io::IsCloudFile(view)) return ContentHash(ReadFileBytes(view));
+    const auto inputs = io::CloudInputs(view);
+    if (inputs.size() == 1) return ContentHash(ReadFileBytes(inputs[0]));
+    // A crop view: the hashes of its files (depth, colour, loc, mask) in their fixed order.
+    std::string hashes;
+    for (const auto& input : inputs) hashes += ContentHash(ReadFileBytes(input)) + "\n";
+    return ContentHash(AsBytes(hashes));
+}
 
 std::filesystem::path DefaultCacheDir() {
     if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) {
@@ -154,7 +166,7 @@ std::vector<features::ViewFeatures> LoadFeatures(std::span<const std::filesystem
             ++computed;
             return;
         }
-        const auto hash = ContentHash(ReadFileBytes(files[i]));
+        const auto hash = ViewContentHash(files[i]);
         if (auto cached = cache->Load(hash)) {
             result[i] = std::move(*cached);
             ++hits;

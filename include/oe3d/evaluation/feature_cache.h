@@ -1,5 +1,6 @@
-// Each view's features computed once: a cache on disk keyed by the view file's content and the
-// feature parameters, so that every method, fold, run and sweep configuration reuses them.
+// Each view's features computed once: a cache on disk keyed by the view's content (every file it
+// is read from, ViewContentHash) and the feature parameters, so that every method, fold, run and
+// sweep configuration reuses them.
 //
 // Entries live in one folder (by default $XDG_CACHE_HOME/oe3d/features, else
 // ~/.cache/oe3d/features; never beside the dataset), one file per (content hash,
@@ -33,6 +34,12 @@ std::filesystem::path DefaultCacheDir();
 // 128-bit content hash of a byte string, as 32 hex digits (two independent 64-bit FNV-1a
 // variants; not cryptographic, only to tell files apart).
 std::string ContentHash(std::span<const std::uint8_t> bytes);
+
+// The content hash of everything io::LoadCloud reads for a view: ContentHash of the file for
+// .pcd, .ply and any file io::IsCloudFile does not know; for a Washington RGB-D crop view, of
+// the hashes of its depth crop, colour crop, _loc.txt and mask (when present), so that a
+// changed or added mask is a new entry.
+std::string ViewContentHash(const std::filesystem::path& view);
 
 // Reads the whole file; IoError naming it when it cannot.
 std::vector<std::uint8_t> ReadFileBytes(const std::filesystem::path& file);
