@@ -179,22 +179,30 @@ PointCloud ParseWrgbdCrop(const WrgbdCropBytes& bytes, const WrgbdCropParams& pa
     if (mask_png) m = mask_png->Decode();
 
     // The pixels kept: a valid depth, inside the mask.
+    struct Kept {
+        std::int32_t pixel;
+        std::int32_t u, v;
+    };
     const int width = d.width;
     const int height = d.height;
     const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    std::vector<std::int32_t> kept;
+    std::vector<Kept> kept;
     kept.reserve(pixels);
     std::size_t valid = 0;
-    for (std::size_t i = 0; i < pixels; ++i) {
-        if (d.samples[i] == 0) continue;
-        ++valid;
-        if (mask_png) {
-            const std::size_t ch = static_cast<std::size_t>(m.channels);
-            bool inside = false;
-            for (std::size_t k = 0; k < ch; ++k) inside = inside || m.samples[i * ch + k] != 0;
-            if (!inside) continue;
+    const std::size_t mch = mask_png ? static_cast<std::size_t>(m.channels) : 0;
+    for (int v = 0, i = 0; v < height; ++v) {
+        for (int u = 0; u < width; ++u, ++i) {
+            const std::size_t p = static_cast<std::size_t>(i);
+            if (d.samples[p] == 0) continue;
+            ++valid;
+            if (mask_png) {
+                bool inside = false;
+                for (std::size_t k = 0; k < mch; ++k)
+                    inside = inside || m.samples[p * mch + k] != 0;
+                if (!inside) continue;
+            }
+            kept.push_back({i, u, v});
         }
-        kept.push_back(static_cast<std::int32_t>(i));
     }
     if (valid == 0) {
         throw FormatError(depth_name + ": no valid depth pixel (every depth is 0)");
@@ -204,55 +212,68 @@ PointCloud ParseWrgbdCrop(const WrgbdCropBytes& bytes, const WrgbdCropParams& pa
     }
 
     const float units = params.depth_units_per_metre;
+    const auto depth_of = [&](const Kept& k) {
+        return static_cast<float>(d.samples[static_cast<std::size_t>(k.pixel)]) / units;
+    };
     if (params.depth_band > 0.0f) {
         std::vector<float> central;
-        for (const std::int32_t i : kept) {
-            const int u = i % width, v = i / width;
-            if (4 * u >= width && 4 * u < 3 * width && 4 * v >= height && 4 * v < 3 * height) {
-                central.push_back(static_cast<float>(d.samples[static_cast<std::size_t>(i)]));
+        for (const Kept& k : kept) {
+            if (4 * k.u >= width && 4 * k.u < 3 * width && 4 * k.v >= height &&
+                4 * k.v < 3 * height) {
+                central.push_back(static_cast<float>(d.samples[static_cast<std::size_t>(k.pixel)]));
             }
         }
         if (central.empty()) {
-            for (const std::int32_t i : kept) {
-                central.push_back(static_cast<float>(d.samples[static_cast<std::size_t>(i)]));
+            for (const Kept& k : kept) {
+                central.push_back(static_cast<float>(d.samples[static_cast<std::size_t>(k.pixel)]));
             }
         }
         const float centre = LowerMedian(central) / units;
-        std::erase_if(kept, [&](std::int32_t i) {
-            const float z = static_cast<float>(d.samples[static_cast<std::size_t>(i)]) / units;
-            return std::abs(z - centre) > params.depth_band;
+        std::erase_if(kept, [&](const Kept& k) {
+            return std::abs(depth_of(k) - centre) > params.depth_band;
         });
     }
 
+    // X = (U - cx) Z / fx as ((U - cx) / fx) Z, the factors once per column and row.
+    std::vector<float> column(static_cast<std::size_t>(width)),
+        row(static_cast<std::size_t>(height));
+    for (int u = 0; u < width; ++u) {
+        column[static_cast<std::size_t>(u)] =
+            (static_cast<float>(corner.x + u) - params.cx) / params.fx;
+    }
+    for (int v = 0; v < height; ++v) {
+        row[static_cast<std::size_t>(v)] =
+            (static_cast<float>(corner.y + v) - params.cy) / params.fy;
+    }
+    const std::size_t n = kept.size();
     PointCloud cloud;
-    cloud.points.reserve(kept.size());
-    cloud.colours.reserve(kept.size());
-    cloud.image_coords.reserve(kept.size());
+    cloud.points.resize(n);
+    cloud.colours.resize(n);
+    cloud.image_coords.resize(n);
     const std::size_t cch = static_cast<std::size_t>(c.channels);
+    const std::size_t green = cch == 3 ? 1 : 0, blue = cch == 3 ? 2 : 0;
+    const int shift = c.bit_depth == 16 ? 8 : 0;  // 16-bit colour keeps its high byte
     const bool pcd_frame = params.frame == CropFrame::kWrgbdPcd;
-    for (const std::int32_t i : kept) {
-        const std::size_t p = static_cast<std::size_t>(i);
-        const int u_frame = corner.x + i % width;
-        const int v_frame = corner.y + i / width;
-        const float z = static_cast<float>(d.samples[p]) / units;
-        const float x = (static_cast<float>(u_frame) - params.cx) * z / params.fx;
-        const float y = (static_cast<float>(v_frame) - params.cy) * z / params.fy;
-        cloud.points.emplace_back(x, pcd_frame ? z : y, pcd_frame ? -y : z);
-        std::array<std::uint8_t, 3> rgb;
-        for (std::size_t k = 0; k < 3; ++k) {
-            // Grey colour crops give grey points; 16-bit colour keeps its high byte.
-            const std::uint16_t s = c.samples[p * cch + (cch == 3 ? k : 0)];
-            rgb[k] = static_cast<std::uint8_t>(c.bit_depth == 16 ? s >> 8 : s);
-        }
-        cloud.colours.push_back(rgb);
-        cloud.image_coords.emplace_back(u_frame, v_frame);
+    for (std::size_t j = 0; j < n; ++j) {
+        const Kept& k = kept[j];
+        const std::size_t p = static_cast<std::size_t>(k.pixel);
+        const float z = depth_of(k);
+        const float x = column[static_cast<std::size_t>(k.u)] * z;
+        const float y = row[static_cast<std::size_t>(k.v)] * z;
+        cloud.points[j] = pcd_frame ? Eigen::Vector3f(x, z, -y) : Eigen::Vector3f(x, y, z);
+        const std::uint16_t* rgb = &c.samples[p * cch];  // grey colour crops: grey points
+        cloud.colours[j] = {static_cast<std::uint8_t>(rgb[0] >> shift),
+                            static_cast<std::uint8_t>(rgb[green] >> shift),
+                            static_cast<std::uint8_t>(rgb[blue] >> shift)};
+        cloud.image_coords[j] = Eigen::Vector2i(corner.x + k.u, corner.y + k.v);
     }
     if (height > 1) {
         cloud.width = width;
         cloud.height = height;
-        cloud.pixel = std::move(kept);
+        cloud.pixel.resize(n);
+        for (std::size_t j = 0; j < n; ++j) cloud.pixel[j] = kept[j].pixel;
     } else {
-        cloud.width = static_cast<int>(cloud.points.size());
+        cloud.width = static_cast<int>(n);
         cloud.height = 1;
     }
     return cloud;
