@@ -1,5 +1,6 @@
-// `oe3d dataset info DIR [--json] [--threads N]`: what a dataset folder holds (categories,
-// instances and views per category) and how many points its views have, loading every view.
+// `oe3d dataset info DIR [--json] [--threads N] [--skip-bad-views]`: what a dataset folder holds
+// (categories, instances and views per category) and how many points its views have, loading
+// every view (PCD, PLY and Washington RGB-D crops).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "bad_views.h"
 #include "command.h"
 #include "oe3d/core/error.h"
 #include "oe3d/core/parallel.h"
@@ -46,14 +48,23 @@ nlohmann::json ToJson(const Summary& s) {
             {"points", {{"min", s.min}, {"median", s.median}, {"max", s.max}}}};
 }
 
-int RunInfo(const std::string& root, bool json, int threads) {
+int RunInfo(const std::string& root, bool json, int threads, const BadViewOptions& bad_views) {
     if (threads < 0) throw InvalidArgument("--threads must be 0 (all cores) or more");
-    const io::Dataset dataset = io::LoadDataset(root);
-    const std::size_t n = dataset.views.size();
-    std::vector<std::size_t> points(n);
-    ParallelForDynamic(n, threads, [&](std::size_t i) {
-        points[i] = io::LoadCloud(dataset.views[i].path).size();
+    const io::Dataset listed = io::LoadDataset(root);
+    std::vector<std::size_t> listed_points(listed.views.size());
+    const auto skipped = CheckViews(listed, bad_views, threads, [&](std::size_t i) {
+        listed_points[i] = io::LoadCloud(listed.views[i].path).size();
     });
+    const io::Dataset dataset = WithoutBadViews(listed, skipped);
+    std::vector<std::size_t> points;
+    for (std::size_t i = 0, s = 0; i < listed.views.size(); ++i) {
+        if (s < skipped.size() && skipped[s].view == listed.views[i].relative) {
+            ++s;
+            continue;
+        }
+        points.push_back(listed_points[i]);
+    }
+    const std::size_t n = dataset.views.size();
 
     std::vector<Summary> categories;
     std::set<std::string> all_instances;
@@ -80,7 +91,8 @@ int RunInfo(const std::string& root, bool json, int threads) {
                               {"views", total.views},
                               {"instances", total.instances},
                               {"points", ToJson(total)["points"]},
-                              {"categories", nlohmann::json::array()}};
+                              {"categories", nlohmann::json::array()},
+                              {"skipped_views", BadViewsJson(skipped)}};
         for (const auto& s : categories) out["categories"].push_back(ToJson(s));
         std::cout << out.dump(2) << "\n";
         return 0;
@@ -101,6 +113,10 @@ int RunInfo(const std::string& root, bool json, int threads) {
     }
     std::printf("%-*s %7zu %9zu %12zu %12zu %12zu\n", w, "all", total.views, total.instances,
                 total.min, total.median, total.max);
+    if (!skipped.empty()) {
+        std::printf("skipped %zu bad views (--skip-bad-views), first: %s\n", skipped.size(),
+                    skipped.front().view.c_str());
+    }
     return 0;
 }
 
@@ -111,12 +127,16 @@ std::function<int()> Setup(CLI::App& app) {
     auto root = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
     auto threads = std::make_shared<int>(0);
-    info->add_option("DIR", *root, "Dataset root: <DIR>/<category>/**/<view>.pcd|.ply")->required();
+    auto bad_views = std::make_shared<BadViewOptions>();
+    info->add_option("DIR", *root,
+                     "Dataset root: <DIR>/<category>/**/<view>.pcd|.ply|_depthcrop.png")
+        ->required();
+    bad_views->Add(*info);
     info->add_flag("--json", *json, "Print JSON instead of a table");
     info->add_option("--threads", *threads, "Threads for loading the views (0 = all cores)")
         ->capture_default_str();
-    return [info, root, json, threads]() {
-        if (info->parsed()) return RunInfo(*root, *json, *threads);
+    return [info, root, json, threads, bad_views]() {
+        if (info->parsed()) return RunInfo(*root, *json, *threads, *bad_views);
         return 2;
     };
 }
