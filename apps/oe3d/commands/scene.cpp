@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -60,6 +61,7 @@ struct Options {
     std::vector<std::string> settings;
     std::string pool;
     scene::SegmentationParams segmentation;
+    std::string segmenter = scene::SegmenterName(scene::SegmentationParams{}.segmenter);
 };
 
 void AddSegmentationOptions(CLI::App& app, Options& options) {
@@ -75,7 +77,42 @@ void AddSegmentationOptions(CLI::App& app, Options& options) {
         ->capture_default_str();
     app.add_option("--max-height", p.max_height, "Object points end this high, metres")
         ->capture_default_str();
-    app.add_option("--cluster-tolerance", p.cluster_tolerance, "Clustering distance, metres")
+    app.add_option("--segmenter", options.segmenter,
+                   "euclidean (clusters of points closer than --cluster-tolerance) or convex "
+                   "(splits touching objects at concave edges: supervoxels + LCCP)")
+        ->capture_default_str();
+    app.add_option("--cluster-tolerance", p.cluster_tolerance,
+                   "Clustering distance, metres (euclidean)")
+        ->capture_default_str();
+    auto& c = p.convex;
+    app.add_option("--voxel-resolution", c.voxel_resolution, "Voxel size, metres (convex)")
+        ->capture_default_str();
+    app.add_option("--seed-resolution", c.seed_resolution,
+                   "Supervoxel seed spacing, metres (convex)")
+        ->capture_default_str();
+    app.add_option("--normal-importance", c.normal_importance,
+                   "Supervoxel weight of normals (convex; spatial weight 1)")
+        ->capture_default_str();
+    app.add_option("--colour-importance", c.colour_importance,
+                   "Supervoxel weight of colour (convex)")
+        ->capture_default_str();
+    app.add_option("--concavity-tolerance", c.concavity_tolerance_deg,
+                   "Concave edges flatter than this join, degrees (convex)")
+        ->capture_default_str();
+    app.add_option("--sanity-criterion", c.sanity_criterion,
+                   "Cut edges whose convexity is singular, true/false (convex)")
+        ->capture_default_str();
+    app.add_option("--step-criterion", c.step_criterion,
+                   "Cut parallel patches offset along their normals, true/false (convex)")
+        ->capture_default_str();
+    app.add_option("--step-tolerance", c.step_tolerance,
+                   "Slack of the step criterion, voxels (convex)")
+        ->capture_default_str();
+    app.add_option("--colour-threshold", c.colour_threshold,
+                   "Cut flat edges whose mean colours differ more than this, 0 = off (convex)")
+        ->capture_default_str();
+    app.add_option("--min-segment-points", c.min_segment_points,
+                   "Smaller segments merge into their best neighbour, points (convex)")
         ->capture_default_str();
     app.add_option("--min-cluster-size", p.min_cluster_size, "Smallest object, points")
         ->capture_default_str();
@@ -85,6 +122,7 @@ void AddSegmentationOptions(CLI::App& app, Options& options) {
 }
 
 void Prepare(Options& options) {
+    options.segmentation.segmenter = scene::ParseSegmenter(options.segmenter);
     if (!options.up.empty()) {
         std::vector<float> values;
         std::stringstream stream(options.up);
@@ -389,63 +427,155 @@ int RunTeach(Options& options) {
     return 0;
 }
 
+// Sums of per-scene counts; precision and recall over many scenes.
+struct ScoreSums {
+    int labelled = 0;
+    int segmented = 0;
+    int judged = 0;
+    int recovered = 0;
+    int matched = 0;
+
+    void Add(const scene::SegmentationScore& score) {
+        labelled += score.labelled;
+        segmented += score.segmented;
+        judged += score.judged;
+        recovered += score.recovered;
+        matched += score.matched;
+    }
+    double Precision() const { return judged > 0 ? static_cast<double>(matched) / judged : 1.0; }
+    double Recall() const { return labelled > 0 ? static_cast<double>(recovered) / labelled : 1.0; }
+    json Json() const {
+        return {{"labelled", labelled}, {"segments", segmented},    {"recovered", recovered},
+                {"matched", matched},   {"precision", Precision()}, {"recall", Recall()}};
+    }
+};
+
+json ScoreJson(const scene::SegmentationScore& score) {
+    json ious = json::array();
+    for (const auto& object : score.objects) {
+        ious.push_back({{"label", object.object},
+                        {"points", object.points},
+                        {"segment", object.segment},
+                        {"iou", object.iou}});
+    }
+    return {{"labelled", score.labelled}, {"recovered", score.recovered},
+            {"matched", score.matched},   {"precision", score.precision},
+            {"recall", score.recall},     {"overlaps", std::move(ious)}};
+}
+
+json SegmentationParamsJson(const scene::SegmentationParams& p) {
+    json j = {{"segmenter", scene::SegmenterName(p.segmenter)},
+              {"up", Vec(p.up)},
+              {"max_plane_angle_deg", p.max_plane_angle_deg},
+              {"plane_distance", p.plane_distance},
+              {"min_height", p.min_height},
+              {"max_height", p.max_height},
+              {"min_cluster_size", p.min_cluster_size},
+              {"max_cluster_size", p.max_cluster_size},
+              {"seed", p.seed}};
+    if (p.segmenter == scene::Segmenter::kEuclidean) {
+        j["cluster_tolerance"] = p.cluster_tolerance;
+    } else {
+        const auto& c = p.convex;
+        j["convex"] = {{"voxel_resolution", c.voxel_resolution},
+                       {"seed_resolution", c.seed_resolution},
+                       {"spatial_importance", c.spatial_importance},
+                       {"normal_importance", c.normal_importance},
+                       {"colour_importance", c.colour_importance},
+                       {"refinement_iterations", c.refinement_iterations},
+                       {"concavity_tolerance_deg", c.concavity_tolerance_deg},
+                       {"sanity_criterion", c.sanity_criterion},
+                       {"step_criterion", c.step_criterion},
+                       {"step_tolerance", c.step_tolerance},
+                       {"colour_threshold", c.colour_threshold},
+                       {"colour_flat_deg", c.colour_flat_deg},
+                       {"min_segment_points", c.min_segment_points}};
+    }
+    return j;
+}
+
+// Every scene scored per part (each mOSD label >= 10) and per object (label / 10), summed per
+// mOSD group (by file name) and over all scenes.
 int RunEvaluate(Options& options) {
     Prepare(options);
     if (!(options.min_iou > 0.0 && options.min_iou <= 1.0)) {
         throw InvalidArgument("--min-iou must be in (0, 1]");
     }
     json rows = json::array();
-    int labelled = 0, recovered = 0, segmented = 0, matched = 0;
+    std::map<std::string, std::pair<ScoreSums, ScoreSums>> groups;  // part, object
+    std::vector<std::string> group_order;
+    std::pair<ScoreSums, ScoreSums> total;
+    const auto line = [](const std::string& name, const std::string& group, int segments,
+                         const ScoreSums& part, const ScoreSums& object) {
+        std::printf("%-16s %-10s %5d %6d %5d %6.2f %6.2f %6d %5d %6.2f %6.2f\n", name.c_str(),
+                    group.c_str(), segments, part.labelled, part.recovered, part.Precision(),
+                    part.Recall(), object.labelled, object.recovered, object.Precision(),
+                    object.Recall());
+    };
     if (!options.json) {
-        std::printf("%-28s %8s %9s %9s %10s %7s\n", "scene", "objects", "segments", "IoU>=min",
-                    "precision", "recall");
+        std::printf("%-16s %-10s %5s %6s %5s %6s %6s %6s %5s %6s %6s\n", "scene", "group", "segs",
+                    "parts", "found", "P", "R", "objs", "found", "P", "R");
     }
-    for (const auto& path : options.scenes) {
-        const LoadedScene loaded = Segment(path, options);
-        scene::SegmentationScore score;
+    for (std::size_t index = 0; index < options.scenes.size(); ++index) {
+        const std::string& path = options.scenes[index];
+        LoadedScene loaded{path, io::LoadCloud(path), {}};
+        const auto started = std::chrono::steady_clock::now();
         try {
-            score = scene::ScoreSegmentation(loaded.cloud, loaded.segmentation, options.min_iou);
+            loaded.segmentation = scene::SegmentTableTop(loaded.cloud, options.segmentation);
         } catch (const InvalidInput& error) {
             throw InvalidInput(path + ": " + error.what());
         }
-        labelled += score.labelled;
-        recovered += score.recovered;
-        segmented += score.segmented;
-        matched += score.matched;
-        json ious = json::array();
-        for (const auto& object : score.objects) {
-            ious.push_back({{"object", object.object},
-                            {"points", object.points},
-                            {"segment", object.segment},
-                            {"iou", object.iou}});
+        const double milliseconds =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+                .count();
+        scene::SegmentationScore part, object;
+        try {
+            part = scene::ScoreSegmentation(loaded.cloud, loaded.segmentation, options.min_iou, 1,
+                                            scene::LabelUnit::kPart);
+            object = scene::ScoreSegmentation(loaded.cloud, loaded.segmentation, options.min_iou, 1,
+                                              scene::LabelUnit::kObject);
+        } catch (const InvalidInput& error) {
+            throw InvalidInput(path + ": " + error.what());
         }
+        std::string group = scene::MosdGroup(path);
+        if (group.empty()) group = "other";
+        if (!groups.count(group)) group_order.push_back(group);
+        auto& sums = groups[group];
+        sums.first.Add(part);
+        sums.second.Add(object);
+        total.first.Add(part);
+        total.second.Add(object);
         rows.push_back({{"scene", path},
-                        {"objects", score.labelled},
-                        {"segments", score.segmented},
-                        {"recovered", score.recovered},
-                        {"precision", score.precision},
-                        {"recall", score.recall},
-                        {"labelled_objects", std::move(ious)}});
+                        {"group", group},
+                        {"segments", loaded.segmentation.objects.size()},
+                        {"segmentation_ms", milliseconds},
+                        {"part", ScoreJson(part)},
+                        {"object", ScoreJson(object)}});
         if (!options.json) {
-            std::printf("%-28s %8d %9d %9d %10.2f %7.2f\n", fs::path(path).filename().c_str(),
-                        score.labelled, score.segmented, score.recovered, score.precision,
-                        score.recall);
+            ScoreSums p, o;
+            p.Add(part);
+            o.Add(object);
+            line(fs::path(path).stem().string(), group,
+                 static_cast<int>(loaded.segmentation.objects.size()), p, o);
+            std::fflush(stdout);
         }
     }
-    const double precision = segmented > 0 ? static_cast<double>(matched) / segmented : 1.0;
-    const double recall = labelled > 0 ? static_cast<double>(recovered) / labelled : 1.0;
     if (options.json) {
+        json by_group = json::object();
+        for (const auto& [name, sums] : groups) {
+            by_group[name] = {{"part", sums.first.Json()}, {"object", sums.second.Json()}};
+        }
         PrintJson({{"min_iou", options.min_iou},
+                   {"segmentation", SegmentationParamsJson(options.segmentation)},
                    {"scenes", std::move(rows)},
-                   {"total",
-                    {{"objects", labelled},
-                     {"segments", segmented},
-                     {"recovered", recovered},
-                     {"precision", precision},
-                     {"recall", recall}}}});
+                   {"groups", std::move(by_group)},
+                   {"total", {{"part", total.first.Json()}, {"object", total.second.Json()}}}});
     } else {
-        std::printf("%-28s %8d %9d %9d %10.2f %7.2f\n", "all", labelled, segmented, recovered,
-                    precision, recall);
+        for (const auto& name : group_order) {
+            const auto& sums = groups[name];
+            line(name, "", sums.first.segmented, sums.first, sums.second);
+        }
+        line("all", "", total.first.segmented, total.first, total.second);
     }
     return 0;
 }
