@@ -11,6 +11,7 @@
 #include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
 #include "oe3d/core/parallel.h"
+#include "oe3d/features/esf.h"
 #include "oe3d/io/cloud_file.h"
 
 namespace oe3d::evaluation {
@@ -130,8 +131,13 @@ std::optional<features::ViewFeatures> FeatureCache::Load(const std::string& cont
         features.keypoints = in.GetMatrix();
         features.spin_images = in.GetMatrix();
         features.colour = in.GetVector();
+        // ESF (issue 12) follows when the view has one; entries written before it end here.
+        if (!in.AtEnd()) features.esf = in.GetVector();
         in.ExpectEnd();
         if (features.keypoints.rows() != features.spin_images.rows()) return std::nullopt;
+        // A key with ESF on must come with the bins (an entry without them is recomputed).
+        const bool wants_esf = params_key_.find(";esf=") != std::string::npos;
+        if (wants_esf != (features.esf.size() == features::kEsfBins)) return std::nullopt;
         return features;
     } catch (const Error&) {
         return std::nullopt;
@@ -147,6 +153,7 @@ void FeatureCache::Store(const std::string& content_hash,
     out.PutMatrix(features.keypoints);
     out.PutMatrix(features.spin_images);
     out.PutVector(features.colour);
+    if (features.esf.size() > 0) out.PutVector(features.esf);
     WriteFileAtomically(EntryPath(content_hash), out.bytes());
 }
 
