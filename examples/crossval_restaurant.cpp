@@ -1,49 +1,39 @@
-// A quick accuracy harness (a developer tool; the official protocol is `oe3d evaluate`):
-// seeded stratified k-fold cross-validation of every method on a dataset (restaurant20 by
-// default). Features are extracted once per feature setting and cached in --cache (default
-// /tmp). For each fold, the pool is 75% of the training views (seeded), each category is taught
-// all its training views at once, and every test view is recognised.
+// A short example of the evaluation library: the paper's cross-validation of several methods
+// on a dataset (restaurant20 by default), with the same folds, pools and seeds as
+// `oe3d evaluate crossval` (it calls the same evaluation::CrossValidate), printing one line per
+// method. The official command, with result files, is `oe3d evaluate`; this shows the calls.
 //
 //   oe3d_example_crossval [--data DIR] [--methods bow,hybrid] [--folds 10] [--seed 1]
-//                         [--objects] [--threads 2] [--set name=value]...
+//                         [--split view|instance] [--threads 0] [--cache DIR]
+//                         [--<agent parameter> VALUE]...
 //
-// --objects holds out whole physical objects (fold = instance index mod folds) instead of
-// random views. Prints one line per method: mean accuracy over folds and its range.
+// --seed seeds every random choice (the folds, the pools and the methods), as in `oe3d
+// evaluate`; agent parameters are spelled as there (--specific-neighbours 3, --voxel-size 0.02).
+// Features are cached in --cache (default $XDG_CACHE_HOME/oe3d/features, the command's cache).
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
-#include <map>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
-#include "oe3d/core/parallel.h"
-#include "oe3d/core/random.h"
-#include "oe3d/features/features.h"
-#include "oe3d/io/cloud_file.h"
+#include "oe3d/evaluation/cross_validation.h"
+#include "oe3d/evaluation/dataset_views.h"
+#include "oe3d/evaluation/feature_cache.h"
 #include "oe3d/io/dataset.h"
 #include "oe3d/learning/agent.h"
 
 namespace {
 
-using oe3d::FeatureMatrix;
-using oe3d::features::ViewFeatures;
-
 struct Options {
     std::filesystem::path data;
     std::vector<std::string> methods = {"bow", "generic", "hybrid", "race"};
-    int folds = 10;
-    std::uint64_t seed = 1;
-    bool objects = false;
-    int threads = 2;
-    std::filesystem::path cache = "/tmp";
-    std::vector<std::pair<std::string, std::string>> sets;
+    oe3d::evaluation::CrossValParams cv;
+    std::filesystem::path cache = oe3d::evaluation::DefaultCacheDir();
+    std::vector<std::pair<std::string, std::string>> params;  // agent field -> text
 };
 
 std::vector<std::string> Split(const std::string& text, char by) {
@@ -56,196 +46,80 @@ std::vector<std::string> Split(const std::string& text, char by) {
     return parts;
 }
 
+bool IsAgentField(const std::string& name) {
+    for (const auto& [field, value] : oe3d::learning::AgentParams{}.Fields()) {
+        if (field == name) return true;
+    }
+    return false;
+}
+
 Options Parse(int argc, char** argv) {
     Options options;
     const char* root = std::getenv("OE3D_DATA_DIR");
-    options.data = std::filesystem::path(root ? root : "/work/shared/data") / "restaurant20";
+    options.data = std::filesystem::path(root ? root : "../shared/data") / "restaurant20";
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         auto value = [&]() -> std::string {
             if (i + 1 >= argc) throw oe3d::InvalidArgument(arg + ": needs a value");
             return argv[++i];
         };
+        std::string field = arg.size() > 2 ? arg.substr(2) : "";
+        for (auto& c : field) c = c == '-' ? '_' : c;
         if (arg == "--data") {
             options.data = value();
         } else if (arg == "--methods") {
             options.methods = Split(value(), ',');
         } else if (arg == "--folds") {
-            options.folds = std::stoi(value());
+            options.cv.folds = std::stoi(value());
         } else if (arg == "--seed") {
-            options.seed = std::stoull(value());
-        } else if (arg == "--objects") {
-            options.objects = true;
+            options.cv.seed = std::stoull(value());
+        } else if (arg == "--split") {
+            options.cv.split = oe3d::evaluation::ParseSplitKind(value());
         } else if (arg == "--threads") {
-            options.threads = std::stoi(value());
+            options.cv.threads = std::stoi(value());
         } else if (arg == "--cache") {
             options.cache = value();
-        } else if (arg == "--set") {
-            const std::string pair = value();
-            const auto eq = pair.find('=');
-            if (eq == std::string::npos) throw oe3d::InvalidArgument("--set " + pair + ": no =");
-            options.sets.emplace_back(pair.substr(0, eq), pair.substr(eq + 1));
+        } else if (arg.rfind("--", 0) == 0 && IsAgentField(field) && field != "method" &&
+                   field != "seed" && field != "threads") {
+            options.params.emplace_back(field, value());
         } else {
             throw oe3d::InvalidArgument("unknown option " + arg);
         }
     }
-    if (options.folds < 2) throw oe3d::InvalidArgument("--folds must be at least 2");
+    options.cv.Validate();
     return options;
-}
-
-// Features of every view, cached in one file per (dataset, feature parameters).
-std::vector<ViewFeatures> Features(const oe3d::io::Dataset& dataset,
-                                   const oe3d::features::FeatureParams& params,
-                                   const Options& options) {
-    const std::string key = dataset.root.string() + "|" + params.Key();
-    const auto cache =
-        options.cache / ("oe3d_crossval_" + std::to_string(std::hash<std::string>{}(key)) + ".bin");
-    std::vector<ViewFeatures> views(dataset.views.size());
-    if (std::ifstream file{cache, std::ios::binary}) {
-        std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(file)), {});
-        oe3d::ByteReader in(bytes, cache.string());
-        in.ExpectHeader("OEXC", 1);
-        if (in.GetString() == key && in.Get<std::uint64_t>() == views.size()) {
-            for (auto& view : views) {
-                view.keypoints = in.GetMatrix();
-                view.spin_images = in.GetMatrix();
-                view.colour = in.GetVector();
-            }
-            return views;
-        }
-    }
-    const auto start = std::chrono::steady_clock::now();
-    oe3d::ParallelForDynamic(views.size(), options.threads, [&](std::size_t v) {
-        views[v] =
-            oe3d::features::ExtractFeatures(oe3d::io::LoadCloud(dataset.views[v].path), params);
-    });
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::fprintf(stderr, "features: %zu views in %.1f s\n", views.size(), seconds);
-    oe3d::ByteWriter out;
-    out.Header("OEXC", 1);
-    out.PutString(key);
-    out.Put<std::uint64_t>(views.size());
-    for (const auto& view : views) {
-        out.PutMatrix(view.keypoints);
-        out.PutMatrix(view.spin_images);
-        out.PutVector(view.colour);
-    }
-    std::ofstream file(cache, std::ios::binary);
-    file.write(reinterpret_cast<const char*>(out.bytes().data()),
-               static_cast<std::streamsize>(out.bytes().size()));
-    return views;
-}
-
-// fold[v] for every view: stratified by category (views shuffled per category, dealt round
-// robin), or by physical object with --objects.
-std::vector<int> Folds(const oe3d::io::Dataset& dataset, const Options& options) {
-    std::vector<int> fold(dataset.views.size(), 0);
-    oe3d::Rng rng(options.seed);
-    for (std::size_t c = 0; c < dataset.categories.size(); ++c) {
-        std::vector<std::size_t> members;
-        for (std::size_t v = 0; v < dataset.views.size(); ++v) {
-            if (dataset.views[v].category == static_cast<int>(c)) members.push_back(v);
-        }
-        if (options.objects) {
-            std::map<std::string, int> objects;
-            for (std::size_t v : members) objects.emplace(dataset.views[v].instance, 0);
-            int next = 0;
-            for (auto& [name, index] : objects) index = next++;
-            for (std::size_t v : members) {
-                fold[v] = objects[dataset.views[v].instance] % options.folds;
-            }
-            continue;
-        }
-        rng.Shuffle(std::span<std::size_t>(members));
-        for (std::size_t i = 0; i < members.size(); ++i) {
-            fold[members[i]] = static_cast<int>(i % static_cast<std::size_t>(options.folds));
-        }
-    }
-    return fold;
-}
-
-// Accuracy of one method on one fold.
-double RunFold(const oe3d::io::Dataset& dataset, const std::vector<ViewFeatures>& views,
-               const std::vector<int>& fold, int test_fold, oe3d::learning::AgentParams params,
-               std::uint64_t seed) {
-    std::vector<std::size_t> train;
-    std::vector<std::size_t> test;
-    for (std::size_t v = 0; v < views.size(); ++v) {
-        (fold[v] == test_fold ? test : train).push_back(v);
-    }
-    // The pool: 75% of the training views, seeded per fold.
-    std::vector<std::size_t> pool_views(train);
-    oe3d::Rng rng = oe3d::Rng(seed).Fork(static_cast<std::uint64_t>(test_fold));
-    rng.Shuffle(std::span<std::size_t>(pool_views));
-    pool_views.resize(pool_views.size() * 3 / 4);
-    std::sort(pool_views.begin(), pool_views.end());
-    FeatureMatrix pool;
-    if (oe3d::representation::NeedsPool(params.method.method)) {
-        Eigen::Index rows = 0;
-        for (std::size_t v : pool_views) rows += views[v].spin_images.rows();
-        pool.resize(rows, views[train.front()].spin_images.cols());
-        Eigen::Index at = 0;
-        for (std::size_t v : pool_views) {
-            pool.middleRows(at, views[v].spin_images.rows()) = views[v].spin_images;
-            at += views[v].spin_images.rows();
-        }
-    }
-    params.method.seed = seed + static_cast<std::uint64_t>(test_fold);
-    oe3d::learning::Agent agent(params, pool);
-    for (std::size_t c = 0; c < dataset.categories.size(); ++c) {
-        std::vector<ViewFeatures> taught;
-        for (std::size_t v : train) {
-            if (dataset.views[v].category == static_cast<int>(c)) taught.push_back(views[v]);
-        }
-        agent.Teach(dataset.categories[c], taught);
-    }
-    int correct = 0;
-    for (std::size_t v : test) {
-        const auto result = agent.Recognize(views[v]);
-        correct += result.category == dataset.categories[dataset.views[v].category] ? 1 : 0;
-    }
-    return static_cast<double>(correct) / static_cast<double>(test.size());
 }
 
 int Run(int argc, char** argv) {
     const Options options = Parse(argc, argv);
     oe3d::learning::AgentParams params;
-    for (const auto& [name, value] : options.sets) params.Set(name, value);
-    params.method.threads = 1;
-    params.features.threads = 1;
+    for (const auto& [name, value] : options.params) params.Set(name, value);
+    params.method.seed = options.cv.seed;  // the study's seed seeds the methods too
     params.Validate();
-    const auto dataset = oe3d::io::LoadDataset(options.data);
-    if (options.objects && !dataset.has_instances()) {
-        throw oe3d::InvalidInput(options.data.string() + ": --objects needs instances");
-    }
-    const auto views = Features(dataset, params.features, options);
-    const auto fold = Folds(dataset, options);
-    std::printf("%s: %zu views, %zu categories, %d-fold %s, seed %llu\n",
-                options.data.string().c_str(), views.size(), dataset.categories.size(),
-                options.folds, options.objects ? "object-held-out" : "view-level",
-                static_cast<unsigned long long>(options.seed));
-    for (const auto& [name, value] : options.sets) {
+
+    const auto set = oe3d::evaluation::FromDataset(oe3d::io::LoadDataset(options.data));
+    const auto features = oe3d::evaluation::LoadFeatures(
+        set.files, params.features, options.cache, options.cv.threads,
+        oe3d::evaluation::PipelineFeatures(params.features));
+    std::printf("%s: %zu views, %d categories, %d-fold %s, seed %llu\n",
+                options.data.string().c_str(), set.size(), set.NumCategories(), options.cv.folds,
+                std::string(oe3d::evaluation::SplitKindName(options.cv.split)).c_str(),
+                static_cast<unsigned long long>(options.cv.seed));
+    for (const auto& [name, value] : options.params) {
         std::printf("  %s = %s\n", name.c_str(), value.c_str());
     }
     for (const auto& method : options.methods) {
         auto method_params = params;
         method_params.method.method = method;
-        method_params.Validate();
-        std::vector<double> accuracy(static_cast<std::size_t>(options.folds));
-        const auto start = std::chrono::steady_clock::now();
-        oe3d::ParallelForDynamic(accuracy.size(), options.threads, [&](std::size_t f) {
-            accuracy[f] =
-                RunFold(dataset, views, fold, static_cast<int>(f), method_params, options.seed);
-        });
-        const double seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        double mean = 0.0;
-        for (double a : accuracy) mean += a;
-        mean /= static_cast<double>(accuracy.size());
-        const auto [low, high] = std::minmax_element(accuracy.begin(), accuracy.end());
-        std::printf("%-10s accuracy %.4f  (folds %.3f-%.3f)  %.1f s\n", method.c_str(), mean, *low,
-                    *high, seconds);
+        const auto result =
+            oe3d::evaluation::CrossValidate(set, features, method_params, options.cv);
+        double low = 1.0, high = 0.0;
+        for (const auto& fold : result.folds) {
+            low = std::min(low, fold.accuracy);
+            high = std::max(high, fold.accuracy);
+        }
+        std::printf("%-10s accuracy %.4f +- %.4f  (folds %.3f-%.3f)  %.1f s\n", method.c_str(),
+                    result.accuracy.mean, result.accuracy.std, low, high, result.seconds);
         std::fflush(stdout);
     }
     return 0;
@@ -263,7 +137,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "oe3d_example_crossval: %s\n", error.what());
         return 1;
     } catch (const std::exception& error) {
-        std::fprintf(stderr, "oe3d_example_crossval: %s\n", error.what());
-        return 1;
+        std::fprintf(stderr, "oe3d_example_crossval: internal error: %s\n", error.what());
+        return 70;
     }
 }

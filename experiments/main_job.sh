@@ -20,10 +20,10 @@ echo "main job: data $data, outputs in $out"
 "$oe3d" features "$data/fixtures/objects/milk.pcd" --out "$out/milk_features.csv"
 echo "features: $(($(wc -l <"$out/milk_features.csv") - 1)) spin images of milk.pcd -> $out/milk_features.csv"
 
-"$oe3d" evaluate crossval "$r20" --methods bow,hybrid --seed 1 --json "$out/crossval.json"
+"$oe3d" evaluate crossval "$r20" --methods bow,hybrid --seed 1 --out "$out/crossval.json"
 for method in bow hybrid; do
   "$oe3d" evaluate open-ended "$r20" --method "$method" --runs 10 --seed 1 \
-    --json "$out/open_ended_$method.json"
+    --out "$out/open_ended_$method.json"
 done
 "$oe3d" report "$out/crossval.json" "$out/open_ended_bow.json" "$out/open_ended_hybrid.json" \
   --out "$out/report"

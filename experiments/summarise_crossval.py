@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Prints, for each cross-validation result JSON (oe3d evaluate crossval --json), the accuracy
+"""Prints, for each cross-validation result JSON (oe3d evaluate crossval --out, either file shape), the accuracy
 overall and on the 16 restaurant20 categories other than the four cans (which differ only in
 their print, so every shape-only method is at chance among them).
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "oe3d/evaluation/progress.h"
+
 namespace oe3d::cli {
 
 // Adds the sub-command's options to `app` (a sub-command of the main program) and returns the
@@ -26,8 +28,22 @@ struct Registrar {
     Registrar(std::string name, std::string description, CommandSetup setup);
 };
 
-// True when standard error is a terminal (progress lines are shown only then).
+// True when standard error is a terminal (the memory commands' in-place counters are shown
+// only then; the long jobs' progress lines always are).
 bool StderrIsTerminal();
+
+// Adds the "Example:" footer to a command's --help.
+void SetExample(CLI::App& app, const std::string& example);
+
+// One line "oe3d: <line>" on standard error, terminal or not (a log shows a long job moving).
+void Note(const std::string& line);
+
+// A progress callback that Notes one line per finished fold / run / configuration:
+// "<label>: fold 3/10 done (accuracy 0.7833), 12.4 s elapsed, about 29 s left".
+evaluation::ProgressCallback ProgressLines(std::string label);
+
+// "12.4 s", "3 min 12 s", "1 h 05 min".
+std::string DurationText(double seconds);
 
 }  // namespace oe3d::cli
 

@@ -1,10 +1,12 @@
 // The oe3d program: dispatches to the registered sub-commands and maps errors to exit codes:
 // 0 success, 1 bad input (a file that cannot be read or used), 2 usage (unknown option,
-// absurd parameter), 3 busy (another process holds the memory past the timeout).
+// absurd parameter), 3 busy (another process holds the memory past the timeout), 70 internal
+// error (a bug: please report it with the command line).
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <functional>
@@ -25,6 +27,48 @@ Registrar::Registrar(std::string name, std::string description, CommandSetup set
 }
 
 bool StderrIsTerminal() { return ::isatty(STDERR_FILENO) == 1; }
+
+void SetExample(CLI::App& app, const std::string& example) {
+    app.footer("\nExample:\n  " + example + "\n");
+}
+
+void Note(const std::string& line) {
+    std::fprintf(stderr, "oe3d: %s\n", line.c_str());
+    std::fflush(stderr);
+}
+
+std::string DurationText(double seconds) {
+    char text[48];
+    if (!(seconds >= 0.0)) seconds = 0.0;
+    if (seconds < 100.0) {
+        std::snprintf(text, sizeof text, "%.1f s", seconds);
+    } else if (seconds < 3600.0) {
+        const long s = std::lround(seconds);
+        std::snprintf(text, sizeof text, "%ld min %02ld s", s / 60, s % 60);
+    } else {
+        const long m = std::lround(seconds / 60.0);
+        std::snprintf(text, sizeof text, "%ld h %02ld min", m / 60, m % 60);
+    }
+    return text;
+}
+
+evaluation::ProgressCallback ProgressLines(std::string label) {
+    return [label = std::move(label)](const evaluation::ProgressStep& step) {
+        std::string line = label + ": " + std::string(step.unit) + " " + std::to_string(step.done) +
+                           "/" + std::to_string(step.total) + " done";
+        if (step.score >= 0.0) {
+            char score[48];
+            std::snprintf(score, sizeof score, " (%s %.4f)",
+                          step.unit == "run" ? "GCA" : "accuracy", step.score);
+            line += score;
+        }
+        line += ", " + DurationText(step.elapsed_seconds) + " elapsed";
+        if (step.done < step.total) {
+            line += ", about " + DurationText(step.remaining_seconds) + " left";
+        }
+        Note(line);
+    };
+}
 
 }  // namespace oe3d::cli
 

@@ -52,6 +52,7 @@ CrossValResult CrossValidate(const LabelledSet& set,
     fold_params.features.threads = 1;
     const bool needs_pool = representation::NeedsPool(params.method.method);
     const Rng root(cv.seed);
+    ProgressCounter progress(cv.progress, "fold", folds.size());
 
     ParallelForDynamic(folds.size(), cv.threads, [&](std::size_t f) {
         const auto fold_start = std::chrono::steady_clock::now();
@@ -90,6 +91,7 @@ CrossValResult CrossValidate(const LabelledSet& set,
         }
         out.accuracy = out.confusion.Accuracy();
         out.seconds = SecondsSince(fold_start);
+        progress.Finished(f, out.accuracy);
     });
 
     result.confusion = ConfusionMatrix(set.NumCategories());

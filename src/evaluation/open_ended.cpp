@@ -74,12 +74,14 @@ OpenEndedResult RunOpenEnded(const LabelledSet& set,
 
     result.runs.resize(static_cast<std::size_t>(protocol.runs));
     result.run_seconds.resize(result.runs.size());
+    ProgressCounter progress(protocol.progress, "run", result.runs.size());
     ParallelForDynamic(result.runs.size(), protocol.threads, [&](std::size_t r) {
         const auto run_start = std::chrono::steady_clock::now();
         AgentLearner learner(learning::Agent(run_params, pool), set, features);
         result.runs[r] = RunSimulatedTeacher(set, learner, protocol.teacher, static_cast<int>(r));
         result.run_seconds[r] =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
+        progress.Finished(r, result.runs[r].gca);
     });
     result.summary = Summarize(result.runs);
     result.seconds =

@@ -119,10 +119,32 @@ json ToJson(const OpenEndedResult& r) {
             {"seconds", r.seconds}};
 }
 
+json ResultFile(std::vector<json> results) {
+    return {{"format_version", kResultFormatVersion}, {"results", std::move(results)}};
+}
+
+void WriteResultFile(const std::filesystem::path& file, std::vector<json> results) {
+    WriteJson(file, ResultFile(std::move(results)));
+}
+
+std::vector<json> ReadResultFile(const std::filesystem::path& file) {
+    return ResultObjects(ReadJson(file), file.string());
+}
+
 std::vector<json> ResultObjects(const json& value, const std::string& what) {
     std::vector<json> results;
-    if (value.is_object() && value.contains("results") && value["results"].is_array()) {
+    if (value.is_object() && value.contains("results")) {
+        if (!value["results"].is_array()) {
+            throw FormatError(what + ": \"results\" is not an array");
+        }
+        if (value.contains("format_version") &&
+            value["format_version"] != json(kResultFormatVersion)) {
+            throw FormatError(what + ": result file format version " +
+                              value["format_version"].dump() + ", this build reads " +
+                              std::to_string(kResultFormatVersion));
+        }
         for (const auto& r : value["results"]) results.push_back(r);
+        if (results.empty()) throw FormatError(what + ": no results");
     } else {
         results.push_back(value);
     }
@@ -130,10 +152,10 @@ std::vector<json> ResultObjects(const json& value, const std::string& what) {
         if (!r.is_object() || !r.contains("kind") || !r["kind"].is_string()) {
             throw FormatError(what + ": a result without a \"kind\"");
         }
-        if (r.value("format_version", 0) != kResultFormatVersion) {
-            throw FormatError(what + ": result format version " +
-                              std::to_string(r.value("format_version", 0)) + ", this build reads " +
-                              std::to_string(kResultFormatVersion));
+        const json version = r.contains("format_version") ? r["format_version"] : json(nullptr);
+        if (version != json(kResultFormatVersion)) {
+            throw FormatError(what + ": result format version " + version.dump() +
+                              ", this build reads " + std::to_string(kResultFormatVersion));
         }
     }
     return results;

@@ -115,7 +115,7 @@ bool Finished(const std::filesystem::path& file) {
 }  // namespace
 
 SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shard shard, int jobs,
-                    const EvaluateConfig& evaluate) {
+                    const EvaluateConfig& evaluate, const ProgressCallback& progress) {
     std::error_code error;
     std::filesystem::create_directories(out_dir, error);
     if (error) throw IoError(out_dir.string() + ": cannot create: " + error.message());
@@ -130,12 +130,17 @@ SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shar
             todo.push_back(k);
         }
     }
+    ProgressCounter counter(progress, "configuration", todo.size());
     ParallelForDynamic(todo.size(), jobs, [&](std::size_t i) {
         const auto config = GridConfig(grid, todo[i]);
         const auto hash = ConfigHash(config);
         json record = {
             {"config", config}, {"hash", hash}, {"index", todo[i]}, {"result", evaluate(config)}};
         WriteJson(out_dir / (hash + ".json"), record);
+        const json::json_pointer accuracy("/result/accuracy/mean");
+        counter.Finished(todo[i], record.contains(accuracy) && record[accuracy].is_number()
+                                      ? record[accuracy].get<double>()
+                                      : -1.0);
     });
     stats.evaluated = todo.size();
     return stats;

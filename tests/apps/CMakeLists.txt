@@ -14,3 +14,13 @@ add_dependencies(oe3d_apps_tests oe3d_cli)
 oe3d_set_warnings(oe3d_apps_tests)
 gtest_discover_tests(oe3d_apps_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# Every command's --help: one spelling per agent parameter and one meaning per shared option.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME oe3d_cli_vocabulary
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_vocabulary.py
+      $<TARGET_FILE:oe3d_cli>)
+else()
+  message(WARNING "python3 not found: the oe3d_cli_vocabulary test is not registered")
+endif()

@@ -1,80 +1,19 @@
 // The memory commands through the built program, on real restaurant20 views.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <fstream>
-#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "test_data.h"
+#include "cli_runner.h"
 
 namespace {
 
-struct Result {
-    int code = -1;
-    std::string out;
-    std::string err;
-};
-
-std::string Slurp(const std::filesystem::path& path) {
-    std::ifstream file(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(file), {}};
-}
-
-std::string Quote(const std::string& text) {
-    std::string quoted = "'";
-    for (const char c : text) {
-        if (c == '\'') {
-            quoted += "'\\''";
-        } else {
-            quoted += c;
-        }
-    }
-    quoted += '\'';
-    return quoted;
-}
-
-class Cli : public ::testing::Test {
-  protected:
-    Result Run(const std::vector<std::string>& args) {
-        std::string command = Quote(OE3D_CLI_PATH);
-        for (const auto& arg : args) {
-            command += ' ';
-            command += Quote(arg);
-        }
-        const auto out = dir_ / "stdout";
-        const auto err = dir_ / "stderr";
-        command += " > ";
-        command += Quote(out.string());
-        command += " 2> ";
-        command += Quote(err.string());
-        command += " < /dev/null";
-        const int status = std::system(command.c_str());
-        Result result;
-        result.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-        result.out = Slurp(out);
-        result.err = Slurp(err);
-        return result;
-    }
-
-    static void ExpectOneLineError(const Result& result, int code, const std::string& needle) {
-        EXPECT_EQ(result.code, code) << result.err;
-        ASSERT_FALSE(result.err.empty());
-        EXPECT_EQ(result.err.find('\n'), result.err.size() - 1) << result.err;
-        EXPECT_NE(result.err.find(needle), std::string::npos) << result.err;
-    }
-
-    std::string View(const std::filesystem::path& data, const std::string& category, int i) {
-        return (data / category / (category + "_" + std::to_string(i) + ".pcd")).string();
-    }
-
-    oe3d::testing::TempDir dir_;
-};
+using oe3d::testing::Cli;
+using oe3d::testing::Slurp;
 
 TEST_F(Cli, EveryMemoryCommandHasHelpWithAnExample) {
     for (const char* command : {"init", "teach", "recognize", "correct", "categories", "instances",

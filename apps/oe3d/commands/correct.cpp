@@ -17,7 +17,7 @@ int RunCorrect(const CorrectOptions& options) {
     auto memory =
         memory::Memory::Open(options.common.memory, memory::Mode::kWrite, options.common.Timeout());
     const auto views =
-        LoadViews({options.view}, memory.params().features, memory.params().method.threads);
+        LoadViews({options.view}, memory.params().Extraction(), memory.params().method.threads);
     const auto before = memory.Recognize(views[0]);
     const auto result = memory.Correct(views[0], options.category, options.view);
     if (options.common.json) {

@@ -12,26 +12,6 @@
 
 namespace oe3d::cli {
 
-void AgentOptions::Add(CLI::App& app) {
-    const learning::AgentParams defaults;
-    for (const auto& [name, value] : defaults.Fields()) {
-        if (name == "method" || name == "threads") continue;
-        std::string flag = name == "seed" ? "method-seed" : name;
-        for (auto& ch : flag) ch = ch == '_' ? '-' : ch;
-        const std::string field = name;
-        app.add_option_function<std::string>(
-               "--" + flag, [this, field](const std::string& text) { values_[field] = text; },
-               "agent parameter " + field + " (default " + value + ")")
-            ->group("Agent parameters");
-    }
-}
-
-learning::AgentParams AgentOptions::Params() const {
-    learning::AgentParams params;
-    for (const auto& [name, value] : values_) params.Set(name, value);
-    return params;
-}
-
 void CacheOptions::Add(CLI::App& app) {
     app.add_option("--cache", dir, "feature cache folder (default $XDG_CACHE_HOME/oe3d/features)");
     app.add_flag("--no-cache", off, "compute every view's features, cache nothing");
@@ -50,10 +30,12 @@ EvaluationData LoadEvaluationData(const std::filesystem::path& root,
     EvaluationData data;
     data.root = root;
     data.set = evaluation::FromDataset(io::LoadDataset(root));
-    Progress("features of " + std::to_string(data.set.size()) + " views of " + root.string());
+    Note("features of " + std::to_string(data.set.size()) + " views of " + root.string());
     data.features = evaluation::LoadFeatures(data.set.files, params, cache_dir, threads,
                                              evaluation::PipelineFeatures(params), &data.cache);
     data.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    Note("features: " + DurationText(data.seconds) + " (" + std::to_string(data.cache.hits) +
+         " cached, " + std::to_string(data.cache.computed) + " computed)");
     return data;
 }
 
@@ -77,10 +59,6 @@ std::vector<std::string> ParseMethods(const std::string& single, const std::stri
     }
     if (methods.empty()) throw InvalidArgument("--methods: no method named");
     return methods;
-}
-
-void Progress(const std::string& line) {
-    if (StderrIsTerminal()) std::fprintf(stderr, "oe3d: %s\n", line.c_str());
 }
 
 }  // namespace oe3d::cli

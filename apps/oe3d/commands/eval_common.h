@@ -10,23 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "agent_options.h"
 #include "oe3d/evaluation/feature_cache.h"
 #include "oe3d/evaluation/labelled_set.h"
 #include "oe3d/learning/agent.h"
 
 namespace oe3d::cli {
-
-// One --<name-with-dashes> option per AgentParams field (from AgentParams::Fields), except
-// method (--method), threads (the commands' --threads) and seed (--method-seed).
-class AgentOptions {
-  public:
-    void Add(CLI::App& app);
-    // Defaults with every option given on the command line applied (InvalidArgument if bad).
-    learning::AgentParams Params() const;
-
-  private:
-    std::map<std::string, std::string> values_;  // field name -> text given
-};
 
 struct CacheOptions {
     std::string dir;  // empty = DefaultCacheDir()
@@ -51,8 +40,5 @@ EvaluationData LoadEvaluationData(const std::filesystem::path& root,
 
 // "a,b,c" -> {"a", "b", "c"}; every name must be a known method (InvalidArgument).
 std::vector<std::string> ParseMethods(const std::string& single, const std::string& list);
-
-// A one-line note on standard error when it is a terminal.
-void Progress(const std::string& line);
 
 }  // namespace oe3d::cli

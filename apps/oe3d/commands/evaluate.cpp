@@ -1,9 +1,12 @@
 // oe3d evaluate crossval|open-ended DATASET --method M ...: the paper's two evaluations
-// (docs/evaluation.md). Prints a summary; --json OUT writes every number.
+// (docs/evaluation.md). Prints a table, or with --json the result file's JSON on stdout;
+// --out FILE writes the result file ({"format_version", "results": [one per method]}).
+// Progress lines (one per fold or run) go to standard error.
 #include <chrono>
 #include <cstdio>
 #include <memory>
 
+#include "agent_options.h"
 #include "command.h"
 #include "eval_common.h"
 #include "oe3d/core/error.h"
@@ -18,7 +21,8 @@ struct EvaluateOptions {
     std::string dataset;
     std::string method = "hybrid";
     std::string methods;
-    std::string json;
+    std::string out;
+    bool json = false;
     std::string split = "view";
     int folds = 10;
     int runs = 10;
@@ -32,19 +36,26 @@ struct EvaluateOptions {
 
 void AddCommon(CLI::App& sub, EvaluateOptions& o) {
     sub.add_option("DATASET", o.dataset, "dataset folder (<category>/<view>.pcd)")->required();
-    sub.add_option("--method", o.method, "bow, lda, local-lda, generic, hybrid or race");
-    sub.add_option("--methods", o.methods, "several methods, comma-separated, on the same folds");
-    sub.add_option("--seed", o.seed, "seed of the folds / runs and of the pools");
-    sub.add_option("--json", o.json, "write every number to this JSON file");
-    sub.add_option("--threads", o.threads, "threads (0 = every core)");
-    sub.add_option("--pool-fraction", o.pool_fraction, "fraction of views in the dictionary pool");
+    sub.add_option("--method", o.method, "bow, lda, local-lda, generic, hybrid or race")
+        ->capture_default_str();
+    sub.add_option("--methods", o.methods,
+                   "several methods, comma-separated, on the same folds (instead of --method)")
+        ->excludes("--method");
+    sub.add_option("--seed", o.seed,
+                   "seed of every random choice: the folds or runs, the pools and the methods "
+                   "(agent parameter seed)")
+        ->capture_default_str();
+    sub.add_flag("--json", o.json,
+                 "print the result file's JSON on stdout instead of the table (to write the file: "
+                 "--out FILE)");
+    sub.add_option("--out", o.out,
+                   "write the results to this JSON file ({\"format_version\", \"results\": [...]})")
+        ->type_name("FILE");
+    sub.add_option("--threads", o.threads, "threads (0 = every core)")->capture_default_str();
+    sub.add_option("--pool-fraction", o.pool_fraction, "fraction of views in the dictionary pool")
+        ->capture_default_str();
     o.cache.Add(sub);
-    o.agent.Add(sub);
-}
-
-nlohmann::json Wrap(std::vector<nlohmann::json> results) {
-    if (results.size() == 1) return results.front();
-    return {{"format_version", evaluation::kResultFormatVersion}, {"results", results}};
+    o.agent.Add(sub, AgentOptions::Fields::kAll, {"method", "seed", "threads"});
 }
 
 nlohmann::json DataJson(const EvaluationData& data) {
@@ -56,25 +67,43 @@ nlohmann::json DataJson(const EvaluationData& data) {
               {"computed", data.cache.computed}}}};
 }
 
-// The closing line of an evaluation (feature and total times) and its JSON file.
+// The agent's parameters of every method to run: the command line's, seeded by --seed.
+learning::AgentParams MethodParams(const EvaluateOptions& o, const std::string& method) {
+    auto params = o.agent.Params();
+    params.method.method = method;
+    params.method.seed = o.seed;
+    params.Validate();
+    params.RejectIgnored(o.agent.Given());
+    return params;
+}
+
+// The features every method needs: ESF too when any of them reads it.
+features::FeatureParams Extraction(const std::vector<learning::AgentParams>& params) {
+    features::FeatureParams extraction = params.front().Extraction();
+    for (const auto& p : params) extraction.esf = extraction.esf || p.ReadsEsf();
+    return extraction;
+}
+
+// The closing line of an evaluation (feature and total times), the result file and --json.
 template <typename Data>
 int Finish(std::chrono::steady_clock::time_point start, const Data& data,
-           std::vector<nlohmann::json> results, const std::string& json_path) {
+           std::vector<nlohmann::json> results, const EvaluateOptions& o) {
     const double total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("features %.2f s (%d cached, %d computed); total %.2f s\n", data.seconds,
-                data.cache.hits, data.cache.computed, total);
-    if (!json_path.empty()) {
-        for (auto& r : results) r["total_seconds"] = total;
-        evaluation::WriteJson(json_path, Wrap(std::move(results)));
+    if (!o.json) {
+        std::printf("features %.2f s (%d cached, %d computed); total %.2f s\n", data.seconds,
+                    data.cache.hits, data.cache.computed, total);
     }
+    for (auto& r : results) r["total_seconds"] = total;
+    const auto file = evaluation::ResultFile(std::move(results));
+    if (!o.out.empty()) evaluation::WriteJson(o.out, file);
+    if (o.json) std::printf("%s\n", file.dump(2).c_str());
     return 0;
 }
 
 int RunCrossval(const EvaluateOptions& o) {
     const auto start = std::chrono::steady_clock::now();
     const auto methods = ParseMethods(o.method, o.methods);
-    auto params = o.agent.Params();
     evaluation::CrossValParams cv;
     cv.folds = o.folds;
     cv.seed = o.seed;
@@ -82,30 +111,34 @@ int RunCrossval(const EvaluateOptions& o) {
     cv.pool_fraction = o.pool_fraction;
     cv.threads = o.threads;
     cv.Validate();
-    params.method.method = methods.front();
-    params.Validate();
-    const auto data = LoadEvaluationData(o.dataset, params.features, o.cache.Resolve(), o.threads);
+    std::vector<learning::AgentParams> params;
+    for (const auto& method : methods) params.push_back(MethodParams(o, method));
+    const auto data =
+        LoadEvaluationData(o.dataset, Extraction(params), o.cache.Resolve(), o.threads);
     std::vector<nlohmann::json> results;
-    std::printf("%-10s %-8s %5s  %-15s %8s %8s\n", "method", "split", "folds", "accuracy",
-                "overall", "seconds");
-    for (const auto& method : methods) {
-        params.method.method = method;
-        Progress("cross-validation of " + method);
-        const auto result = evaluation::CrossValidate(data.set, data.features, params, cv);
-        std::printf("%-10s %-8s %5d  %.4f ± %.4f  %8.4f %8.2f\n", method.c_str(), o.split.c_str(),
-                    cv.folds, result.accuracy.mean, result.accuracy.std,
-                    result.confusion.Accuracy(), result.seconds);
+    if (!o.json) {
+        std::printf("%-10s %-8s %5s  %-15s %8s %8s\n", "method", "split", "folds", "accuracy",
+                    "overall", "seconds");
+    }
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+        cv.progress = ProgressLines("crossval " + methods[m]);
+        const auto result = evaluation::CrossValidate(data.set, data.features, params[m], cv);
+        if (!o.json) {
+            std::printf("%-10s %-8s %5d  %.4f ± %.4f  %8.4f %8.2f\n", methods[m].c_str(),
+                        o.split.c_str(), cv.folds, result.accuracy.mean, result.accuracy.std,
+                        result.confusion.Accuracy(), result.seconds);
+            std::fflush(stdout);
+        }
         auto json = evaluation::ToJson(result);
         json.update(DataJson(data));
         results.push_back(std::move(json));
     }
-    return Finish(start, data, std::move(results), o.json);
+    return Finish(start, data, std::move(results), o);
 }
 
 int RunOpenEndedCommand(const EvaluateOptions& o) {
     const auto start = std::chrono::steady_clock::now();
     const auto methods = ParseMethods(o.method, o.methods);
-    auto params = o.agent.Params();
     evaluation::OpenEndedParams protocol;
     protocol.runs = o.runs;
     protocol.teacher = o.teacher;
@@ -113,44 +146,61 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
     protocol.pool_fraction = o.pool_fraction;
     protocol.threads = o.threads;
     protocol.Validate();
-    params.method.method = methods.front();
-    params.Validate();
-    const auto data = LoadEvaluationData(o.dataset, params.features, o.cache.Resolve(), o.threads);
+    std::vector<learning::AgentParams> params;
+    for (const auto& method : methods) params.push_back(MethodParams(o, method));
+    const auto data =
+        LoadEvaluationData(o.dataset, Extraction(params), o.cache.Resolve(), o.threads);
     std::vector<nlohmann::json> results;
-    std::printf("%-10s %4s  %-17s %-13s %-13s %-13s %-13s %8s\n", "method", "runs", "QCI", "ALC",
-                "AIC", "GCA", "APA", "seconds");
-    for (const auto& method : methods) {
-        params.method.method = method;
-        Progress("open-ended runs of " + method);
-        const auto result = evaluation::RunOpenEnded(data.set, data.features, params, protocol);
+    if (!o.json) {
+        std::printf("%-10s %4s  %-17s %-13s %-13s %-13s %-13s %8s\n", "method", "runs", "QCI",
+                    "ALC", "AIC", "GCA", "APA", "seconds");
+    }
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+        protocol.progress = ProgressLines("open-ended " + methods[m]);
+        const auto result = evaluation::RunOpenEnded(data.set, data.features, params[m], protocol);
         const auto& s = result.summary;
-        std::printf(
-            "%-10s %4d  %7.1f ± %-7.1f %5.2f ± %-5.2f %5.2f ± %-5.2f %5.3f ± %-5.3f %5.3f ± %-5.3f "
-            "%8.2f\n",
-            method.c_str(), protocol.runs, s.qci.mean, s.qci.std, s.alc.mean, s.alc.std, s.aic.mean,
-            s.aic.std, s.gca.mean, s.gca.std, s.apa.mean, s.apa.std, result.seconds);
+        if (!o.json) {
+            std::printf(
+                "%-10s %4d  %7.1f ± %-7.1f %5.2f ± %-5.2f %5.2f ± %-5.2f %5.3f ± %-5.3f %5.3f ± "
+                "%-5.3f %8.2f\n",
+                methods[m].c_str(), protocol.runs, s.qci.mean, s.qci.std, s.alc.mean, s.alc.std,
+                s.aic.mean, s.aic.std, s.gca.mean, s.gca.std, s.apa.mean, s.apa.std,
+                result.seconds);
+            std::fflush(stdout);
+        }
         auto json = evaluation::ToJson(result);
         json.update(DataJson(data));
         results.push_back(std::move(json));
     }
-    return Finish(start, data, std::move(results), o.json);
+    return Finish(start, data, std::move(results), o);
 }
 
 std::function<int()> SetupEvaluate(CLI::App& app) {
     auto o = std::make_shared<EvaluateOptions>();
     app.require_subcommand(1);
+    SetExample(app,
+               "oe3d evaluate crossval restaurant20 --methods bow,hybrid --seed 1 --out cv.json\n"
+               "  oe3d evaluate open-ended restaurant20 --method hybrid --runs 10 --out oe.json");
     auto* crossval =
         app.add_subcommand("crossval", "seeded stratified k-fold cross-validation (Table II)");
     AddCommon(*crossval, *o);
-    crossval->add_option("--folds", o->folds, "number of folds");
-    crossval->add_option("--split", o->split,
-                         "view (the paper) or instance (whole objects held out)");
+    crossval->add_option("--folds", o->folds, "number of folds")->capture_default_str();
+    crossval
+        ->add_option("--split", o->split, "view (the paper) or instance (whole objects held out)")
+        ->capture_default_str();
+    SetExample(*crossval,
+               "oe3d evaluate crossval restaurant20 --methods bow,hybrid --split instance "
+               "--folds 5 --specific-neighbours 3 --out cv.json");
     auto* open = app.add_subcommand("open-ended", "the simulated-teacher protocol (Table III)");
     AddCommon(*open, *o);
-    open->add_option("--runs", o->runs, "number of runs");
-    open->add_option("--tau", o->teacher.tau, "protocol threshold");
+    open->add_option("--runs", o->runs, "number of runs")->capture_default_str();
+    open->add_option("--tau", o->teacher.tau, "protocol threshold")->capture_default_str();
     open->add_option("--break-questions", o->teacher.break_questions,
-                     "questions after the 3n window before the break-point");
+                     "questions after the 3n window before the break-point")
+        ->capture_default_str();
+    SetExample(*open,
+               "oe3d evaluate open-ended restaurant20 --method bow --runs 10 --seed 1 "
+               "--out open_ended_bow.json");
     return
         [o, crossval]() { return crossval->parsed() ? RunCrossval(*o) : RunOpenEndedCommand(*o); };
 }

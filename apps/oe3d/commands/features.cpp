@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "agent_options.h"
 #include "command.h"
 #include "oe3d/core/error.h"
 #include "oe3d/features/features.h"
@@ -20,15 +21,9 @@ namespace {
 struct Options {
     std::string view;
     std::string out;
-    std::string keypoints = "centroid";
-    features::FeatureParams params;
+    int threads = 1;
+    AgentOptions params;  // the feature fields of the agent's parameters
 };
-
-features::KeypointMode ParseKeypointMode(const std::string& text) {
-    if (text == "centroid") return features::KeypointMode::kNearestToCentroid;
-    if (text == "centre" || text == "center") return features::KeypointMode::kNearestToCentre;
-    throw InvalidArgument("--keypoints " + text + ": expected centroid or centre");
-}
 
 // Formats the CSV in memory, so that a failing view never leaves half a file behind.
 std::string ToCsv(const features::ViewFeatures& view) {
@@ -71,12 +66,13 @@ void WriteOut(const std::string& path, const std::string& text) {
 }
 
 int Run(Options& options) {
-    options.params.keypoint_mode = ParseKeypointMode(options.keypoints);
-    options.params.Validate();
+    features::FeatureParams params = options.params.Params().features;
+    params.threads = options.threads;
+    params.Validate();
     const io::PointCloud cloud = io::LoadCloud(options.view);
     features::ViewFeatures view;
     try {
-        view = features::ExtractFeatures(cloud, options.params);
+        view = features::ExtractFeatures(cloud, params);
     } catch (const InvalidInput& error) {
         throw InvalidInput(options.view + ": " + error.what());
     }
@@ -86,24 +82,15 @@ int Run(Options& options) {
 
 std::function<int()> Setup(CLI::App& app) {
     auto options = std::make_shared<Options>();
-    auto& p = options->params;
     app.add_option("VIEW", options->view, "Point cloud file (.pcd or .ply)")->required();
     app.add_option("--out", options->out, "Output CSV file, or - for standard output")->required();
-    app.add_option("--voxel-size", p.voxel_size, "Keypoint voxel size VS, metres")
-        ->capture_default_str();
-    app.add_option("--image-width", p.image_width, "Spin image width IW (IW+1 x 2IW+1 bins)")
-        ->capture_default_str();
-    app.add_option("--support-length", p.support_length, "Spin image support length SL, metres")
-        ->capture_default_str();
-    app.add_option("--normal-radius", p.normal_radius, "Normal estimation radius, metres")
-        ->capture_default_str();
-    app.add_option("--support-angle", p.support_angle_cos,
-                   "Spin image support angle as a cosine in [0, 1] (0 = off)")
-        ->capture_default_str();
-    app.add_option("--keypoints", options->keypoints,
-                   "Keypoint per voxel: nearest to the voxel's centroid or centre")
-        ->capture_default_str();
-    app.add_option("--threads", p.threads, "Threads (0 = all cores)")->capture_default_str();
+    app.add_option("--threads", options->threads, "Threads (0 = all cores)")->capture_default_str();
+    // The feature parameters, spelled as in every other command (voxel_size -> --voxel-size),
+    // but those of the ESF and colour channels: the CSV holds keypoints and spin images only.
+    options->params.Add(
+        app, AgentOptions::Fields::kFeatures,
+        {"threads", "esf", "esf_samples", "esf_seed", "colour_space", "colour_bins"});
+    SetExample(app, "oe3d features milk.pcd --out milk.csv --voxel-size 0.02 --image-width 8");
     return [options]() { return Run(*options); };
 }
 

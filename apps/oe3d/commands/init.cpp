@@ -1,7 +1,7 @@
 // oe3d init MEMORY --method M --pool DIR_OR_LIST [--<parameter> VALUE ...]: creates a memory.
 #include <cstdio>
-#include <map>
 
+#include "agent_options.h"
 #include "command.h"
 #include "memory_common.h"
 #include "oe3d/core/error.h"
@@ -10,23 +10,20 @@
 namespace oe3d::cli {
 namespace {
 
-std::string OptionName(std::string field) {
-    for (auto& c : field) c = c == '_' ? '-' : c;
-    return "--" + field;
-}
-
 struct InitOptions {
     MemoryOptions common;
     std::string pool;
-    std::map<std::string, std::string> fields;  // AgentParams field -> text given
+    std::string seed;  // empty = the agent's default
+    AgentOptions agent;
 };
 
 int RunInit(const InitOptions& options) {
-    learning::AgentParams params;
-    for (const auto& [name, value] : options.fields) {
-        if (!value.empty()) params.Set(name, value);
-    }
+    learning::AgentParams params = options.agent.Params();
+    if (!options.seed.empty()) params.Set("seed", options.seed);
     params.Validate();
+    auto given = options.agent.Given();
+    if (!options.seed.empty()) given.push_back("seed");
+    params.RejectIgnored(given);
     const bool needs_pool = representation::NeedsPool(params.method.method);
     if (needs_pool && options.pool.empty()) {
         throw InvalidArgument("init: method " + params.method.method +
@@ -44,7 +41,7 @@ int RunInit(const InitOptions& options) {
                                         : io::LoadViewList(options.pool);
         std::vector<std::string> paths;
         for (const auto& view : dataset.views) paths.push_back(view.path.string());
-        const auto views = LoadViews(paths, params.features, params.method.threads);
+        const auto views = LoadViews(paths, params.Extraction(), params.method.threads);
         pool = representation::StackPool(views);
         pool_views = views.size();
     }
@@ -73,12 +70,13 @@ std::function<int()> SetupInit(CLI::App& app) {
     app.add_option("--pool", options->pool,
                    "Dataset folder or list file of the views the shared dictionary is learned "
                    "from (not needed for race)");
-    // Every agent parameter is an option, with the paper's default.
-    for (const auto& [name, value] : learning::AgentParams{}.Fields()) {
-        auto* option = app.add_option(OptionName(name), options->fields[name],
-                                      "Agent parameter " + name + " (default " + value + ")");
-        option->type_name("VALUE");
-    }
+    app.add_option("--seed", options->seed,
+                   "Seed of every random choice: here the method's (agent parameter seed; "
+                   "default " +
+                       std::to_string(learning::AgentParams{}.method.seed) + ")")
+        ->type_name("SEED");
+    // Every other agent parameter is an option, with the paper's default.
+    options->agent.Add(app, AgentOptions::Fields::kAll, {"seed"});
     SetExample(app,
                "oe3d init kitchen.oe3d --method hybrid --pool restaurant20 --specific-words 70");
     return [options] { return RunInit(*options); };

@@ -28,10 +28,6 @@ void AddMemoryOptions(CLI::App& app, MemoryOptions& options, bool with_timeout) 
     app.add_flag("--json", options.json, "Print the result as JSON");
 }
 
-void SetExample(CLI::App& app, const std::string& example) {
-    app.footer("\nExample:\n  " + example + "\n");
-}
-
 std::vector<features::ViewFeatures> LoadViews(const std::vector<std::string>& paths,
                                               const features::FeatureParams& params, int threads) {
     params.Validate();

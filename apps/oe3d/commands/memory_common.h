@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "command.h"
 #include "oe3d/features/features.h"
 #include "oe3d/learning/agent.h"
 #include "oe3d/memory/memory.h"
@@ -28,9 +29,6 @@ struct MemoryOptions {
 
 // Adds MEMORY (positional, required), --timeout and --json.
 void AddMemoryOptions(CLI::App& app, MemoryOptions& options, bool with_timeout = true);
-
-// Adds the "Example:" footer to a command's --help.
-void SetExample(CLI::App& app, const std::string& example);
 
 // Loads every view and runs the feature pipeline on it (in parallel over views), before anything
 // is written; a view that cannot be read or has too few points is an error naming its file.

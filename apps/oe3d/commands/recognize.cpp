@@ -20,7 +20,7 @@ int RunRecognize(const RecognizeOptions& options) {
     auto memory =
         memory::Memory::Open(options.common.memory, memory::Mode::kRead, options.common.Timeout());
     const auto views =
-        LoadViews(options.views, memory.params().features, memory.params().method.threads);
+        LoadViews(options.views, memory.params().Extraction(), memory.params().method.threads);
     nlohmann::json results = nlohmann::json::array();
     for (std::size_t i = 0; i < views.size(); ++i) {
         const auto recognition = memory.Recognize(views[i]);

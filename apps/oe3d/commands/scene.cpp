@@ -26,9 +26,11 @@
 #include <string>
 #include <vector>
 
+#include "agent_options.h"
 #include "command.h"
 #include "oe3d/core/error.h"
 #include "oe3d/core/parallel.h"
+#include "oe3d/evaluation/progress.h"
 #include "oe3d/features/features.h"
 #include "oe3d/io/cloud_file.h"
 #include "oe3d/io/dataset.h"
@@ -58,7 +60,7 @@ struct Options {
     int threads = 1;
     bool create = false;
     std::string method;
-    std::vector<std::string> settings;
+    AgentOptions agent;  // with teach --create: the new memory's parameters
     std::string pool;
     scene::SegmentationParams segmentation;
     std::string segmenter = scene::SegmenterName(scene::SegmentationParams{}.segmenter);
@@ -118,7 +120,10 @@ void AddSegmentationOptions(CLI::App& app, Options& options) {
         ->capture_default_str();
     app.add_option("--max-cluster-size", p.max_cluster_size, "Largest object, points")
         ->capture_default_str();
-    app.add_option("--seed", p.seed, "RANSAC seed")->capture_default_str();
+    app.add_option("--seed", p.seed,
+                   "Seed of every random choice: the table's RANSAC (and, with teach --create, "
+                   "the new memory's method: agent parameter seed)")
+        ->capture_default_str();
 }
 
 void Prepare(Options& options) {
@@ -258,7 +263,7 @@ int RunRecognize(Options& options) {
     const LoadedScene loaded = Segment(options.scenes.at(0), options);
     const auto& segmentation = loaded.segmentation;
     const auto views =
-        scene::ObjectFeatures(segmentation, memory.params().features, options.threads);
+        scene::ObjectFeatures(segmentation, memory.params().Extraction(), options.threads);
     const learning::Agent& agent = memory.agent();
     const scene::UnknownRule rule(agent, options.unknown_threshold);
     json objects = json::array();
@@ -312,19 +317,14 @@ int RunRecognize(Options& options) {
     return 0;
 }
 
-// The parameters of a new memory for `teach --create`: the agent's defaults, --method and
-// --set NAME=VALUE.
+// The parameters of a new memory for `teach --create`: the agent's defaults, --method, the
+// agent parameter options and --seed.
 learning::AgentParams CreateParams(const Options& options) {
-    learning::AgentParams params;
+    learning::AgentParams params = options.agent.Params();
     if (!options.method.empty()) params.method.method = options.method;
-    for (const auto& setting : options.settings) {
-        const auto equals = setting.find('=');
-        if (equals == std::string::npos) {
-            throw InvalidArgument("--set " + setting + ": expected NAME=VALUE");
-        }
-        params.Set(setting.substr(0, equals), setting.substr(equals + 1));
-    }
+    params.method.seed = options.segmentation.seed;
     params.Validate();
+    params.RejectIgnored(options.agent.Given());
     return params;
 }
 
@@ -336,7 +336,7 @@ FeatureMatrix CreatePool(const Options& options, const learning::AgentParams& pa
     const io::Dataset dataset = fs::is_directory(options.pool) ? io::LoadDataset(options.pool)
                                                                : io::LoadViewList(options.pool);
     std::vector<features::ViewFeatures> views(dataset.views.size());
-    features::FeatureParams one = params.features;
+    features::FeatureParams one = params.Extraction();
     one.threads = 1;
     ParallelForDynamic(views.size(), options.threads, [&](std::size_t v) {
         try {
@@ -351,24 +351,27 @@ FeatureMatrix CreatePool(const Options& options, const learning::AgentParams& pa
 int RunTeach(Options& options) {
     Prepare(options);
     if (!options.create &&
-        (!options.method.empty() || !options.settings.empty() || !options.pool.empty())) {
-        throw InvalidArgument("--method, --set and --pool need --create");
+        (!options.method.empty() || !options.agent.Empty() || !options.pool.empty())) {
+        throw InvalidArgument("--method, --pool and the agent parameters need --create");
     }
+    // A new memory's parameters are checked before any work.
+    std::optional<learning::AgentParams> create;
+    if (options.create && !fs::exists(options.memory)) create = CreateParams(options);
     const LoadedScene loaded = Segment(options.scenes.at(0), options);
     const auto& segmentation = loaded.segmentation;
     const auto named = scene::ResolveLabels(options.labels, segmentation);
     std::optional<memory::Memory> memory;
     std::vector<features::ViewFeatures> views;
-    if (options.create && !fs::exists(options.memory)) {
-        const learning::AgentParams params = CreateParams(options);
-        views = scene::ObjectFeatures(segmentation, params.features, options.threads);
+    if (create) {
+        const learning::AgentParams& params = *create;
+        views = scene::ObjectFeatures(segmentation, params.Extraction(), options.threads);
         const std::string source =
             options.pool.empty() ? options.scenes.at(0) + " (its objects)" : options.pool;
         memory.emplace(memory::Memory::Create(options.memory, params,
                                               CreatePool(options, params, views), source));
     } else {
         memory.emplace(memory::Memory::Open(options.memory, memory::Mode::kWrite));
-        views = scene::ObjectFeatures(segmentation, memory->params().features, options.threads);
+        views = scene::ObjectFeatures(segmentation, memory->params().Extraction(), options.threads);
     }
     // One Teach per category, the objects in index order.
     std::map<std::string, std::vector<int>> by_category;
@@ -516,6 +519,8 @@ int RunEvaluate(Options& options) {
         std::printf("%-16s %-10s %5s %6s %5s %6s %6s %6s %5s %6s %6s\n", "scene", "group", "segs",
                     "parts", "found", "P", "R", "objs", "found", "P", "R");
     }
+    evaluation::ProgressCounter progress(ProgressLines("scene evaluate"), "scene",
+                                         options.scenes.size());
     for (std::size_t index = 0; index < options.scenes.size(); ++index) {
         const std::string& path = options.scenes[index];
         LoadedScene loaded{path, io::LoadCloud(path), {}};
@@ -559,6 +564,7 @@ int RunEvaluate(Options& options) {
                  static_cast<int>(loaded.segmentation.objects.size()), p, o);
             std::fflush(stdout);
         }
+        progress.Finished(index, part.recall);
     }
     if (options.json) {
         json by_group = json::object();
@@ -583,6 +589,10 @@ int RunEvaluate(Options& options) {
 std::function<int()> Setup(CLI::App& app) {
     auto options = std::make_shared<Options>();
     app.require_subcommand(1);
+    SetExample(app,
+               "oe3d scene teach kitchen.oe3d scene.pcd --create --method hybrid "
+               "--labels \"0=mug,2=bowl\"\n"
+               "  oe3d scene recognize kitchen.oe3d scene.pcd --image scene.png --json");
 
     CLI::App* segment = app.add_subcommand("segment", "One PCD per object of a table-top scene");
     segment->add_option("SCENE", options->scenes, "Scene point cloud (.pcd or .ply)")
@@ -592,6 +602,7 @@ std::function<int()> Setup(CLI::App& app) {
     segment->add_flag("--json", options->json, "Summary as JSON");
     segment->add_option("--image", options->image, "PNG of the scene with the objects outlined");
     AddSegmentationOptions(*segment, *options);
+    SetExample(*segment, "oe3d scene segment scene.pcd --out objects/ --image scene.png");
 
     CLI::App* recognize =
         app.add_subcommand("recognize", "The category (or unknown) of every object of a scene");
@@ -607,6 +618,8 @@ std::function<int()> Setup(CLI::App& app) {
     recognize->add_option("--threads", options->threads, "Threads (0 = all cores)")
         ->capture_default_str();
     AddSegmentationOptions(*recognize, *options);
+    SetExample(*recognize,
+               "oe3d scene recognize kitchen.oe3d scene.pcd --unknown-threshold 2 --json");
 
     CLI::App* teach = app.add_subcommand("teach", "Teach the named objects of a scene");
     teach->add_option("MEMORY", options->memory, "Memory file")->required();
@@ -618,8 +631,6 @@ std::function<int()> Setup(CLI::App& app) {
     teach->add_flag("--create", options->create,
                     "Create the memory when it does not exist (an empty agent)");
     teach->add_option("--method", options->method, "With --create: the method (default hybrid)");
-    teach->add_option("--set", options->settings,
-                      "With --create: an agent parameter NAME=VALUE (repeatable)");
     teach->add_option("--pool", options->pool,
                       "With --create: dataset folder or view list for the shared dictionary "
                       "(default: the scene's objects)");
@@ -628,6 +639,11 @@ std::function<int()> Setup(CLI::App& app) {
     teach->add_option("--threads", options->threads, "Threads (0 = all cores)")
         ->capture_default_str();
     AddSegmentationOptions(*teach, *options);
+    // With --create: every other agent parameter, spelled as `oe3d init` spells it.
+    options->agent.Add(*teach, AgentOptions::Fields::kAll, {"method", "seed", "threads"});
+    SetExample(*teach,
+               "oe3d scene teach kitchen.oe3d scene.pcd --labels \"0=mug,320x240=bowl\" --create "
+               "--method hybrid --pool restaurant20 --specific-neighbours 3");
 
     CLI::App* evaluate = app.add_subcommand(
         "evaluate", "Segmentation precision and recall against labelled scenes (mOSD)");
@@ -636,6 +652,7 @@ std::function<int()> Setup(CLI::App& app) {
     evaluate->add_option("--min-iou", options->min_iou, "IoU for an object to count as found")
         ->capture_default_str();
     AddSegmentationOptions(*evaluate, *options);
+    SetExample(*evaluate, "oe3d scene evaluate mosd_learn/learn*.pcd --min-iou 0.5 --json");
 
     return [options, segment, recognize, teach, evaluate]() {
         if (segment->parsed()) return RunSegment(*options);

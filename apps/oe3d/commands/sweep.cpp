@@ -1,5 +1,9 @@
 // oe3d sweep DATASET --grid GRID.json --out DIR [--shard i/N] [--jobs J]: cross-validation of
 // every configuration of a grid (Table I), resumable and shardable (docs/evaluation.md).
+// A configuration's keys are the agent's field names (voxel_size, specific_words, ...) and the
+// protocol's: folds, split, pool_fraction and seed, the seed of every random choice (the folds,
+// the pools and the method, as `oe3d evaluate --seed`). One progress line per configuration
+// goes to standard error.
 #include <cstdio>
 #include <deque>
 #include <memory>
@@ -23,6 +27,7 @@ struct SweepOptions {
     std::string dataset, grid, out, shard = "0/1";
     int jobs = 1;
     int threads = 0;
+    bool json = false;
     CacheOptions cache;
 };
 
@@ -78,17 +83,25 @@ int RunSweepCommand(const SweepOptions& o) {
     for (std::size_t k = 0; k < grid.size(); ++k) {
         if (!shard.Has(k)) continue;
         learning::AgentParams params;
+        std::vector<std::string> given;
         const auto config = evaluation::GridConfig(grid, k);
         for (auto it = config.begin(); it != config.end(); ++it) {
-            if (!IsProtocolKey(it.key())) params.Set(it.key(), Text(it.value()));
+            if (!IsProtocolKey(it.key())) {
+                params.Set(it.key(), Text(it.value()));
+                if (it.key() != "method") given.push_back(it.key());
+            } else if (it.key() == "seed") {
+                params.Set("seed", Text(it.value()));
+            }
         }
         params.Validate();
+        params.RejectIgnored(given);
     }
     const auto set = evaluation::FromDataset(io::LoadDataset(o.dataset));
     const int jobs = ResolveThreads(o.jobs);
     FeatureStore store(set, o.cache.Resolve(), o.threads);
-    const auto stats =
-        evaluation::RunSweep(grid, o.out, shard, jobs, [&](const nlohmann::json& config) {
+    const auto stats = evaluation::RunSweep(
+        grid, o.out, shard, jobs,
+        [&](const nlohmann::json& config) {
             learning::AgentParams params;
             evaluation::CrossValParams cv;
             cv.threads = jobs > 1 ? 1 : o.threads;
@@ -97,7 +110,9 @@ int RunSweepCommand(const SweepOptions& o) {
                 if (key == "folds") {
                     cv.folds = it.value().get<int>();
                 } else if (key == "seed") {
+                    // The study's seed: the folds, the pools and the method.
                     cv.seed = it.value().get<std::uint64_t>();
+                    params.method.seed = cv.seed;
                 } else if (key == "split") {
                     cv.split = evaluation::ParseSplitKind(Text(it.value()));
                 } else if (key == "pool_fraction") {
@@ -106,15 +121,25 @@ int RunSweepCommand(const SweepOptions& o) {
                     params.Set(key, Text(it.value()));
                 }
             }
-            const auto features = store.Get(params.features);
-            Progress("sweep: " + config.dump());
+            const auto features = store.Get(params.Extraction());
             auto result = evaluation::ToJson(evaluation::CrossValidate(set, *features, params, cv));
             result.erase("fold_of_view");  // the same for every configuration of one seed
             result["dataset"] = o.dataset;
             return result;
-        });
-    std::printf("sweep %s: %zu configurations in shard %s, %zu already done, %zu evaluated\n",
-                o.out.c_str(), stats.in_shard, o.shard.c_str(), stats.skipped, stats.evaluated);
+        },
+        ProgressLines("sweep " + o.out));
+    if (o.json) {
+        std::printf("%s\n", nlohmann::json({{"out", o.out},
+                                            {"shard", o.shard},
+                                            {"in_shard", stats.in_shard},
+                                            {"skipped", stats.skipped},
+                                            {"evaluated", stats.evaluated}})
+                                .dump(2)
+                                .c_str());
+    } else {
+        std::printf("sweep %s: %zu configurations in shard %s, %zu already done, %zu evaluated\n",
+                    o.out.c_str(), stats.in_shard, o.shard.c_str(), stats.skipped, stats.evaluated);
+    }
     return 0;
 }
 
@@ -123,10 +148,18 @@ std::function<int()> SetupSweep(CLI::App& app) {
     app.add_option("DATASET", o->dataset, "dataset folder")->required();
     app.add_option("--grid", o->grid, "grid JSON (experiments/grids/*.json)")->required();
     app.add_option("--out", o->out, "folder of per-configuration results")->required();
-    app.add_option("--shard", o->shard, "i/N: run configurations k with k % N == i");
-    app.add_option("--jobs", o->jobs, "configurations at once (0 = every core)");
-    app.add_option("--threads", o->threads, "threads for features and folds");
+    app.add_option("--shard", o->shard, "i/N: run configurations k with k % N == i")
+        ->capture_default_str();
+    app.add_option("--jobs", o->jobs, "configurations at once (0 = every core)")
+        ->capture_default_str();
+    app.add_option("--threads", o->threads,
+                   "threads for features and folds (0 = every core; 1 with --jobs > 1)")
+        ->capture_default_str();
+    app.add_flag("--json", o->json, "print what was run as JSON on stdout");
     o->cache.Add(app);
+    SetExample(app,
+               "oe3d sweep restaurant20 --grid experiments/grids/paper_table1.json --out sweep/ "
+               "--shard 0/11 --jobs 2 --threads 1");
     return [o]() { return RunSweepCommand(*o); };
 }
 

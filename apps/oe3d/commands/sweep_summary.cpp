@@ -2,6 +2,7 @@
 // swept parameter, and the best configuration.
 #include <cstdio>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "command.h"
 #include "oe3d/evaluation/sweep.h"
@@ -9,8 +10,27 @@
 namespace oe3d::cli {
 namespace {
 
-int RunSweepSummary(const std::string& dir, const std::string& metric) {
+int RunSweepSummary(const std::string& dir, const std::string& metric, bool json) {
     const auto summary = evaluation::SummarizeSweep(dir, metric);
+    if (json) {
+        nlohmann::json parameters = nlohmann::json::object();
+        for (const auto& [name, values] : summary.parameters) {
+            nlohmann::json rows = nlohmann::json::array();
+            for (const auto& v : values) {
+                rows.push_back({{"value", v.value}, {"mean", v.mean}, {"configs", v.configs}});
+            }
+            parameters[name] = std::move(rows);
+        }
+        std::printf("%s\n", nlohmann::json({{"dir", dir},
+                                            {"metric", metric},
+                                            {"configs", summary.configs},
+                                            {"parameters", parameters},
+                                            {"best", summary.best},
+                                            {"best_config", summary.best_config}})
+                                .dump(2)
+                                .c_str());
+        return 0;
+    }
     std::printf("%zu configurations in %s; mean of %s per value (%%)\n", summary.configs,
                 dir.c_str(), metric.c_str());
     for (const auto& [name, values] : summary.parameters) {
@@ -29,9 +49,12 @@ int RunSweepSummary(const std::string& dir, const std::string& metric) {
 std::function<int()> SetupSweepSummary(CLI::App& app) {
     auto dir = std::make_shared<std::string>();
     auto metric = std::make_shared<std::string>("/accuracy/mean");
+    auto json = std::make_shared<bool>(false);
     app.add_option("DIR", *dir, "the sweep's --out folder")->required();
-    app.add_option("--metric", *metric, "JSON pointer into each result");
-    return [dir, metric]() { return RunSweepSummary(*dir, *metric); };
+    app.add_option("--metric", *metric, "JSON pointer into each result")->capture_default_str();
+    app.add_flag("--json", *json, "print the summary as JSON on stdout");
+    SetExample(app, "oe3d sweep-summary experiments/results/sweep_paper_table1 --json");
+    return [dir, metric, json]() { return RunSweepSummary(*dir, *metric, *json); };
 }
 
 }  // namespace

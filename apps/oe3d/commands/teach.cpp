@@ -18,7 +18,7 @@ int RunTeach(const TeachOptions& options) {
         memory::Memory::Open(options.common.memory, memory::Mode::kWrite, options.common.Timeout());
     // Every view is loaded and described before the one transaction that stores them.
     const auto views =
-        LoadViews(options.views, memory.params().features, memory.params().method.threads);
+        LoadViews(options.views, memory.params().Extraction(), memory.params().method.threads);
     const auto result = memory.Teach(options.category, views, options.views);
     if (options.common.json) {
         PrintJson(ToJson(result));

@@ -13,6 +13,7 @@
 
 #include "oe3d/evaluation/labelled_set.h"
 #include "oe3d/evaluation/metrics.h"
+#include "oe3d/evaluation/progress.h"
 #include "oe3d/evaluation/splits.h"
 #include "oe3d/features/features.h"
 #include "oe3d/learning/agent.h"
@@ -28,6 +29,8 @@ struct CrossValParams {
     SplitKind split = SplitKind::kView;
     double pool_fraction = 0.75;
     int threads = 0;  // folds in parallel; 0 = every core
+    // Called once per finished fold (unit "fold", score = the fold's accuracy); see progress.h.
+    ProgressCallback progress;
 
     void Validate() const;
 };

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "oe3d/evaluation/labelled_set.h"
+#include "oe3d/evaluation/progress.h"
 #include "oe3d/evaluation/simulated_teacher.h"
 #include "oe3d/features/features.h"
 #include "oe3d/learning/agent.h"
@@ -26,6 +27,9 @@ struct OpenEndedParams {
     TeacherParams teacher;  // teacher.seed seeds the runs' shuffles and the pool
     double pool_fraction = 0.75;
     int threads = 0;  // runs in parallel; 0 = every core
+    // Called once per finished run (unit "run", score = the run's global classification
+    // accuracy); see progress.h.
+    ProgressCallback progress;
 
     void Validate() const;
 };

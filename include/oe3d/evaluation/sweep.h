@@ -20,6 +20,8 @@
 #include <utility>
 #include <vector>
 
+#include "oe3d/evaluation/progress.h"
+
 namespace oe3d::evaluation {
 
 struct Grid {
@@ -60,8 +62,11 @@ struct SweepStats {
 // Runs every configuration of `shard` not yet in `out_dir`, `jobs` at a time (0 = every core),
 // writing DIR/<hash>.json = {"config", "hash", "index", "result"}. The first error thrown by
 // `evaluate` is rethrown after the running configurations finish (finished ones stay written).
+// `progress` is called once per evaluated configuration (unit "configuration", index = its
+// grid index, total = the configurations left to evaluate, score = the result's
+// /accuracy/mean when it has one).
 SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shard shard, int jobs,
-                    const EvaluateConfig& evaluate);
+                    const EvaluateConfig& evaluate, const ProgressCallback& progress = {});
 
 // Table I from a sweep folder: for each parameter whose value varies among the finished
 // configurations, the mean of `metric` (a JSON pointer into each result, e.g.

@@ -1,0 +1,46 @@
+// The agent's parameters as command-line options, made in one place for every command that
+// takes them (init, evaluate, scene teach --create, features): one option per field of
+// learning::AgentParams::Fields(), spelled --<field with '_' as '-'> (support_angle_cos ->
+// --support-angle-cos), its help "agent parameter <field> (default <value>)", its value the
+// field's text form (AgentParams::Set). The result JSON, the memory's info and the library use
+// the field names themselves.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <map>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "oe3d/learning/agent.h"
+
+namespace oe3d::cli {
+
+// "support_angle_cos" -> "--support-angle-cos".
+std::string OptionName(std::string_view field);
+
+// The fields of features::FeatureParams::Fields() (voxel_size, ..., esf_seed, colour_bins).
+bool IsFeatureField(std::string_view field);
+
+class AgentOptions {
+  public:
+    enum class Fields { kAll, kFeatures };
+    // Adds one option per field (all, or only the feature fields), except the fields in
+    // `skip`, which the command spells itself with a meaning of its own (e.g. evaluate's
+    // --seed seeds the folds and pools too; its --threads runs folds in parallel).
+    void Add(CLI::App& app, Fields fields = Fields::kAll, const std::set<std::string>& skip = {});
+    // `base` with every option given on the command line applied (InvalidArgument if bad).
+    learning::AgentParams Apply(learning::AgentParams base) const;
+    learning::AgentParams Params() const { return Apply(learning::AgentParams{}); }
+    // The fields given on the command line, in field order.
+    std::vector<std::string> Given() const;
+    bool Empty() const { return values_.empty(); }
+
+  private:
+    std::vector<std::string> order_;             // field names in Fields() order
+    std::map<std::string, std::string> values_;  // field name -> text given
+};
+
+}  // namespace oe3d::cli
