@@ -7,8 +7,10 @@ arrays through `import oe3d`, against the same calls in C++ (overhead_reference.
 
 Setup, the same on both sides: a hybrid agent with the default parameters (one thread) over
 the spin images of the first 10 views of each of the 20 categories, each category taught
-those 10 views; the target is the first view of category 5 after them. Timed per call:
-recognize = features + recognition, teach = features + teach as a new category + forget it.
+those 10 views; the target is the first view of category 5 after them. Timed per call, in CPU
+time of the calling thread (the agent runs on it alone; a shared machine's load inflates wall
+times far more): recognize = features + recognition (all the recognitions first), teach =
+features + teach as a new category + forget it.
 The Python side starts from the target's points and colours as NumPy arrays (float32 (N, 3),
 uint8 (N, 3)) and builds the oe3d.Cloud inside the timed call. The sides alternate, round by
 round (a fresh agent each round), so that a change of load on a shared machine hits both.
@@ -56,14 +58,15 @@ def python_round(categories, taught, xyz, rgb, iterations):
         agent.teach(category, taught[category])
     agent.recognize(oe3d.Cloud(xyz, rgb))  # brings the stored representations up to date
     recognize_ms, teach_ms = [], []
-    for _ in range(iterations):
-        start = time.perf_counter()
+    for _ in range(iterations):  # recognitions first, as the C++ side
+        start = time.thread_time()
         answer = agent.recognize(oe3d.Cloud(xyz, rgb))
-        recognize_ms.append((time.perf_counter() - start) * 1e3)
-        start = time.perf_counter()
+        recognize_ms.append((time.thread_time() - start) * 1e3)
+    for _ in range(iterations):
+        start = time.thread_time()
         agent.teach("probe", oe3d.Cloud(xyz, rgb))
         agent.forget("probe")
-        teach_ms.append((time.perf_counter() - start) * 1e3)
+        teach_ms.append((time.thread_time() - start) * 1e3)
     return {"category": answer.category, "distance": answer.distance,
             "recognize_ms": recognize_ms, "teach_ms": teach_ms}
 

@@ -5,10 +5,13 @@
 //
 // Setup: a hybrid agent (defaults, one thread) over the spin images of the first 10 views of
 // each of the 20 categories, every category taught those 10 views; the target is the first
-// view of category 5 after them. Each iteration times, from the cloud in memory, features +
-// Recognize, then features + Teach("probe") + Forget("probe"). Prints one JSON line:
+// view of category 5 after them. Times, from the cloud in memory, `iterations` calls of features
+// + Recognize, then `iterations` of features + Teach("probe") + Forget("probe"), each in CPU
+// time of the thread. Prints one JSON line:
 // {"category", "distance" (the last answer), "recognize_ms": [...], "teach_ms": [...]} (per
-// iteration, milliseconds, wall clock).
+// call, milliseconds).
+#include <time.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -24,9 +27,12 @@
 
 namespace {
 
-double Milliseconds(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-        .count();
+// CPU time of the calling thread (the agent runs on it alone: threads = 1), which a shared
+// machine's load inflates far less than wall time.
+double ThreadMilliseconds() {
+    timespec now{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+    return static_cast<double>(now.tv_sec) * 1e3 + static_cast<double>(now.tv_nsec) * 1e-6;
 }
 
 std::string Json(const std::vector<double>& values) {
@@ -69,17 +75,20 @@ int main(int argc, char** argv) {
         // The first recognition brings the stored representations up to date (both sides).
         (void)agent.Recognize(oe3d::features::ExtractFeatures(target, params.features));
 
+        // Recognitions first (the stored representations stay up to date), then teachings.
         std::vector<double> recognize_ms, teach_ms;
         oe3d::learning::Recognition answer;
         for (int i = 0; i < iterations; ++i) {
-            auto start = std::chrono::steady_clock::now();
+            const double start = ThreadMilliseconds();
             answer = agent.Recognize(oe3d::features::ExtractFeatures(target, params.features));
-            recognize_ms.push_back(Milliseconds(start));
-            start = std::chrono::steady_clock::now();
+            recognize_ms.push_back(ThreadMilliseconds() - start);
+        }
+        for (int i = 0; i < iterations; ++i) {
+            const double start = ThreadMilliseconds();
             const auto view = oe3d::features::ExtractFeatures(target, params.features);
             agent.Teach("probe", {&view, 1});
             agent.Forget("probe");
-            teach_ms.push_back(Milliseconds(start));
+            teach_ms.push_back(ThreadMilliseconds() - start);
         }
         std::printf(
             "{\"category\": \"%s\", \"distance\": %.17g, \"recognize_ms\": %s, "

@@ -119,7 +119,9 @@ nlohmann::json DataJson(const Data& data) {
             {"features",
              {{"seconds", data.seconds},
               {"cache_hits", data.cache.hits},
-              {"computed", data.cache.computed}}}};
+              {"computed", data.cache.computed}}},
+            // The command line's --skip-bad-views; from Python a bad view is an error.
+            {"skipped_views", nlohmann::json::array()}};
 }
 
 // A Python callable as the evaluations' progress callback: called from their worker threads
