@@ -8,6 +8,7 @@ option(OE3D_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(OE3D_WITH_PCL_TESTS "Build the tests and benchmarks that use PCL as an oracle" OFF)
 option(OE3D_WERROR "Treat warnings as errors" ON)
 option(OE3D_NATIVE "Optimise for this machine's processor (-march=native)" OFF)
+option(OE3D_BUILD_PYTHON "Build the Python module oe3d (pybind11; python/, docs/python.md)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -56,6 +57,9 @@ foreach(module IN LISTS OE3D_MODULES)
 endforeach()
 
 add_subdirectory(apps/oe3d)
+if(OE3D_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(OE3D_BUILD_TESTS)
   add_subdirectory(tests)

@@ -12,6 +12,8 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3)
 endif()
 find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+# For tests/python (another folder's scope).
+set(OE3D_PYTHON_EXECUTABLE "${Python3_EXECUTABLE}" CACHE INTERNAL "The module's interpreter")
 find_package(pybind11 2.6 CONFIG QUIET)
 if(NOT pybind11_FOUND)
   message(FATAL_ERROR "OE3D_BUILD_PYTHON needs pybind11 (Debian pybind11-dev, python3-dev: "
