@@ -25,14 +25,19 @@ std::filesystem::path CacheOptions::Resolve() const {
 
 EvaluationData LoadEvaluationData(const std::filesystem::path& root,
                                   const features::FeatureParams& params,
-                                  const std::filesystem::path& cache_dir, int threads) {
+                                  const std::filesystem::path& cache_dir, int threads,
+                                  const BadViewOptions& bad_views) {
     const auto start = std::chrono::steady_clock::now();
     EvaluationData data;
     data.root = root;
-    data.set = evaluation::FromDataset(io::LoadDataset(root));
-    Note("features of " + std::to_string(data.set.size()) + " views of " + root.string());
-    data.features = evaluation::LoadFeatures(data.set.files, params, cache_dir, threads,
-                                             evaluation::PipelineFeatures(params), &data.cache);
+    io::Dataset dataset = io::LoadDataset(root);
+    Note("features of " + std::to_string(dataset.views.size()) + " views of " + root.string());
+    DatasetFeatures loaded =
+        LoadDatasetFeatures(std::move(dataset), params, cache_dir, threads, bad_views);
+    data.set = evaluation::FromDataset(loaded.dataset);
+    data.features = std::move(loaded.features);
+    data.cache = loaded.cache;
+    data.skipped = std::move(loaded.skipped);
     data.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     Note("features: " + DurationText(data.seconds) + " (" + std::to_string(data.cache.hits) +
          " cached, " + std::to_string(data.cache.computed) + " computed)");
