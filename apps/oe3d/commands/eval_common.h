@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "agent_options.h"
+#include "bad_views.h"
 #include "oe3d/evaluation/feature_cache.h"
 #include "oe3d/evaluation/labelled_set.h"
 #include "oe3d/learning/agent.h"
@@ -31,12 +32,15 @@ struct EvaluationData {
     std::vector<features::ViewFeatures> features;
     evaluation::CacheStats cache;
     double seconds = 0.0;
+    std::vector<BadView> skipped;  // --skip-bad-views: the views left out (bad_views.h)
 };
 
-// Lists the dataset (io::LoadDataset) and loads every view's features through the cache.
+// Lists the dataset (io::LoadDataset) and loads every view's features through the cache; a view
+// that cannot be read fails the command unless bad_views.skip (bad_views.h).
 EvaluationData LoadEvaluationData(const std::filesystem::path& root,
                                   const features::FeatureParams& params,
-                                  const std::filesystem::path& cache_dir, int threads);
+                                  const std::filesystem::path& cache_dir, int threads,
+                                  const BadViewOptions& bad_views = {});
 
 // "a,b,c" -> {"a", "b", "c"}; every name must be a known method (InvalidArgument).
 std::vector<std::string> ParseMethods(const std::string& single, const std::string& list);

@@ -32,6 +32,7 @@ struct EvaluateOptions {
     evaluation::TeacherParams teacher;
     AgentOptions agent;
     CacheOptions cache;
+    BadViewOptions bad_views;
 };
 
 void AddCommon(CLI::App& sub, EvaluateOptions& o) {
@@ -55,6 +56,7 @@ void AddCommon(CLI::App& sub, EvaluateOptions& o) {
     sub.add_option("--pool-fraction", o.pool_fraction, "fraction of views in the dictionary pool")
         ->capture_default_str();
     o.cache.Add(sub);
+    o.bad_views.Add(sub);
     o.agent.Add(sub, AgentOptions::Fields::kAll, {"method", "seed", "threads"});
 }
 
@@ -64,7 +66,8 @@ nlohmann::json DataJson(const EvaluationData& data) {
             {"features",
              {{"seconds", data.seconds},
               {"cache_hits", data.cache.hits},
-              {"computed", data.cache.computed}}}};
+              {"computed", data.cache.computed}}},
+            {"skipped_views", BadViewsJson(data.skipped)}};
 }
 
 // The agent's parameters of every method to run: the command line's, seeded by --seed.
@@ -113,8 +116,8 @@ int RunCrossval(const EvaluateOptions& o) {
     cv.Validate();
     std::vector<learning::AgentParams> params;
     for (const auto& method : methods) params.push_back(MethodParams(o, method));
-    const auto data =
-        LoadEvaluationData(o.dataset, Extraction(params), o.cache.Resolve(), o.threads);
+    const auto data = LoadEvaluationData(o.dataset, Extraction(params), o.cache.Resolve(),
+                                         o.threads, o.bad_views);
     std::vector<nlohmann::json> results;
     if (!o.json) {
         std::printf("%-10s %-8s %5s  %-15s %8s %8s\n", "method", "split", "folds", "accuracy",
@@ -148,8 +151,8 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
     protocol.Validate();
     std::vector<learning::AgentParams> params;
     for (const auto& method : methods) params.push_back(MethodParams(o, method));
-    const auto data =
-        LoadEvaluationData(o.dataset, Extraction(params), o.cache.Resolve(), o.threads);
+    const auto data = LoadEvaluationData(o.dataset, Extraction(params), o.cache.Resolve(),
+                                         o.threads, o.bad_views);
     std::vector<nlohmann::json> results;
     if (!o.json) {
         std::printf("%-10s %4s  %-17s %-13s %-13s %-13s %-13s %8s\n", "method", "runs", "QCI",
