@@ -111,6 +111,10 @@ int Run(int argc, char** argv) {
     for (const auto& method : options.methods) {
         auto method_params = params;
         method_params.method.method = method;
+        // A parameter the method ignores is an error naming the methods that read it.
+        std::vector<std::string> given;
+        for (const auto& [name, value] : options.params) given.push_back(name);
+        method_params.RejectIgnored(given);
         const auto result =
             oe3d::evaluation::CrossValidate(set, features, method_params, options.cv);
         double low = 1.0, high = 0.0;
