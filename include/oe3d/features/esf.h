@@ -2,9 +2,13 @@
 // for 3D Object Classification", ROBIO 2011): a global shape descriptor of one object view,
 // added beside the paper's spin images (issue 12).
 //
-// 640 bins = 10 histograms of 64, in this order (PCL 1.13 pcl::ESFEstimation's layout):
-//   D2 of point pairs whose line lies inside / outside / across the view's voxel occupancy,
-//   the D2 ratio (the fraction of the line inside), A3 in / out / mixed, D3 in / out / mixed,
+// 640 bins = 10 histograms of 64, in PCL 1.13 pcl::ESFEstimation's output order, so that our
+// vectors line up with PCL's bin for bin:
+//   bins   0-191  A3 (the triplet's angle) in / out / mixed,
+//   bins 192-383  D3 (the triplet's area) in / out / mixed,
+//   bins 384-575  D2 (point-pair distance) of pairs whose line lies inside / outside / across
+//                 the view's voxel occupancy,
+//   bins 576-639  the D2 ratio (the fraction of the line inside),
 // over a grid x grid x grid occupancy grid fitted to the view, from `samples` random point
 // triplets. The whole histogram sums to 1. docs/features.md lists every point where we differ
 // from PCL and why.
