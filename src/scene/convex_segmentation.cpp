@@ -13,6 +13,7 @@
 #include <tuple>
 #include <utility>
 
+#include "hull.h"
 #include "oe3d/core/error.h"
 
 namespace oe3d::scene {
@@ -270,40 +271,6 @@ void CoverLeftovers(const Voxels& voxels, const Grower& grower, std::vector<Cent
     }
 }
 
-double Cross(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-    return (static_cast<double>(a.x()) - o.x()) * (static_cast<double>(b.y()) - o.y()) -
-           (static_cast<double>(a.y()) - o.y()) * (static_cast<double>(b.x()) - o.x());
-}
-
-// Andrew's monotone chain, counter-clockwise.
-std::vector<Eigen::Vector2f> Hull(std::vector<Eigen::Vector2f> points) {
-    std::sort(points.begin(), points.end(), [](const auto& a, const auto& b) {
-        return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-    });
-    points.erase(std::unique(points.begin(), points.end()), points.end());
-    if (points.size() < 3) return points;
-    std::vector<Eigen::Vector2f> hull(2 * points.size());
-    std::size_t k = 0;
-    for (const auto& p : points) {
-        while (k >= 2 && Cross(hull[k - 2], hull[k - 1], p) <= 0.0) --k;
-        hull[k++] = p;
-    }
-    for (std::size_t i = points.size() - 1, lower = k + 1; i > 0; --i) {
-        while (k >= lower && Cross(hull[k - 2], hull[k - 1], points[i - 1]) <= 0.0) --k;
-        hull[k++] = points[i - 1];
-    }
-    hull.resize(k - 1);
-    return hull;
-}
-
-bool Inside(const std::vector<Eigen::Vector2f>& hull, const Eigen::Vector2f& p) {
-    if (hull.size() < 3) return false;
-    for (std::size_t k = 0; k < hull.size(); ++k) {
-        if (Cross(hull[k], hull[(k + 1) % hull.size()], p) < 0.0) return false;
-    }
-    return true;
-}
-
 // Step 7: small segments hanging on the side of their best neighbour join it (members of a
 // merged segment move to the neighbour's list; one pass, smallest first, against the
 // neighbours as MergePatches left them).
@@ -364,9 +331,9 @@ void MergeHangingSegments(std::span<const Eigen::Vector3f> points, const PatchGr
             params.hang_ratio * static_cast<float>(projected[bu].size())) {
             continue;
         }
-        if (hulls[bu].empty()) hulls[bu] = Hull(projected[bu]);
+        if (hulls[bu].empty()) hulls[bu] = internal::ConvexHull(projected[bu]);
         std::size_t over = 0;
-        for (const auto& q : projected[su]) over += Inside(hulls[bu], q) ? 1u : 0u;
+        for (const auto& q : projected[su]) over += internal::InsideConvex(hulls[bu], q) ? 1u : 0u;
         if (2 * over >= projected[su].size()) continue;
         into[su] = target;
         auto& to = members[static_cast<std::size_t>(target)];
