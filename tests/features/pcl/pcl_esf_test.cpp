@@ -9,10 +9,11 @@
 // draw the same triplets; the shuffle makes the draws independent), and ours with seeds 1, 2, 3.
 //   pcl_pcl  = mean L1 over the 3 pairs of PCL runs,
 //   ours_pcl = mean L1 over the 9 (our seed, PCL run) pairs.
-// Pass: summed over the 28 views, ours_pcl <= 1.05 x pcl_pcl, and on every view
-// ours_pcl <= 1.35 x pcl_pcl (one view's three PCL pairs are a noisy estimate: on identical
-// definitions the per-view ratio still spreads by about +-20 %). docs/features.md ("ESF")
-// records the measured figures.
+// Pass: summed over the 28 views, ours_pcl <= 1.05 x pcl_pcl (the precise check: an
+// off-by-one line walk gives 2.76), and on every view ours_pcl <= 2 x pcl_pcl, a bound for
+// gross errors only: one view's three PCL pairs are a noisy estimate, and a per-view bound of
+// 1.35 failed 4 of 12 repeated runs (per-view ratios up to 1.59) while the total never
+// exceeded 1.05. docs/features.md ("ESF") records the measured figures.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -30,7 +31,7 @@ namespace oe3d::features {
 namespace {
 
 constexpr double kTotalMargin = 1.05;
-constexpr double kViewMargin = 1.35;
+constexpr double kViewMargin = 2.0;
 constexpr int kRuns = 3;
 
 std::vector<std::string> Views() {
