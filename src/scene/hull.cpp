@@ -5,11 +5,6 @@
 
 namespace oe3d::scene::internal {
 
-double Cross(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-    return (static_cast<double>(a.x()) - o.x()) * (static_cast<double>(b.y()) - o.y()) -
-           (static_cast<double>(a.y()) - o.y()) * (static_cast<double>(b.x()) - o.x());
-}
-
 // Andrew's monotone chain, counter-clockwise, without collinear vertices. The Akl-Toussaint
 // heuristic first drops the points strictly inside the octagon of extreme points, which
 // leaves the hull unchanged.
