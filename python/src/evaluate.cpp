@@ -210,7 +210,7 @@ remaining_seconds, score} after each fold. Agent parameters by keyword, with the
             nlohmann::json file;
             {
                 py::gil_scoped_release release;
-                const Data loaded = LoadData(pending, params.front().Extraction(), threads);
+                const Data loaded = LoadData(pending, learning::Extraction(params), threads);
                 std::vector<nlohmann::json> results;
                 for (const auto& one : params) {
                     auto json = evaluation::ToJson(
@@ -267,7 +267,7 @@ each run. Agent parameters by keyword, with their defaults:
             nlohmann::json file;
             {
                 py::gil_scoped_release release;
-                const Data loaded = LoadData(pending, params.front().Extraction(), threads);
+                const Data loaded = LoadData(pending, learning::Extraction(params), threads);
                 std::vector<nlohmann::json> results;
                 for (const auto& one : params) {
                     auto json = evaluation::ToJson(

@@ -125,6 +125,13 @@ features::FeatureParams AgentParams::Extraction() const {
     return extraction;
 }
 
+features::FeatureParams Extraction(std::span<const AgentParams> params) {
+    if (params.empty()) throw InvalidArgument("feature extraction: no agent parameters");
+    features::FeatureParams extraction = params.front().Extraction();
+    for (const auto& p : params) extraction.esf = extraction.esf || p.ReadsEsf();
+    return extraction;
+}
+
 bool AgentParams::UsesParameter(std::string_view method, std::string_view field) {
     const AgentParams defaults;
     for (const auto& [name, value] : defaults.method.Fields()) {

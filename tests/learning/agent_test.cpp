@@ -620,3 +620,21 @@ TEST(AgentParamsTest, EveryMethodRejectsEveryParameterItIgnores) {
 
 }  // namespace
 }  // namespace oe3d::learning
+
+namespace oe3d::learning {
+namespace {
+
+TEST(AgentExtraction, SeveralAgentsExtractEsfWhenAnyReadsIt) {
+    AgentParams bow;
+    bow.method.method = "bow";
+    AgentParams esf;
+    esf.method.method = "esf";
+    const std::vector<AgentParams> both = {bow, esf};
+    EXPECT_FALSE(Extraction(std::span<const AgentParams>(both.data(), 1)).esf);
+    EXPECT_TRUE(Extraction(both).esf);
+    EXPECT_EQ(Extraction(both).Key(), esf.Extraction().Key());
+    EXPECT_THROW(Extraction(std::span<const AgentParams>()), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace oe3d::learning

@@ -80,13 +80,6 @@ learning::AgentParams MethodParams(const EvaluateOptions& o, const std::string& 
     return params;
 }
 
-// The features every method needs: ESF too when any of them reads it.
-features::FeatureParams Extraction(const std::vector<learning::AgentParams>& params) {
-    features::FeatureParams extraction = params.front().Extraction();
-    for (const auto& p : params) extraction.esf = extraction.esf || p.ReadsEsf();
-    return extraction;
-}
-
 // The closing line of an evaluation (feature and total times), the result file and --json.
 template <typename Data>
 int Finish(std::chrono::steady_clock::time_point start, const Data& data,
@@ -116,7 +109,7 @@ int RunCrossval(const EvaluateOptions& o) {
     cv.Validate();
     std::vector<learning::AgentParams> params;
     for (const auto& method : methods) params.push_back(MethodParams(o, method));
-    const auto data = LoadEvaluationData(o.dataset, Extraction(params), o.cache.Resolve(),
+    const auto data = LoadEvaluationData(o.dataset, learning::Extraction(params), o.cache.Resolve(),
                                          o.threads, o.bad_views);
     std::vector<nlohmann::json> results;
     if (!o.json) {
@@ -151,7 +144,7 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
     protocol.Validate();
     std::vector<learning::AgentParams> params;
     for (const auto& method : methods) params.push_back(MethodParams(o, method));
-    const auto data = LoadEvaluationData(o.dataset, Extraction(params), o.cache.Resolve(),
+    const auto data = LoadEvaluationData(o.dataset, learning::Extraction(params), o.cache.Resolve(),
                                          o.threads, o.bad_views);
     std::vector<nlohmann::json> results;
     if (!o.json) {

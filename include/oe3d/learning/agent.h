@@ -61,6 +61,11 @@ struct AgentParams {
     void RejectIgnored(std::span<const std::string> given) const;
 };
 
+// The feature parameters to extract views with for several agents evaluated on the same views
+// (one per method): the first's Extraction(), with ESF on when any of them reads it. The agents
+// must share their feature fields.
+features::FeatureParams Extraction(std::span<const AgentParams> params);
+
 struct CategoryScore {
     std::string category;
     double distance = 0.0;
