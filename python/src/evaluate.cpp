@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <span>
 
 #include "bindings.h"
 #include "oe3d/core/error.h"
@@ -158,6 +159,31 @@ std::vector<learning::AgentParams> MethodParams(const std::vector<std::string>& 
     return params;
 }
 
+// Loads the data once for every method (the GIL released), evaluates each with evaluate(data,
+// params) and returns the result file as the CLI writes it, every result with its data fields
+// and the total time since start.
+template <typename Evaluate>
+py::object EvaluateEach(const PendingData& pending, std::span<const learning::AgentParams> params,
+                        int threads, std::chrono::steady_clock::time_point start,
+                        Evaluate evaluate) {
+    nlohmann::json file;
+    {
+        py::gil_scoped_release release;
+        const Data loaded = LoadData(pending, learning::Extraction(params), threads);
+        std::vector<nlohmann::json> results;
+        for (const auto& one : params) {
+            nlohmann::json json = evaluate(loaded, one);
+            json.update(DataJson(loaded));
+            results.push_back(std::move(json));
+        }
+        const double total =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        for (auto& r : results) r["total_seconds"] = total;
+        file = evaluation::ResultFile(std::move(results));
+    }
+    return JsonToPython(file);
+}
+
 const char* const kDataDoc = R"doc(
 data: a dataset folder (<category>/<view>.pcd, instances from instances.tsv or the second-level
 folders, as `oe3d dataset info` reads it), whose features go through the feature cache (cache:
@@ -207,23 +233,11 @@ remaining_seconds, score} after each fold. Agent parameters by keyword, with the
             const auto params = MethodParams(methods, seed, kwargs, "crossval");
             const PendingData pending = InspectData(data, cache);
             cv.progress = Progress(progress);
-            nlohmann::json file;
-            {
-                py::gil_scoped_release release;
-                const Data loaded = LoadData(pending, learning::Extraction(params), threads);
-                std::vector<nlohmann::json> results;
-                for (const auto& one : params) {
-                    auto json = evaluation::ToJson(
+            return EvaluateEach(
+                pending, params, threads, start, [&](const Data& loaded, const auto& one) {
+                    return evaluation::ToJson(
                         evaluation::CrossValidate(loaded.set, loaded.features, one, cv));
-                    json.update(DataJson(loaded));
-                    results.push_back(std::move(json));
-                }
-                const double total =
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-                for (auto& r : results) r["total_seconds"] = total;
-                file = evaluation::ResultFile(std::move(results));
-            }
-            return JsonToPython(file);
+                });
         },
         "data"_a, "method"_a = learning::AgentParams{}.method.method, py::kw_only(),
         "folds"_a = cv_defaults.folds, "seed"_a = cv_defaults.seed,
@@ -264,23 +278,11 @@ each run. Agent parameters by keyword, with their defaults:
             const auto params = MethodParams(methods, seed, kwargs, "open_ended");
             const PendingData pending = InspectData(data, cache);
             protocol.progress = Progress(progress);
-            nlohmann::json file;
-            {
-                py::gil_scoped_release release;
-                const Data loaded = LoadData(pending, learning::Extraction(params), threads);
-                std::vector<nlohmann::json> results;
-                for (const auto& one : params) {
-                    auto json = evaluation::ToJson(
+            return EvaluateEach(
+                pending, params, threads, start, [&](const Data& loaded, const auto& one) {
+                    return evaluation::ToJson(
                         evaluation::RunOpenEnded(loaded.set, loaded.features, one, protocol));
-                    json.update(DataJson(loaded));
-                    results.push_back(std::move(json));
-                }
-                const double total =
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-                for (auto& r : results) r["total_seconds"] = total;
-                file = evaluation::ResultFile(std::move(results));
-            }
-            return JsonToPython(file);
+                });
         },
         "data"_a, "method"_a = learning::AgentParams{}.method.method, py::kw_only(),
         "runs"_a = oe_defaults.runs, "seed"_a = oe_defaults.teacher.seed,
