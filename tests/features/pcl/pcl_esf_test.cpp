@@ -24,6 +24,7 @@
 #include "oe3d/core/random.h"
 #include "oe3d/features/esf.h"
 #include "oe3d/io/cloud_file.h"
+#include "oracle_views.h"
 #include "pcl_esf_reference.h"
 #include "test_data.h"
 
@@ -33,24 +34,6 @@ namespace {
 constexpr double kTotalMargin = 1.05;
 constexpr double kViewMargin = 2.0;
 constexpr int kRuns = 3;
-
-std::vector<std::string> Views() {
-    std::vector<std::string> views = {"fixtures/objects/milk.pcd",
-                                      "fixtures/objects/milk_color.pcd",
-                                      "fixtures/objects/good_bottle.pcd",
-                                      "fixtures/objects/good_bowl.pcd",
-                                      "fixtures/objects/good_plate.pcd",
-                                      "fixtures/objects/good_vase.pcd",
-                                      "fixtures/objects/wrgbd_apple_1_1_1.pcd",
-                                      "fixtures/objects/wrgbd_banana_1_1_1.pcd"};
-    for (const char* category :
-         {"bowl",      "classicBowl", "soupbowl", "cup",   "mug",   "fatmug", "highmug",
-          "flowermug", "mixmug",      "cocacola", "pepsi", "fanta", "sprite", "juice",
-          "milk",      "yogurt",      "fork",     "knife", "spoon", "plate"}) {
-        views.push_back(std::string("restaurant20/") + category + "/" + category + "_0.pcd");
-    }
-    return views;
-}
 
 double L1(const std::vector<float>& a, const std::vector<float>& b) {
     double sum = 0.0;
@@ -73,7 +56,7 @@ TEST(PclEsfOracle, OursIsAsCloseToPclAsPclIsToItself) {
     double total_pcl_pcl = 0.0, total_ours_pcl = 0.0, total_ours_ours = 0.0;
     double chi_pcl_pcl = 0.0, chi_ours_pcl = 0.0;
     int views = 0;
-    for (const std::string& view : Views()) {
+    for (const std::string& view : OracleViews()) {
         const auto path = OE3D_DATA_OR_SKIP(view);
         const io::PointCloud cloud = io::LoadCloud(path);
         std::vector<std::vector<float>> pcl, ours;

@@ -19,6 +19,7 @@
 #include "oe3d/features/normals.h"
 #include "oe3d/features/spin_image.h"
 #include "oe3d/io/cloud_file.h"
+#include "oracle_views.h"
 #include "pcl_reference.h"
 #include "test_data.h"
 
@@ -28,24 +29,6 @@ namespace {
 constexpr double kNormalRadius = 0.05;
 constexpr float kVoxel = 0.02f;
 constexpr float kSupport = 0.09f;
-
-std::vector<std::string> Views() {
-    std::vector<std::string> views = {"fixtures/objects/milk.pcd",
-                                      "fixtures/objects/milk_color.pcd",
-                                      "fixtures/objects/good_bottle.pcd",
-                                      "fixtures/objects/good_bowl.pcd",
-                                      "fixtures/objects/good_plate.pcd",
-                                      "fixtures/objects/good_vase.pcd",
-                                      "fixtures/objects/wrgbd_apple_1_1_1.pcd",
-                                      "fixtures/objects/wrgbd_banana_1_1_1.pcd"};
-    for (const char* category :
-         {"bowl",      "classicBowl", "soupbowl", "cup",   "mug",   "fatmug", "highmug",
-          "flowermug", "mixmug",      "cocacola", "pepsi", "fanta", "sprite", "juice",
-          "milk",      "yogurt",      "fork",     "knife", "spoon", "plate"}) {
-        views.push_back(std::string("restaurant20/") + category + "/" + category + "_0.pcd");
-    }
-    return views;
-}
 
 double Angle(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
     return std::atan2(static_cast<double>(a.cross(b).norm()), static_cast<double>(a.dot(b)));
@@ -142,7 +125,7 @@ TEST_P(PclOracle, PointsNormalsKeypointsAndSpinImages) {
         worst_bins[0], worst_bins[1]);
 }
 
-INSTANTIATE_TEST_SUITE_P(Views, PclOracle, ::testing::ValuesIn(Views()),
+INSTANTIATE_TEST_SUITE_P(Views, PclOracle, ::testing::ValuesIn(OracleViews()),
                          [](const ::testing::TestParamInfo<std::string>& param_info) {
                              std::string name =
                                  std::filesystem::path(param_info.param).stem().string();
