@@ -2,6 +2,7 @@
 #include "hull.h"
 
 #include <algorithm>
+#include <array>
 
 namespace oe3d::scene::internal {
 
@@ -10,28 +11,31 @@ namespace oe3d::scene::internal {
 // leaves the hull unchanged.
 std::vector<Eigen::Vector2f> ConvexHull(std::vector<Eigen::Vector2f> points) {
     if (points.size() >= 16) {
-        const auto extreme = [&](auto key) {
-            return *std::max_element(points.begin(), points.end(),
-                                     [&](const auto& a, const auto& b) { return key(a) < key(b); });
+        // The first point of greatest key in each of eight directions (std::max_element's
+        // choice), all in one pass.
+        const auto keys = [](const Eigen::Vector2f& p) {
+            return std::array<float, 8>{p.x(),  p.x() + p.y(),  p.y(),  p.y() - p.x(),
+                                        -p.x(), -p.x() - p.y(), -p.y(), p.x() - p.y()};
         };
-        std::vector<Eigen::Vector2f> octagon = {
-            extreme([](const Eigen::Vector2f& p) { return p.x(); }),
-            extreme([](const Eigen::Vector2f& p) { return p.x() + p.y(); }),
-            extreme([](const Eigen::Vector2f& p) { return p.y(); }),
-            extreme([](const Eigen::Vector2f& p) { return p.y() - p.x(); }),
-            extreme([](const Eigen::Vector2f& p) { return -p.x(); }),
-            extreme([](const Eigen::Vector2f& p) { return -p.x() - p.y(); }),
-            extreme([](const Eigen::Vector2f& p) { return -p.y(); }),
-            extreme([](const Eigen::Vector2f& p) { return p.x() - p.y(); }),
-        };
+        std::array<float, 8> best = keys(points.front());
+        std::array<std::size_t, 8> at{};
+        for (std::size_t i = 1; i < points.size(); ++i) {
+            const std::array<float, 8> key = keys(points[i]);
+            for (std::size_t d = 0; d < 8; ++d) {
+                if (best[d] < key[d]) {
+                    best[d] = key[d];
+                    at[d] = i;
+                }
+            }
+        }
+        std::vector<Eigen::Vector2f> octagon;
+        for (const std::size_t i : at) octagon.push_back(points[i]);
         octagon.erase(std::unique(octagon.begin(), octagon.end()), octagon.end());
         while (octagon.size() > 1 && octagon.front() == octagon.back()) octagon.pop_back();
         if (octagon.size() >= 3) {
             std::erase_if(points, [&](const Eigen::Vector2f& p) {
-                for (std::size_t k = 0; k < octagon.size(); ++k) {
-                    if (Cross(octagon[k], octagon[(k + 1) % octagon.size()], p) <= 0.0) {
-                        return false;
-                    }
+                for (std::size_t k = 0, j = octagon.size() - 1; k < octagon.size(); j = k++) {
+                    if (Cross(octagon[j], octagon[k], p) <= 0.0) return false;
                 }
                 return true;
             });
@@ -59,8 +63,9 @@ std::vector<Eigen::Vector2f> ConvexHull(std::vector<Eigen::Vector2f> points) {
 
 bool InsideConvex(const std::vector<Eigen::Vector2f>& hull, const Eigen::Vector2f& p) {
     if (hull.size() < 3) return false;
-    for (std::size_t k = 0; k < hull.size(); ++k) {
-        if (Cross(hull[k], hull[(k + 1) % hull.size()], p) < 0.0) return false;
+    // Edge (j, k) for every k, the closing edge first: no division per edge.
+    for (std::size_t k = 0, j = hull.size() - 1; k < hull.size(); j = k++) {
+        if (Cross(hull[j], hull[k], p) < 0.0) return false;
     }
     return true;
 }
