@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -162,19 +163,24 @@ Voxels MakeVoxels(std::span<const Eigen::Vector3f> points,
         voxels.centroid[v] = voxels.moments[v].Mean().cast<float>();
         voxels.colour[v] = (colour_sums[v] / (255.0 * voxels.moments[v].n)).cast<float>();
     }
-    // 26-neighbourhoods.
+    // 26-neighbourhoods, in (dx, dy, dz) order. KeyOf is linear in the cell (every coordinate
+    // stays inside its field), so the keys of the column (dx, dy, -1..1) are three consecutive
+    // integers, and as v's key grows so does each column's: one cursor per column walks the
+    // sorted keys once.
     voxels.first.reserve(n + 1);
+    std::array<std::size_t, 9> cursor{};
     for (std::size_t v = 0; v < n; ++v) {
         voxels.first.push_back(static_cast<std::uint32_t>(voxels.adjacent.size()));
+        std::size_t column = 0;
         for (int dx = -1; dx <= 1; ++dx) {
-            for (int dy = -1; dy <= 1; ++dy) {
-                for (int dz = -1; dz <= 1; ++dz) {
-                    if (dx == 0 && dy == 0 && dz == 0) continue;
-                    const std::uint64_t key = KeyOf(voxel_cells[v] + Eigen::Vector3i(dx, dy, dz));
-                    const auto found = std::lower_bound(keys.begin(), keys.end(), key);
-                    if (found != keys.end() && *found == key) {
-                        voxels.adjacent.push_back(static_cast<int>(found - keys.begin()));
-                    }
+            for (int dy = -1; dy <= 1; ++dy, ++column) {
+                const std::uint64_t low =
+                    KeyOf(voxel_cells[v] + Eigen::Vector3i(dx, dy, -1));  // then low + 1, + 2
+                std::size_t& at = cursor[column];
+                while (at < n && keys[at] < low) ++at;
+                for (std::size_t k = at; k < n && keys[k] <= low + 2; ++k) {
+                    if (dx == 0 && dy == 0 && keys[k] == low + 1) continue;  // v itself
+                    voxels.adjacent.push_back(static_cast<int>(k));
                 }
             }
         }
@@ -209,7 +215,9 @@ class Grower {
           spatial_(params.spatial_importance / params.seed_resolution),
           normal_(params.normal_importance),
           colour_(params.colour_importance / std::sqrt(3.0f)),
-          max_growth2_(kMaxGrowth * kMaxGrowth * params.seed_resolution * params.seed_resolution) {}
+          max_growth2_(kMaxGrowth * kMaxGrowth * params.seed_resolution * params.seed_resolution),
+          best_distance_(voxels.size(), std::numeric_limits<float>::infinity()),
+          best_centre_(voxels.size(), std::numeric_limits<int>::max()) {}
 
     float Distance(int v, const Centre& centre) const {
         const auto u = static_cast<std::size_t>(v);
@@ -221,14 +229,27 @@ class Grower {
 
     // Grows the patches of `centres` from their `seeds` over the voxels not yet owned; each
     // voxel goes to the first patch that reaches it, in order of distance.
+    //
+    // The queue pops entries (distance, voxel, centre) in increasing order and a voxel goes to
+    // its first popped entry, so an entry no smaller than one its voxel already has queued can
+    // never decide anything: it is not queued (the same owners as queueing every entry, with a
+    // fraction of the queue's work).
     void Grow(const std::vector<Centre>& centres, const std::vector<int>& seeds,
-              std::size_t first_centre, std::vector<int>& owner) const {
+              std::size_t first_centre, std::vector<int>& owner) {
         using Entry = std::tuple<float, int, int>;  // distance, voxel, centre
         std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+        const auto push = [&](float distance, int v, int c) {
+            const auto u = static_cast<std::size_t>(v);
+            if (std::pair(distance, c) >= std::pair(best_distance_[u], best_centre_[u])) return;
+            if (best_centre_[u] == std::numeric_limits<int>::max()) touched_.push_back(v);
+            best_distance_[u] = distance;
+            best_centre_[u] = c;
+            queue.emplace(distance, v, c);
+        };
         for (std::size_t c = first_centre; c < centres.size(); ++c) {
             const int seed = seeds[c];
             if (owner[static_cast<std::size_t>(seed)] < 0) {
-                queue.emplace(Distance(seed, centres[c]), seed, static_cast<int>(c));
+                push(Distance(seed, centres[c]), seed, static_cast<int>(c));
             }
         }
         while (!queue.empty()) {
@@ -246,9 +267,15 @@ class Grower {
                     max_growth2_) {
                     continue;
                 }
-                queue.emplace(Distance(w, centre), w, c);
+                push(Distance(w, centre), w, c);
             }
         }
+        // Voxels left unowned (out of reach) start the next call afresh.
+        for (const int v : touched_) {
+            best_distance_[static_cast<std::size_t>(v)] = std::numeric_limits<float>::infinity();
+            best_centre_[static_cast<std::size_t>(v)] = std::numeric_limits<int>::max();
+        }
+        touched_.clear();
     }
 
   private:
@@ -257,10 +284,15 @@ class Grower {
     float normal_;
     float colour_;
     float max_growth2_;
+    // Per voxel, the least entry queued in the running Grow call (infinity, INT_MAX: none),
+    // and the voxels that have one.
+    std::vector<float> best_distance_;
+    std::vector<int> best_centre_;
+    std::vector<int> touched_;
 };
 
 // One patch per voxel no seed reached, grown over the unowned voxels, in voxel order.
-void CoverLeftovers(const Voxels& voxels, const Grower& grower, std::vector<Centre>& centres,
+void CoverLeftovers(const Voxels& voxels, Grower& grower, std::vector<Centre>& centres,
                     std::vector<int>& seeds, std::vector<int>& owner) {
     for (std::size_t v = 0; v < voxels.size(); ++v) {
         if (owner[v] >= 0) continue;
@@ -402,7 +434,7 @@ PatchGraph BuildPatchGraph(std::span<const Eigen::Vector3f> points,
     PatchGraph graph;
     if (points.empty()) return graph;
     const Voxels voxels = MakeVoxels(points, colours, viewpoint, params.voxel_resolution);
-    const Grower grower(voxels, params);
+    Grower grower(voxels, params);
 
     // Seeds: in each seed cell, the voxel nearest the mean of the cell's voxels.
     std::vector<Centre> centres;
