@@ -3,7 +3,7 @@
 // segmenter returned) against an agent that knows 10 categories (restaurant20, 6 views each, the
 // paper's hybrid method at its defaults).
 //
-//   build-scene/benchmarks/scene/oe3d_scene_benchmark   (OE3D_DATA_DIR overrides the data)
+//   build/benchmarks/oe3d_scene_benchmark   (OE3D_DATA_DIR overrides the data)
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
@@ -96,7 +96,8 @@ BENCHMARK(BM_Segment)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// Segmentation, features of every object (threads = the second argument) and recognition.
+// Segmentation, then the features and recognition of every object (scene::RecognizeObjects,
+// threads = the second argument, over the objects).
 void BM_SegmentAndRecognize(benchmark::State& state) {
     const auto& data = Data();
     if (!data.ok) {
@@ -108,13 +109,10 @@ void BM_SegmentAndRecognize(benchmark::State& state) {
     std::size_t objects = 0;
     for (auto _ : state) {
         const auto segmentation = scene::SegmentTableTop(data.scene, params);
-        const auto views =
-            scene::ObjectFeatures(segmentation, data.agent->params().features, threads);
-        for (const auto& view : views) {
-            auto recognition = data.agent->Recognize(view);
-            benchmark::DoNotOptimize(recognition.distance);
-        }
-        objects = views.size();
+        const auto answers = scene::RecognizeObjects(segmentation, *data.agent,
+                                                     data.agent->params().Extraction(), threads);
+        for (const auto& answer : answers) benchmark::DoNotOptimize(answer.recognition.distance);
+        objects = answers.size();
     }
     state.counters["objects"] = static_cast<double>(objects);
     state.counters["categories"] = static_cast<double>(data.agent->Categories().size());

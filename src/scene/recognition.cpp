@@ -47,6 +47,22 @@ std::vector<features::ViewFeatures> ObjectFeatures(const Segmentation& segmentat
     return result;
 }
 
+std::vector<ObjectAnswer> RecognizeObjects(const Segmentation& segmentation,
+                                           const learning::Agent& agent,
+                                           const features::FeatureParams& params, int threads) {
+    params.Validate();
+    features::FeatureParams one = params;
+    one.threads = 1;
+    std::vector<ObjectAnswer> result(segmentation.objects.size());
+    ParallelForDynamic(result.size(), threads, [&](std::size_t o) {
+        const auto& cloud = segmentation.objects[o].cloud;
+        if (cloud.size() < static_cast<std::size_t>(one.min_points)) return;
+        result[o].features = features::ExtractFeatures(cloud, one);
+        result[o].recognition = agent.Recognize(result[o].features);
+    });
+    return result;
+}
+
 UnknownRule::UnknownRule(const learning::Agent& agent, double threshold) : threshold_(threshold) {
     if (!(threshold >= 0.0) || !std::isfinite(threshold)) {
         throw InvalidArgument("unknown threshold must be a finite number >= 0, got " +

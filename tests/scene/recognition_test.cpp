@@ -145,5 +145,56 @@ TEST(UnknownRule, RejectsHeldOutCategoriesMoreOftenThanTaughtOnes) {
     EXPECT_THROW(UnknownRule(agent, -1.0), InvalidArgument);
 }
 
+// RecognizeObjects (features and answer per object, in parallel over the objects) equals
+// ObjectFeatures followed by Recognize one object at a time, bit for bit, on 1 and 2 threads.
+TEST(RecognizeObjects, EqualsFeaturesThenRecognizeOneByOne) {
+    const auto root = OE3D_DATA_OR_SKIP("restaurant20");
+    const auto scene_path = OE3D_DATA_OR_SKIP("mosd_learn/learn33.pcd");
+    learning::AgentParams params;
+    params.method.method = "bow";
+    std::vector<std::vector<features::ViewFeatures>> taught;
+    std::vector<FeatureMatrix> pool_parts;
+    Eigen::Index rows = 0;
+    const std::vector<std::string> categories = {"bowl", "mug", "cocacola", "juice"};
+    for (const auto& category : categories) {
+        taught.emplace_back();
+        for (int i = 0; i < 2; ++i) {
+            taught.back().push_back(Features(root, category, i));
+            pool_parts.push_back(taught.back().back().spin_images);
+            rows += pool_parts.back().rows();
+        }
+    }
+    FeatureMatrix pool(rows, pool_parts.front().cols());
+    Eigen::Index row = 0;
+    for (const auto& part : pool_parts) {
+        pool.middleRows(row, part.rows()) = part;
+        row += part.rows();
+    }
+    learning::Agent agent(params, pool);
+    for (std::size_t c = 0; c < taught.size(); ++c) agent.Teach(categories[c], taught[c]);
+
+    const auto segmentation = SegmentTableTop(io::LoadCloud(scene_path), SegmentationParams{});
+    ASSERT_GE(segmentation.objects.size(), 5u);
+    const auto extraction = agent.params().Extraction();
+    const auto views = ObjectFeatures(segmentation, extraction, 1);
+    for (const int threads : {1, 2}) {
+        SCOPED_TRACE(threads);
+        const auto answers = RecognizeObjects(segmentation, agent, extraction, threads);
+        ASSERT_EQ(answers.size(), views.size());
+        for (std::size_t o = 0; o < views.size(); ++o) {
+            EXPECT_EQ(answers[o].features.spin_images, views[o].spin_images);
+            EXPECT_EQ(answers[o].features.keypoints, views[o].keypoints);
+            const auto expected = agent.Recognize(views[o]);
+            EXPECT_EQ(answers[o].recognition.category, expected.category);
+            EXPECT_EQ(answers[o].recognition.distance, expected.distance);
+            ASSERT_EQ(answers[o].recognition.ranking.size(), expected.ranking.size());
+            for (std::size_t r = 0; r < expected.ranking.size(); ++r) {
+                EXPECT_EQ(answers[o].recognition.ranking[r].category, expected.ranking[r].category);
+                EXPECT_EQ(answers[o].recognition.ranking[r].distance, expected.ranking[r].distance);
+            }
+        }
+    }
+}
+
 }  // namespace
 }  // namespace oe3d::scene

@@ -29,6 +29,21 @@ std::vector<features::ViewFeatures> ObjectFeatures(const Segmentation& segmentat
                                                    const features::FeatureParams& params,
                                                    int threads);
 
+// One segmented object's features and the agent's answer for them.
+struct ObjectAnswer {
+    features::ViewFeatures features;    // empty (no keypoints) for an object too small
+    learning::Recognition recognition;  // default (no ranking) for an object too small
+};
+
+// The features (`params`, normally agent.params().Extraction()) and agent.Recognize of every
+// segmented object (objects[i] -> result[i]), in parallel over the objects with `threads`
+// (0 = every core), one object's features and answer per task, largest objects first (the
+// segmentation's order), so that one object's recognition overlaps another's features.
+// Equal to ObjectFeatures followed by agent.Recognize per object, whatever `threads`.
+std::vector<ObjectAnswer> RecognizeObjects(const Segmentation& segmentation,
+                                           const learning::Agent& agent,
+                                           const features::FeatureParams& params, int threads);
+
 class UnknownRule {
   public:
     // The spreads of every category of `agent` (learning::Agent::CategorySpreads, on the scale
