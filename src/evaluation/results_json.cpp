@@ -23,8 +23,12 @@ json ConfusionJson(const ConfusionMatrix& m) {
 }  // namespace
 
 json ParamsJson(const learning::AgentParams& params) {
+    // The feature fields as the agent's views were extracted: esf is on when the method or the
+    // ESF channel reads it (AgentParams::Extraction), whatever `features.esf` was set to.
+    learning::AgentParams recorded = params;
+    recorded.features = params.Extraction();
     json fields = json::object();
-    for (const auto& [name, value] : params.Fields()) fields[name] = value;
+    for (const auto& [name, value] : recorded.Fields()) fields[name] = value;
     return fields;
 }
 

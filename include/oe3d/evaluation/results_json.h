@@ -20,6 +20,8 @@ inline constexpr int kResultFormatVersion = 1;
 
 nlohmann::json ToJson(const CrossValResult& result);
 nlohmann::json ToJson(const OpenEndedResult& result);
+// Every field of params.Fields() as text, the feature fields those of params.Extraction() (what
+// the agent's views are extracted with: esf "true" for method esf or esf_weight > 0).
 nlohmann::json ParamsJson(const learning::AgentParams& params);
 
 // The one shape of a result file: {"format_version", "results": [...]}.
