@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "oe3d/learning/presets.h"
+
 namespace oe3d::cli {
 
 std::string OptionName(std::string_view field) {
@@ -32,9 +34,21 @@ void AgentOptions::Add(CLI::App& app, Fields fields, const std::set<std::string>
             ->type_name("VALUE")
             ->group("Agent parameters");
     }
+    if (fields != Fields::kAll) return;
+    // One line (the help parsers of tests/apps/cli_vocabulary.py read one line per option).
+    std::string help = "a named set of agent parameters, set before the options given here:";
+    for (const auto& preset : learning::Presets()) {
+        help += " " + preset.name + " =";
+        for (const auto& [field, value] : preset.fields)
+            help += " " + OptionName(field) + " " + value;
+        help += " (" + preset.description + ");";
+    }
+    help.back() = '.';
+    app.add_option("--preset", preset_, help)->type_name("NAME")->group("Agent parameters");
 }
 
 learning::AgentParams AgentOptions::Apply(learning::AgentParams base) const {
+    if (!preset_.empty()) base = learning::ApplyPreset(preset_, std::move(base));
     // In field order, so that `threads` (which also sets the features' threads) and any field
     // that depends on another apply the same way whatever the command line's order.
     for (const auto& name : order_) {
@@ -42,6 +56,14 @@ learning::AgentParams AgentOptions::Apply(learning::AgentParams base) const {
         if (it != values_.end()) base.Set(name, it->second);
     }
     return base;
+}
+
+std::string AgentOptions::PresetMethod(const std::string& fallback) const {
+    if (preset_.empty()) return fallback;
+    for (const auto& [field, value] : learning::FindPreset(preset_).fields) {
+        if (field == "method") return value;
+    }
+    return fallback;
 }
 
 std::vector<std::string> AgentOptions::Given() const {

@@ -19,7 +19,7 @@ namespace {
 
 struct EvaluateOptions {
     std::string dataset;
-    std::string method = "hybrid";
+    std::string method;  // empty: the preset's method, else hybrid
     std::string methods;
     std::string out;
     bool json = false;
@@ -37,8 +37,9 @@ struct EvaluateOptions {
 
 void AddCommon(CLI::App& sub, EvaluateOptions& o) {
     sub.add_option("DATASET", o.dataset, "dataset folder (<category>/<view>.pcd)")->required();
-    sub.add_option("--method", o.method, "bow, lda, local-lda, generic, hybrid or race")
-        ->capture_default_str();
+    sub.add_option("--method", o.method,
+                   "bow, lda, local-lda, generic, hybrid, race or esf (default: the --preset's "
+                   "method, else hybrid)");
     sub.add_option("--methods", o.methods,
                    "several methods, comma-separated, on the same folds (instead of --method)")
         ->excludes("--method");
@@ -70,7 +71,13 @@ nlohmann::json DataJson(const EvaluationData& data) {
             {"skipped_views", BadViewsJson(data.skipped)}};
 }
 
-// The agent's parameters of every method to run: the command line's, seeded by --seed.
+// The methods to run: --methods, else --method, else the preset's method, else hybrid.
+std::vector<std::string> Methods(const EvaluateOptions& o) {
+    return ParseMethods(o.method.empty() ? o.agent.PresetMethod("hybrid") : o.method, o.methods);
+}
+
+// The agent's parameters of every method to run: the command line's (over the preset's),
+// seeded by --seed.
 learning::AgentParams MethodParams(const EvaluateOptions& o, const std::string& method) {
     auto params = o.agent.Params();
     params.method.method = method;
@@ -99,7 +106,7 @@ int Finish(std::chrono::steady_clock::time_point start, const Data& data,
 
 int RunCrossval(const EvaluateOptions& o) {
     const auto start = std::chrono::steady_clock::now();
-    const auto methods = ParseMethods(o.method, o.methods);
+    const auto methods = Methods(o);
     evaluation::CrossValParams cv;
     cv.folds = o.folds;
     cv.seed = o.seed;
@@ -127,6 +134,7 @@ int RunCrossval(const EvaluateOptions& o) {
         }
         auto json = evaluation::ToJson(result);
         json.update(DataJson(data));
+        if (!o.agent.preset().empty()) json["preset"] = o.agent.preset();
         results.push_back(std::move(json));
     }
     return Finish(start, data, std::move(results), o);
@@ -134,7 +142,7 @@ int RunCrossval(const EvaluateOptions& o) {
 
 int RunOpenEndedCommand(const EvaluateOptions& o) {
     const auto start = std::chrono::steady_clock::now();
-    const auto methods = ParseMethods(o.method, o.methods);
+    const auto methods = Methods(o);
     evaluation::OpenEndedParams protocol;
     protocol.runs = o.runs;
     protocol.teacher = o.teacher;
@@ -166,6 +174,7 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
         }
         auto json = evaluation::ToJson(result);
         json.update(DataJson(data));
+        if (!o.agent.preset().empty()) json["preset"] = o.agent.preset();
         results.push_back(std::move(json));
     }
     return Finish(start, data, std::move(results), o);

@@ -1,0 +1,43 @@
+#include "oe3d/learning/presets.h"
+
+#include "oe3d/core/error.h"
+
+namespace oe3d::learning {
+
+std::span<const Preset> Presets() {
+    static const std::vector<Preset> presets = {
+        {"paper", "the paper's Hybrid at its settings: the defaults", {{"method", "hybrid"}}},
+        {"recommended",
+         "BoW + ESF + HSV colour, chosen on restaurant20 with objects held out: docs/results.md "
+         "section 8",
+         {{"method", "bow"},
+          {"esf_weight", "1"},
+          {"colour_weight", "0.2"},
+          {"colour_space", "hsv"},
+          {"colour_bins", "8x4x4"}}},
+    };
+    return presets;
+}
+
+const Preset& FindPreset(std::string_view name) {
+    std::string known;
+    for (const auto& preset : Presets()) {
+        if (preset.name == name) return preset;
+        known += (known.empty() ? "" : ", ") + preset.name;
+    }
+    throw InvalidArgument("unknown preset '" + std::string(name) + "' (known: " + known + ")");
+}
+
+AgentParams ApplyPreset(std::string_view name, AgentParams base) {
+    for (const auto& [field, value] : FindPreset(name).fields) base.Set(field, value);
+    base.Validate();
+    return base;
+}
+
+std::vector<std::string> PresetFields(std::string_view name) {
+    std::vector<std::string> fields;
+    for (const auto& [field, value] : FindPreset(name).fields) fields.push_back(field);
+    return fields;
+}
+
+}  // namespace oe3d::learning
