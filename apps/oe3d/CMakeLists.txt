@@ -5,4 +5,7 @@ set_target_properties(oe3d_cli PROPERTIES OUTPUT_NAME oe3d)
 target_include_directories(oe3d_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(oe3d_cli PRIVATE oe3d::oe3d nlohmann_json::nlohmann_json)
 oe3d_set_warnings(oe3d_cli)
+# `oe3d serve` finds the page in the source tree, else installed beside the program.
+target_compile_definitions(oe3d_cli PRIVATE OE3D_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/oe3d/web)
 install(TARGETS oe3d_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
