@@ -11,3 +11,8 @@ foreach(source IN LISTS sources)
   add_dependencies(oe3d_${stem} oe3d_cli)
   oe3d_set_warnings(oe3d_${stem})
 endforeach()
+
+# The memory growth benchmark's builder (benchmarks/memory/growth.sh runs it).
+add_executable(oe3d_memory_growth growth_memory.cpp)
+target_link_libraries(oe3d_memory_growth PRIVATE oe3d::memory oe3d::evaluation oe3d::io)
+oe3d_set_warnings(oe3d_memory_growth)

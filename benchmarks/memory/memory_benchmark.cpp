@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "oe3d/core/bytes.h"
 #include "oe3d/io/cloud_file.h"
 #include "oe3d/io/dataset.h"
 #include "oe3d/memory/memory.h"
@@ -42,6 +43,54 @@ struct Setup {
 oe3d::features::ViewFeatures Extract(const std::filesystem::path& path,
                                      const oe3d::features::FeatureParams& params) {
     return oe3d::features::ExtractFeatures(oe3d::io::LoadCloud(path), params);
+}
+
+// Turns a current memory into what schema version 1 wrote: the state content whole in its row
+// (not in chunks), no caches and no chunks tables.
+bool MakeVersionOne(const std::filesystem::path& path) {
+    sqlite3* db = nullptr;
+    if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+        sqlite3_close(db);
+        return false;
+    }
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(db, "SELECT blob FROM state WHERE id = 1", -1, &stmt, nullptr);
+    bool ok = sqlite3_step(stmt) == SQLITE_ROW;
+    std::vector<std::uint8_t> manifest_bytes;
+    if (ok) {
+        const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt, 0));
+        manifest_bytes.assign(data, data + sqlite3_column_bytes(stmt, 0));
+    }
+    sqlite3_finalize(stmt);
+    std::vector<std::uint8_t> content;
+    if (ok) {
+        oe3d::ByteReader manifest(manifest_bytes, "manifest");
+        manifest.ExpectHeader("OEMF", 1);
+        (void)manifest.Get<std::uint64_t>();
+        for (const std::int64_t id : manifest.GetArray<std::int64_t>()) {
+            sqlite3_prepare_v2(db, "SELECT bytes FROM chunks WHERE id = ?", -1, &stmt, nullptr);
+            sqlite3_bind_int64(stmt, 1, id);
+            ok = ok && sqlite3_step(stmt) == SQLITE_ROW;
+            if (ok) {
+                const auto* chunk = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt, 0));
+                content.insert(content.end(), chunk, chunk + sqlite3_column_bytes(stmt, 0));
+            }
+            sqlite3_finalize(stmt);
+        }
+    }
+    if (ok) {
+        sqlite3_prepare_v2(db, "UPDATE state SET blob = ? WHERE id = 1", -1, &stmt, nullptr);
+        sqlite3_bind_blob(stmt, 1, content.data(), static_cast<int>(content.size()),
+                          SQLITE_TRANSIENT);
+        ok = sqlite3_step(stmt) == SQLITE_DONE;
+        sqlite3_finalize(stmt);
+    }
+    ok = ok && sqlite3_exec(db,
+                            "DROP TABLE chunks; DROP TABLE caches; PRAGMA user_version = 1; "
+                            "VACUUM;",
+                            nullptr, nullptr, nullptr) == SQLITE_OK;
+    sqlite3_close(db);
+    return ok;
 }
 
 // Built once: a hybrid memory taught views 0..9 of each category, pool = views 40..44.
@@ -88,12 +137,7 @@ Setup& Shared() {
         }
         s->version_one_path = s->dir / "version1.oe3d";
         std::filesystem::copy_file(s->memory_path, s->version_one_path);
-        sqlite3* db = nullptr;
-        sqlite3_open_v2(s->version_one_path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
-        const int rc = sqlite3_exec(db, "DROP TABLE caches; PRAGMA user_version = 1;", nullptr,
-                                    nullptr, nullptr);
-        sqlite3_close(db);
-        s->ok = rc == SQLITE_OK;
+        s->ok = MakeVersionOne(s->version_one_path);
         return s;
     }();
     return *setup;

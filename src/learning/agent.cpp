@@ -10,6 +10,7 @@
 
 #include "oe3d/core/error.h"
 #include "oe3d/core/parallel.h"
+#include "oe3d/core/random.h"
 #include "oe3d/core/text.h"
 #include "oe3d/representation/distance.h"
 
@@ -38,6 +39,10 @@ template <typename T>
 T Number(std::string_view field, std::string_view text) {
     return ParseNumber<T>("agent parameter " + std::string(field), text);
 }
+
+// CurrentScales compares every pair of instances of a category up to this many pairs in all,
+// and a seeded sample of them beyond (docs/memory.md measures the estimate).
+constexpr std::int64_t kScalePairBudget = std::int64_t{1} << 17;
 
 double Median(std::vector<double> values) {
     if (values.empty()) return 0.0;
@@ -180,6 +185,7 @@ struct Agent::State {
         // Dim: (categories); mean within-category nearest-neighbour combined distance, 0 when
         // the category has a single instance.
         std::vector<double> category_spread;
+        bool sampled = false;  // from a sample of the pairs (beyond the budget)
     };
     mutable std::mutex cache_lock;
     mutable bool dirty = true;
@@ -230,44 +236,84 @@ struct Agent::State {
         return shape;
     }
 
-    // Brings the scales up to date (thread-safe for concurrent readers).
+    // Brings the scales up to date (thread-safe for concurrent readers). The scales are medians
+    // over the ordered pairs of distinct instances of one category (not nearest neighbours: a
+    // category's nearest neighbour is usually another view of the same physical object, whose
+    // colour distance is near zero, so a nearest-neighbour colour scale would blow the colour
+    // term up), and the spreads means over instances of their nearest other instance. Up to
+    // kScalePairBudget pairs in all, every pair (exactly as ever); beyond, a seeded sample of
+    // each category's instances ("rows", as many per category as keep the pairs proportional to
+    // the category's) compared with every other instance of their category.
     const Scales& CurrentScales() const {
         std::lock_guard guard(cache_lock);
         if (!dirty) return scales;
+        scales = ComputeScales(kScalePairBudget);
+        dirty = false;
+        return scales;
+    }
+
+    Scales ComputeScales(std::int64_t budget) const {
         Scales fresh;
         const int categories = method->NumCategories();
-        // Every stored instance against the others: shape and colour nearest neighbours within
-        // its category.
-        std::vector<std::vector<std::vector<double>>> shape(categories);
-        std::vector<std::pair<int, int>> flat;
+        std::int64_t total = 0;
         for (int c = 0; c < categories; ++c) {
-            shape[c].resize(method->NumInstances(c));
-            for (int i = 0; i < method->NumInstances(c); ++i) flat.emplace_back(c, i);
+            const std::int64_t n = method->NumInstances(c);
+            total += n * (n - 1);
         }
+        const bool exact = total <= budget;
+        std::vector<std::vector<int>> rows(categories);
+        std::vector<std::pair<int, int>> flat;  // (category, row)
+        for (int c = 0; c < categories; ++c) {
+            const int n = method->NumInstances(c);
+            if (n < 2) continue;
+            std::vector<int> all(n);
+            std::iota(all.begin(), all.end(), 0);
+            if (exact) {
+                rows[c] = std::move(all);
+            } else {
+                const auto wanted = static_cast<int>(std::ceil(
+                    static_cast<double>(budget) * n / static_cast<double>(total)));
+                const int count = std::clamp(wanted, 2, n);
+                Rng rng = Rng(params.method.seed ^ 0x5ca1e5ca1e5ca1e5ull).Fork(c);
+                for (int r = 0; r < count; ++r) {
+                    const int pick = r + static_cast<int>(rng.Below(static_cast<std::uint64_t>(n - r)));
+                    std::swap(all[r], all[pick]);
+                }
+                rows[c].assign(all.begin(), all.begin() + count);
+                std::sort(rows[c].begin(), rows[c].end());
+            }
+            for (std::size_t r = 0; r < rows[c].size(); ++r) flat.emplace_back(c, int(r));
+        }
+        // distance[f][j] = shape distance from row flat[f] to instance j of its category.
+        std::vector<std::vector<double>> distance(flat.size());
         ParallelForDynamic(flat.size(), params.method.threads, [&](std::size_t f) {
-            const auto [c, i] = flat[f];
-            auto all = method->Distances(method->Instance(c, i));
-            shape[c][i] = std::move(all[c]);
+            const auto [c, r] = flat[f];
+            const int i = rows[c][r];
+            const int n = method->NumInstances(c);
+            std::vector<std::pair<int, int>> pairs;
+            pairs.reserve(n - 1);
+            for (int j = 0; j < n; ++j) {
+                if (j != i) pairs.emplace_back(i, j);
+            }
+            const auto values = method->PairDistances(c, pairs);
+            distance[f].assign(n, 0.0);
+            for (std::size_t p = 0; p < pairs.size(); ++p) distance[f][pairs[p].second] = values[p];
         });
-        // The scales are medians over every ordered pair of distinct instances of one category
-        // (not nearest neighbours: a category's nearest neighbour is usually another view of
-        // the same physical object, whose colour distance is near zero, so a nearest-neighbour
-        // colour scale would blow the colour term up).
         std::vector<double> shape_pairs;
         std::vector<double> colour_pairs;
         std::vector<double> esf_pairs;
-        for (int c = 0; c < categories; ++c) {
-            for (std::size_t i = 0; i < shape[c].size(); ++i) {
-                for (std::size_t j = 0; j < shape[c].size(); ++j) {
-                    if (j == i) continue;
-                    if (std::isfinite(shape[c][i][j])) shape_pairs.push_back(shape[c][i][j]);
-                    if (const auto chi2 = ChannelDistance(colours[c][i], colours[c][j])) {
-                        colour_pairs.push_back(*chi2);
-                    }
-                    if (UsesEsf()) {
-                        if (const auto chi2 = ChannelDistance(esfs[c][i], esfs[c][j])) {
-                            esf_pairs.push_back(*chi2);
-                        }
+        for (std::size_t f = 0; f < flat.size(); ++f) {
+            const auto [c, r] = flat[f];
+            const int i = rows[c][r];
+            for (std::size_t j = 0; j < distance[f].size(); ++j) {
+                if (static_cast<int>(j) == i) continue;
+                if (std::isfinite(distance[f][j])) shape_pairs.push_back(distance[f][j]);
+                if (const auto chi2 = ChannelDistance(colours[c][i], colours[c][j])) {
+                    colour_pairs.push_back(*chi2);
+                }
+                if (UsesEsf()) {
+                    if (const auto chi2 = ChannelDistance(esfs[c][i], esfs[c][j])) {
+                        esf_pairs.push_back(*chi2);
                     }
                 }
             }
@@ -282,25 +328,36 @@ struct Agent::State {
         }
         // Category spreads under the combined distance.
         fresh.category_spread.assign(categories, 0.0);
-        for (int c = 0; c < categories; ++c) {
-            const int n = static_cast<int>(shape[c].size());
-            if (n < 2) continue;
-            double sum = 0.0;
-            for (int i = 0; i < n; ++i) {
-                std::vector<std::vector<double>> one(categories);
-                one[c] = shape[c][i];
-                const auto combined = Combined(std::move(one), colours[c][i], esfs[c][i], fresh);
-                double best = std::numeric_limits<double>::infinity();
-                for (int j = 0; j < n; ++j) {
-                    if (j != i) best = std::min(best, combined[c][j]);
-                }
-                sum += best;
+        std::vector<double> sums(categories, 0.0);
+        for (std::size_t f = 0; f < flat.size(); ++f) {
+            const auto [c, r] = flat[f];
+            const int i = rows[c][r];
+            std::vector<std::vector<double>> one(categories);
+            one[c] = distance[f];
+            const auto combined = Combined(std::move(one), colours[c][i], esfs[c][i], fresh);
+            double best = std::numeric_limits<double>::infinity();
+            for (std::size_t j = 0; j < combined[c].size(); ++j) {
+                if (static_cast<int>(j) != i) best = std::min(best, combined[c][j]);
             }
-            fresh.category_spread[c] = sum / n;
+            sums[c] += best;
         }
-        scales = std::move(fresh);
-        dirty = false;
-        return scales;
+        for (int c = 0; c < categories; ++c) {
+            if (!rows[c].empty()) fresh.category_spread[c] = sums[c] / double(rows[c].size());
+        }
+        fresh.sampled = !exact;
+        return fresh;
+    }
+
+    // The categories whose stored features teaching `category` reads.
+    std::vector<int> FeaturesNeededToTeach(const std::string& category) const {
+        const int index = Index(category);
+        std::vector<int> needed =
+            method->FeaturesNeededToAdd(index < 0 ? method->NumCategories() : index);
+        if (NeedsScales() && method->PairDistancesNeedFeatures()) {
+            needed.resize(method->NumCategories());
+            std::iota(needed.begin(), needed.end(), 0);
+        }
+        return needed;
     }
 
     void Add(int category, std::span<const features::ViewFeatures> views) {
@@ -349,7 +406,14 @@ Agent& Agent::operator=(Agent&&) noexcept = default;
 
 void Agent::Teach(const std::string& category, std::span<const features::ViewFeatures> views) {
     std::unique_lock guard(state_->lock);
-    state_->RequireFeatures("teach");
+    for (const int needed : state_->FeaturesNeededToTeach(category)) {
+        if (!state_->method->HasFeatures(needed)) {
+            throw representation::FeaturesNotAttached(
+                "teach " + category + ": needs the features of category " +
+                state_->names[needed] +
+                ", and the agent was restored without them (AttachFeatures first)");
+        }
+    }
     if (category.empty() || category == kUnknown) {
         throw InvalidArgument("teach: '" + category + "' cannot be a category name");
     }
@@ -436,6 +500,18 @@ std::vector<std::string> Agent::Categories() const {
 std::vector<double> Agent::CategorySpreads() const {
     std::shared_lock guard(state_->lock);
     return state_->CurrentScales().category_spread;
+}
+
+DistanceScales Agent::Scales() const {
+    std::shared_lock guard(state_->lock);
+    const auto& scales = state_->CurrentScales();
+    return {scales.shape, scales.colour, scales.esf, scales.category_spread, scales.sampled};
+}
+
+DistanceScales Agent::ComputeScales(std::int64_t pair_budget) const {
+    std::shared_lock guard(state_->lock);
+    const auto scales = state_->ComputeScales(pair_budget);
+    return {scales.shape, scales.colour, scales.esf, scales.category_spread, scales.sampled};
 }
 
 int Agent::InstanceCount(const std::string& category) const {
@@ -596,6 +672,21 @@ void Agent::AttachFeatures(std::vector<std::vector<features::ViewFeatures>> view
 bool Agent::HasFeatures() const {
     std::shared_lock guard(state_->lock);
     return state_->method->HasFeatures();
+}
+
+std::vector<int> Agent::FeaturesNeededToTeach(const std::string& category) const {
+    std::shared_lock guard(state_->lock);
+    return state_->FeaturesNeededToTeach(category);
+}
+
+void Agent::AttachFeatures(int category, std::vector<features::ViewFeatures> views) {
+    std::unique_lock guard(state_->lock);
+    state_->method->AttachFeatures(category, std::move(views));
+}
+
+bool Agent::HasFeatures(int category) const {
+    std::shared_lock guard(state_->lock);
+    return state_->method->HasFeatures(category);
 }
 
 }  // namespace oe3d::learning

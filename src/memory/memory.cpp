@@ -144,14 +144,33 @@ struct Memory::State {
     std::vector<std::vector<features::ViewFeatures>> ReadViews(
         const std::vector<detail::StoredCategory>& categories) {
         std::vector<std::vector<features::ViewFeatures>> views(categories.size());
-        const int bins = params.features.Bins();
-        for (std::size_t c = 0; c < categories.size(); ++c) {
-            store.VisitFeatures(categories[c].id, [&](std::int64_t id, auto features) {
-                views[c].push_back(
-                    DecodeView(features, Name() + ": instance " + std::to_string(id), bins));
-            });
-        }
+        for (std::size_t c = 0; c < categories.size(); ++c) views[c] = ReadViews(categories[c]);
         return views;
+    }
+    std::vector<features::ViewFeatures> ReadViews(const detail::StoredCategory& category) {
+        std::vector<features::ViewFeatures> views;
+        const int bins = params.features.Bins();
+        store.VisitFeatures(category.id, [&](std::int64_t id, auto features) {
+            views.push_back(DecodeView(features, Name() + ": instance " + std::to_string(id), bins));
+        });
+        return views;
+    }
+
+    // Inside a write transaction, the agent current: attaches the features of the categories
+    // teaching `category` reads (and only those: the other instances are not read).
+    void AttachForTeach(const std::string& category) {
+        const auto needed = agent->FeaturesNeededToTeach(category);
+        std::optional<std::vector<detail::StoredCategory>> rows;
+        for (const int c : needed) {
+            if (agent->HasFeatures(c)) continue;
+            if (!rows) rows = store.Categories();
+            auto views = ReadViews(rows->at(static_cast<std::size_t>(c)));
+            if (static_cast<int>(views.size()) != rows->at(c).instances) {
+                throw FormatError(Name() + ": corrupted memory file: category " + rows->at(c).name +
+                                  " disagrees with its instances");
+            }
+            agent->AttachFeatures(c, std::move(views));
+        }
     }
 
     // Records the agent's category order in the table (new categories get rows).
@@ -181,14 +200,16 @@ struct Memory::State {
     }
 
     // One transaction: lock, re-read if stale, `change` the agent and the tables, save, commit.
+    // `all_features`: the change reads every instance's features (else `change` attaches what
+    // it needs, AttachForTeach).
     template <typename Change>
-    void Mutate(Change&& change) {
+    void Mutate(bool all_features, Change&& change) {
         if (mode != Mode::kWrite) {
             throw InvalidArgument(Name() + ": memory opened read-only; open it for writing");
         }
         store.BeginWrite();
         try {
-            EnsureCurrent(true);
+            EnsureCurrent(all_features);
             store.UpgradeSchema();
             change();
             ByteWriter out;
@@ -350,7 +371,8 @@ TeachResult Memory::Teach(const std::string& category,
     ValidateCategoryName(category);
     state_->CheckViews(views, sources);
     TeachResult result;
-    state_->Mutate([&] {
+    state_->Mutate(false, [&] {
+        state_->AttachForTeach(category);
         const auto before = state_->store.FindCategory(category);
         const int old_count = before ? before->instances : 0;
         state_->agent->Teach(category, views);
@@ -371,7 +393,8 @@ TeachResult Memory::Correct(const features::ViewFeatures& view, const std::strin
     const std::string sources[1] = {source};
     state_->CheckViews(std::span(&view, 1), sources);
     TeachResult result;
-    state_->Mutate([&] {
+    state_->Mutate(false, [&] {
+        state_->AttachForTeach(true_category);
         const auto before = state_->store.FindCategory(true_category);
         const int old_count = before ? before->instances : 0;
         state_->agent->Correct(view, true_category);
@@ -381,7 +404,7 @@ TeachResult Memory::Correct(const features::ViewFeatures& view, const std::strin
 }
 
 void Memory::Forget(const std::string& category) {
-    state_->Mutate([&] {
+    state_->Mutate(true, [&] {
         const auto row = state_->store.FindCategory(category);
         if (!row) {
             throw InvalidInput(state_->Name() + ": no category '" + category + "' to forget");
@@ -394,7 +417,7 @@ void Memory::Forget(const std::string& category) {
 
 void Memory::Rename(const std::string& old_name, const std::string& new_name) {
     ValidateCategoryName(new_name);
-    state_->Mutate([&] {
+    state_->Mutate(true, [&] {
         const auto row = state_->store.FindCategory(old_name);
         if (!row) {
             throw InvalidInput(state_->Name() + ": no category '" + old_name + "' to rename");
@@ -409,7 +432,7 @@ void Memory::Rename(const std::string& old_name, const std::string& new_name) {
 }
 
 void Memory::UpdateTopics() {
-    state_->Mutate([&] { state_->agent->UpdateTopics(); });
+    state_->Mutate(true, [&] { state_->agent->UpdateTopics(); });
 }
 
 std::vector<CategoryInfo> Memory::Categories() {

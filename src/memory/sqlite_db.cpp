@@ -89,6 +89,28 @@ std::vector<std::uint8_t> Database::ReadBlob(const char* table, const char* colu
     return bytes;
 }
 
+void Database::ReadBlobInto(const char* table, const char* column, std::int64_t rowid,
+                            std::span<std::uint8_t> out, std::string_view what) {
+    sqlite3_blob* blob = nullptr;
+    int rc = sqlite3_blob_open(db_, "main", table, column, rowid, 0, &blob);
+    if (rc != SQLITE_OK) {
+        sqlite3_blob_close(blob);
+        if (rc == SQLITE_ERROR) {
+            throw FormatError(path_.string() + ": corrupted memory file: " + std::string(what) +
+                              " is missing");
+        }
+        Fail(rc, "blob open");
+    }
+    if (static_cast<std::size_t>(sqlite3_blob_bytes(blob)) != out.size()) {
+        sqlite3_blob_close(blob);
+        throw FormatError(path_.string() + ": corrupted memory file: " + std::string(what) +
+                          " has the wrong length");
+    }
+    rc = sqlite3_blob_read(blob, out.data(), static_cast<int>(out.size()), 0);
+    sqlite3_blob_close(blob);
+    if (rc != SQLITE_OK) Fail(rc, "blob read");
+}
+
 Statement::Statement(const Database& db, const std::string& sql) : db_(&db) {
     const int rc =
         sqlite3_prepare_v2(db.handle(), sql.c_str(), static_cast<int>(sql.size()), &stmt_, nullptr);

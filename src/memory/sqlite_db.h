@@ -38,6 +38,10 @@ class Database {
     // is not read).
     std::vector<std::uint8_t> ReadBlob(const char* table, const char* column, std::int64_t rowid,
                                        int max_bytes = std::numeric_limits<int>::max());
+    // Reads the whole blob into `out`, which must be exactly its size (FormatError naming
+    // `what` otherwise).
+    void ReadBlobInto(const char* table, const char* column, std::int64_t rowid,
+                      std::span<std::uint8_t> out, std::string_view what);
     int Changes() const;
     // Throws the oe3d error matching SQLite result `code` (with `what` describing the step).
     [[noreturn]] void Fail(int code, std::string_view what) const;

@@ -12,8 +12,10 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <stdexcept>
 #include <system_error>
 
+#include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
 #include "oe3d/memory/memory.h"
 
@@ -39,6 +41,147 @@ constexpr const char* kCachesTable = R"sql(
 CREATE TABLE caches(id INTEGER PRIMARY KEY CHECK(id = 1), generation INTEGER NOT NULL,
                     blob BLOB NOT NULL, checksum INTEGER NOT NULL);
 )sql";
+
+// Schema version 3 stores the state and caches blobs in content-defined chunks (below): the
+// state and caches rows hold a manifest (the content's length and its chunks' ids) and the
+// checksum of the whole content; a chunk is shared by every manifest that holds it (refs).
+constexpr const char* kChunksTable = R"sql(
+CREATE TABLE chunks(id INTEGER PRIMARY KEY, hash INTEGER NOT NULL, length INTEGER NOT NULL,
+                    refs INTEGER NOT NULL, bytes BLOB NOT NULL);
+CREATE UNIQUE INDEX chunks_by_content ON chunks(hash, length);
+)sql";
+
+// Content-defined chunking (a gear rolling hash, as FastCDC): a boundary wherever the hash of
+// the last bytes has kMaskBits zero bits, at least kMinChunk and at most kMaxChunk apart. A change
+// in one part of a blob (one category's instances, say) changes the chunks around it only; the
+// rest are found again by content and not rewritten.
+constexpr std::size_t kMinChunk = 8 * 1024;
+constexpr std::size_t kMaxChunk = 256 * 1024;
+constexpr std::uint64_t kMaskBits = 15;  // average chunk ~ kMinChunk + 32 KiB
+
+const std::array<std::uint64_t, 256>& Gear() {
+    static const std::array<std::uint64_t, 256> gear = [] {
+        std::array<std::uint64_t, 256> table{};
+        std::uint64_t x = 0x6f6533642d636463ull;  // splitmix64 from a fixed seed
+        for (auto& value : table) {
+            x += 0x9E3779B97F4A7C15ull;
+            std::uint64_t z = x;
+            z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+            z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+            value = z ^ (z >> 31);
+        }
+        return table;
+    }();
+    return gear;
+}
+
+// The end of each chunk of `bytes`, in order (the last is bytes.size()).
+std::vector<std::size_t> ChunkEnds(std::span<const std::uint8_t> bytes) {
+    const auto& gear = Gear();
+    constexpr std::uint64_t mask = ((std::uint64_t{1} << kMaskBits) - 1) << (64 - kMaskBits);
+    std::vector<std::size_t> ends;
+    std::size_t start = 0;
+    while (start < bytes.size()) {
+        const std::size_t limit = std::min(bytes.size(), start + kMaxChunk);
+        std::size_t i = std::min(limit, start + kMinChunk);
+        std::uint64_t h = 0;
+        for (; i < limit; ++i) {
+            h = (h << 1) + gear[bytes[i]];
+            if ((h & mask) == 0) {
+                ++i;
+                break;
+            }
+        }
+        ends.push_back(i);
+        start = i;
+    }
+    return ends;
+}
+
+std::vector<std::uint8_t> EncodeManifest(const Manifest& manifest) {
+    ByteWriter out;
+    out.Header("OEMF", 1);
+    out.Put<std::uint64_t>(manifest.length);
+    out.PutArray<std::int64_t>(manifest.chunks);
+    return out.Release();
+}
+
+Manifest DecodeManifest(std::span<const std::uint8_t> bytes, const std::string& what) {
+    ByteReader in(bytes, what);
+    in.ExpectHeader("OEMF", 1);
+    Manifest manifest;
+    manifest.length = in.Get<std::uint64_t>();
+    manifest.chunks = in.GetArray<std::int64_t>();
+    in.ExpectEnd();
+    if (manifest.length > (std::uint64_t{1} << 40)) in.Fail("implausible length");
+    return manifest;
+}
+
+// Stores `content` as chunks (reusing those already stored with the same bytes) and releases the
+// chunks of `old` (deleting those no manifest holds any more). Returns the new manifest.
+Manifest WriteChunks(Database& db, std::span<const std::uint8_t> content, const Manifest& old) {
+    Manifest manifest;
+    manifest.length = content.size();
+    auto find = db.Prepare("SELECT id FROM chunks WHERE hash = ? AND length = ?");
+    auto hold = db.Prepare("UPDATE chunks SET refs = refs + 1 WHERE id = ?");
+    auto add = db.Prepare("INSERT INTO chunks(hash, length, refs, bytes) VALUES(?, ?, 1, ?)");
+    std::size_t start = 0;
+    for (const std::size_t end : ChunkEnds(content)) {
+        const auto chunk = content.subspan(start, end - start);
+        start = end;
+        const auto hash = static_cast<std::int64_t>(Checksum(chunk) * 0xff51afd7ed558ccdull);
+        const auto length = static_cast<std::int64_t>(chunk.size());
+        find.Reset();
+        find.Bind(1, hash).Bind(2, length);
+        if (find.Step()) {
+            const std::int64_t id = find.Int(0);
+            hold.Reset();
+            hold.Bind(1, id).Run();
+            manifest.chunks.push_back(id);
+        } else {
+            add.Reset();
+            add.Bind(1, hash).Bind(2, length).Bind(3, chunk).Run();
+            manifest.chunks.push_back(db.LastInsertId());
+        }
+    }
+    if (!old.chunks.empty()) {
+        auto release = db.Prepare("UPDATE chunks SET refs = refs - 1 WHERE id = ?");
+        for (const std::int64_t id : old.chunks) {
+            release.Reset();
+            release.Bind(1, id).Run();
+        }
+        db.Exec("DELETE FROM chunks WHERE refs <= 0");
+    }
+    return manifest;
+}
+
+std::vector<std::uint8_t> ReadChunks(Database& db, const Manifest& manifest,
+                                     const std::string& what) {
+    std::vector<std::uint8_t> content(manifest.length);
+    auto lengths = db.Prepare("SELECT length FROM chunks WHERE id = ?");
+    std::size_t at = 0;
+    for (const std::int64_t id : manifest.chunks) {
+        lengths.Reset();
+        lengths.Bind(1, id);
+        if (!lengths.Step()) {
+            throw FormatError(db.path().string() + ": corrupted memory file: a chunk of " + what +
+                              " is missing");
+        }
+        const auto length = static_cast<std::size_t>(lengths.Int(0));
+        if (length > content.size() - at) {
+            throw FormatError(db.path().string() + ": corrupted memory file: the chunks of " +
+                              what + " are longer than it");
+        }
+        db.ReadBlobInto("chunks", "bytes", id, std::span(content).subspan(at, length),
+                        "a chunk of " + what);
+        at += length;
+    }
+    if (at != content.size()) {
+        throw FormatError(db.path().string() + ": corrupted memory file: the chunks of " + what +
+                          " are shorter than it");
+    }
+    return content;
+}
 
 std::uint32_t BigEndian32(const unsigned char* p) {
     return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
@@ -188,6 +331,7 @@ void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, co
             db.Exec("BEGIN IMMEDIATE");
             db.Exec(kSchema);
             db.Exec(kCachesTable);
+            db.Exec(kChunksTable);
             auto put_meta = db.Prepare("INSERT INTO meta(key, value) VALUES(?, ?)");
             for (const auto& [key, value] : meta) put_meta.Bind(1, key).Bind(2, value).Run();
             auto put_param = db.Prepare("INSERT INTO params(position, name, value) VALUES(?,?,?)");
@@ -196,11 +340,11 @@ void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, co
                 put_param.Bind(1, position++).Bind(2, key).Bind(3, value).Run();
             }
             db.Prepare("INSERT INTO state(id, blob, checksum) VALUES(1, ?, ?)")
-                .Bind(1, state_blob)
+                .Bind(1, EncodeManifest(WriteChunks(db, state_blob, {})))
                 .Bind(2, static_cast<std::int64_t>(Checksum(state_blob)))
                 .Run();
             db.Prepare("INSERT INTO caches(id, generation, blob, checksum) VALUES(1, 0, ?, ?)")
-                .Bind(1, caches_blob)
+                .Bind(1, EncodeManifest(WriteChunks(db, caches_blob, {})))
                 .Bind(2, static_cast<std::int64_t>(Checksum(caches_blob)))
                 .Run();
             db.Exec("COMMIT");
@@ -233,11 +377,13 @@ Store Store::Open(const std::filesystem::path& path, bool writable, int timeout_
                 "SELECT (SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name IN "
                 "('meta','params','categories','instances','state')), "
                 "(SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'caches'), "
-                "(SELECT count(*) FROM meta WHERE key IN ('method','generation'))");
+                "(SELECT count(*) FROM meta WHERE key IN ('method','generation')), "
+                "(SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'chunks')");
             check.Step();
             // Under the shared lock: no writer mid-commit.
             const int version = CheckFileHeader(path, true);
-            if (check.Int(0) != 5 || check.Int(1) != (version >= 2 ? 1 : 0) || check.Int(2) != 2) {
+            if (check.Int(0) != 5 || check.Int(1) != (version >= 2 ? 1 : 0) || check.Int(2) != 2 ||
+                check.Int(3) != (version >= 3 ? 1 : 0)) {
                 throw FormatError(path.string() + ": not an oe3d memory (tables missing)");
             }
         } catch (...) {
@@ -388,6 +534,9 @@ std::vector<std::uint8_t> Store::FeaturesPrefix(std::int64_t instance_id, int by
 std::vector<std::uint8_t> Store::CheckedBlob(const char* table, std::int64_t checksum,
                                              const std::string& what) {
     auto blob = db_.ReadBlob(table, "blob", 1);
+    if (SchemaVersion() >= 3) {
+        blob = ReadChunks(db_, DecodeManifest(blob, path().string() + ": " + what), what);
+    }
     if (static_cast<std::int64_t>(Checksum(blob)) != checksum) {
         throw FormatError(path().string() + ": corrupted memory file: " + what +
                           " fails its checksum");
@@ -415,15 +564,27 @@ int Store::SchemaVersion() {
     return query.Step() ? static_cast<int>(query.Int(0)) : 0;
 }
 
-std::int64_t Store::StateBytes() {
-    auto query = db_.Prepare("SELECT length(blob) FROM state WHERE id = 1");
+std::int64_t Store::ContentBytes(const char* table) {
+    if (SchemaVersion() >= 3) {
+        const auto manifest = DecodeManifest(db_.ReadBlob(table, "blob", 1),
+                                             path().string() + ": " + table + " manifest");
+        return static_cast<std::int64_t>(manifest.length);
+    }
+    auto query = db_.Prepare(std::string("SELECT length(blob) FROM ") + table + " WHERE id = 1");
     return query.Step() ? query.Int(0) : 0;
 }
 
+std::int64_t Store::StateBytes() { return ContentBytes("state"); }
+
 std::int64_t Store::CachesBytes() {
     if (SchemaVersion() < 2) return 0;
-    auto query = db_.Prepare("SELECT length(blob) FROM caches WHERE id = 1");
-    return query.Step() ? query.Int(0) : 0;
+    return ContentBytes("caches");
+}
+
+Manifest Store::StoredManifest(const char* table) {
+    auto query = db_.Prepare(std::string("SELECT blob FROM ") + table + " WHERE id = 1");
+    if (!query.Step()) return {};
+    return DecodeManifest(query.Blob(0), path().string() + ": " + table + " manifest");
 }
 
 std::int64_t Store::InstanceBytes() {
@@ -437,16 +598,20 @@ std::int64_t Store::InstanceCount() {
 }
 
 void Store::SetState(std::span<const std::uint8_t> blob) {
+    if (SchemaVersion() < 3) throw std::logic_error("memory: SetState before UpgradeSchema");
+    const auto manifest = EncodeManifest(WriteChunks(db_, blob, StoredManifest("state")));
     db_.Prepare("UPDATE state SET blob = ?, checksum = ? WHERE id = 1")
-        .Bind(1, blob)
+        .Bind(1, manifest)
         .Bind(2, static_cast<std::int64_t>(Checksum(blob)))
         .Run();
 }
 
 void Store::SetCaches(std::int64_t generation, std::span<const std::uint8_t> blob) {
+    if (SchemaVersion() < 3) throw std::logic_error("memory: SetCaches before UpgradeSchema");
+    const auto manifest = EncodeManifest(WriteChunks(db_, blob, StoredManifest("caches")));
     db_.Prepare("INSERT OR REPLACE INTO caches(id, generation, blob, checksum) VALUES(1, ?, ?, ?)")
         .Bind(1, generation)
-        .Bind(2, blob)
+        .Bind(2, manifest)
         .Bind(3, static_cast<std::int64_t>(Checksum(blob)))
         .Run();
 }
@@ -454,7 +619,21 @@ void Store::SetCaches(std::int64_t generation, std::span<const std::uint8_t> blo
 void Store::UpgradeSchema() {
     const int version = SchemaVersion();
     if (version >= kSchemaVersion) return;
-    if (version < 2) db_.Exec(kCachesTable);
+    if (version < 2) {
+        // No caches yet: an empty row of generation -1, which no generation matches.
+        db_.Exec(kCachesTable);
+        db_.Exec("INSERT INTO caches(id, generation, blob, checksum) VALUES(1, -1, x'', 0)");
+    }
+    // Version 3: the blobs move into chunks (the rows keep their generation and checksum).
+    db_.Exec(kChunksTable);
+    for (const char* table : {"state", "caches"}) {
+        auto query = db_.Prepare(std::string("SELECT blob FROM ") + table + " WHERE id = 1");
+        if (!query.Step()) continue;
+        const auto blob = query.Blob(0);
+        db_.Prepare(std::string("UPDATE ") + table + " SET blob = ? WHERE id = 1")
+            .Bind(1, EncodeManifest(WriteChunks(db_, blob, {})))
+            .Run();
+    }
     db_.Exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
 }
 

@@ -11,7 +11,12 @@
 //   state(id = 1, blob BLOB, checksum)           Agent::Save
 //   caches(id = 1, generation, blob, checksum)   Agent::SaveCaches as of that generation
 //                                                (schema version 2 on; version 1 has none)
-// Blob checksums are 64-bit (see Checksum); a mismatch is a FormatError.
+//   chunks(id INTEGER PRIMARY KEY, hash, length, refs, bytes)   schema version 3 on: the state
+//                                                and caches contents in content-defined chunks;
+//                                                their rows' blob is then a manifest (OEMF:
+//                                                length, chunk ids), checksum that of the content
+// Blob checksums are 64-bit (see Checksum); a mismatch is a FormatError. A change rewrites only
+// the chunks whose bytes changed (a teach of bow: those around its category's part).
 //
 // Threading: one Store per thread (it is one connection).
 #pragma once
@@ -43,6 +48,12 @@ struct StoredInstance {
     int ordinal = 0;
     std::string source;
     std::string taught;
+};
+
+// Schema version 3: where a state or caches content is (its length, its chunks in order).
+struct Manifest {
+    std::uint64_t length = 0;
+    std::vector<std::int64_t> chunks;
 };
 
 // 64-bit checksum of a blob (word-wise multiply-xorshift; not cryptographic).
@@ -118,6 +129,10 @@ class Store {
     // `what` when it fails).
     std::vector<std::uint8_t> CheckedBlob(const char* table, std::int64_t checksum,
                                           const std::string& what);
+    // Schema version 3: the content length of `table`'s manifest; else its blob's length.
+    std::int64_t ContentBytes(const char* table);
+    // Schema version 3: the manifest in `table`'s row (empty when there is no row).
+    Manifest StoredManifest(const char* table);
     Database db_;
     bool writable_ = false;
     bool in_transaction_ = false;

@@ -14,6 +14,7 @@ class Bow final : public WordMethod {
 
   private:
     Eigen::Index RepresentationSize() const override { return params().shared_words; }
+    bool StoredIsDescription() const override { return true; }
     Vector Represent(int category, int instance) const override {
         return dictionary::NormalisedHistogram(words_of_[category][instance],
                                                params().shared_words);

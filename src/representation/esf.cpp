@@ -104,6 +104,17 @@ class Esf final : public Method {
     bool Fits(const features::ViewFeatures& view) const override {
         return view.esf.size() == features::kEsfBins;
     }
+    // Learning reads only the new views; a stored histogram is its view's description.
+    std::vector<int> ReadsToLearn(int /*category*/) const override { return {}; }
+    bool ComparesStored() const override { return true; }
+    void StoredPairDistances(int category, std::span<const std::pair<int, int>> pairs,
+                             std::span<double> out) const override {
+        const auto& stored = histograms_[category];
+        for (std::size_t p = 0; p < pairs.size(); ++p) {
+            out[p] = HistogramDistance(params().distance, Span(stored[pairs[p].first]),
+                                       Span(stored[pairs[p].second]));
+        }
+    }
 
     // histograms_[c][i] Dim: (kEsfBins): instance i of category c (its ViewFeatures::esf).
     std::vector<std::vector<Vector>> histograms_;

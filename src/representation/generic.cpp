@@ -16,6 +16,10 @@ class Generic final : public WordMethod {
 
   private:
     Eigen::Index RepresentationSize() const override { return params().topics; }
+    bool WholeReadsSpinImages() const override {
+        return params().topic_assignment == TopicAssignment::kNearestTopicVector;
+    }
+    bool StoredIsDescription() const override { return true; }
     Vector Represent(int category, int instance) const override {
         return topics_.Histogram(instances()[category][instance].spin_images,
                                  words_of_[category][instance], params());

@@ -43,6 +43,19 @@ class Hybrid final : public WordMethod {
         return std::max(1, dictionaries_[category].NumWords());
     }
     bool HasSpecificHalf() const override { return true; }
+    bool WholeReadsSpinImages() const override {
+        return !params().bow_shared_half &&
+               params().topic_assignment == TopicAssignment::kNearestTopicVector;
+    }
+    bool SpecificReadsSpinImages() const override { return true; }
+    bool StoredIsDescription() const override { return true; }
+    double StoredDistance(int category, int i, int j) const override {
+        thread_local std::vector<float> a;
+        thread_local std::vector<float> b;
+        Concatenate(stored_.whole[category][i], stored_.specific[category][i], a);
+        Concatenate(stored_.whole[category][j], stored_.specific[category][j], b);
+        return HistogramDistance(params().distance, a, b);
+    }
 
     Vector Shared(const FeatureMatrix& features, const std::vector<int>& words) const {
         if (params().bow_shared_half) {

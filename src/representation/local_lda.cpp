@@ -22,6 +22,9 @@ class LocalLda final : public WordMethod {
                                                              : params().topics;
     }
 
+    bool WholeReadsSpinImages() const override {
+        return params().local_space == LocalLdaSpace::kTopicVectors;
+    }
     // Stored instance i of category c, described as Target describes a target.
     Vector Represent(int c, int i) const override {
         if (params().local_space == LocalLdaSpace::kTopicVectors) {

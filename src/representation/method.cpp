@@ -349,25 +349,28 @@ int Method::NumInstances(int category) const {
 }
 
 const features::ViewFeatures& Method::Instance(int category, int instance) const {
-    RequireFeatures("Instance");
     detail::CheckCategory(name(), category, NumCategories());
     if (instance < 0 || instance >= NumInstances(category)) {
         throw InvalidArgument("method " + std::string(name()) + ": instance " +
                               std::to_string(instance) + " out of range");
     }
+    if (instance < missing_[category]) RequireFeatures(category, "Instance");
     return instances_[category][instance];
 }
 
 void Method::AddInstances(int category, std::span<const features::ViewFeatures> views) {
-    RequireFeatures("AddInstances");
     if (category < 0 || category > NumCategories()) {
         throw InvalidArgument("method " + std::string(name()) + ": category " +
                               std::to_string(category) + " out of range 0.." +
                               std::to_string(NumCategories()));
     }
+    for (const int needed : ReadsToLearn(category)) RequireFeatures(needed, "AddInstances");
     if (views.empty()) throw InvalidArgument("method " + std::string(name()) + ": no views to add");
     Learn(category, views);
-    if (category == NumCategories()) instances_.emplace_back();
+    if (category == NumCategories()) {
+        instances_.emplace_back();
+        missing_.push_back(0);
+    }
     instances_[category].insert(instances_[category].end(), views.begin(), views.end());
 }
 
@@ -376,6 +379,7 @@ void Method::RemoveCategory(int category) {
     detail::CheckCategory(name(), category, NumCategories());
     Unlearn(category);
     instances_.erase(instances_.begin() + category);
+    missing_.erase(missing_.begin() + category);
 }
 
 void Method::UpdateTopics() {
@@ -385,7 +389,7 @@ void Method::UpdateTopics() {
 
 void Method::Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures>> instances) {
     instances_ = std::move(instances);
-    features_missing_ = false;
+    missing_.assign(instances_.size(), 0);
     LoadState(in);
 }
 
@@ -393,34 +397,111 @@ bool Method::LoadWithoutFeatures(ByteReader& state, ByteReader& caches,
                                  std::span<const int> counts) {
     if (!LoadDerived(state, caches, counts)) return false;
     instances_.assign(counts.size(), {});
+    missing_.assign(counts.begin(), counts.end());
     for (std::size_t c = 0; c < counts.size(); ++c) instances_[c].resize(counts[c]);
-    features_missing_ = true;
     return true;
 }
 
 void Method::AttachFeatures(std::vector<std::vector<features::ViewFeatures>> instances) {
-    if (!features_missing_) {
+    if (HasFeatures()) {
         throw FeaturesNotAttached("method " + std::string(name()) +
                                   ": features attached to a method that has them");
     }
     bool same = instances.size() == instances_.size();
     for (std::size_t c = 0; same && c < instances.size(); ++c) {
         same = instances[c].size() == instances_[c].size();
-        for (const auto& view : instances[c]) same = same && Fits(view);
+        for (int i = 0; same && i < missing_[c]; ++i) same = Fits(instances[c][i]);
     }
     if (!same) {
         throw InvalidArgument("method " + std::string(name()) +
                               ": features of other instances than the restored state's");
     }
-    instances_ = std::move(instances);
-    features_missing_ = false;
+    for (std::size_t c = 0; c < instances.size(); ++c) {
+        std::move(instances[c].begin(), instances[c].begin() + missing_[c], instances_[c].begin());
+        missing_[c] = 0;
+    }
+}
+
+void Method::AttachFeatures(int category, std::vector<features::ViewFeatures> views) {
+    detail::CheckCategory(name(), category, NumCategories());
+    if (missing_[category] == 0) {
+        throw FeaturesNotAttached("method " + std::string(name()) + ": features attached to " +
+                                  "category " + std::to_string(category) + ", which has them");
+    }
+    bool same = views.size() == static_cast<std::size_t>(missing_[category]);
+    for (std::size_t i = 0; same && i < views.size(); ++i) same = Fits(views[i]);
+    if (!same) {
+        throw InvalidArgument("method " + std::string(name()) +
+                              ": features of other instances than the restored state's");
+    }
+    std::move(views.begin(), views.end(), instances_[category].begin());
+    missing_[category] = 0;
+}
+
+bool Method::HasFeatures() const {
+    return std::all_of(missing_.begin(), missing_.end(), [](int m) { return m == 0; });
+}
+
+bool Method::HasFeatures(int category) const {
+    detail::CheckCategory(name(), category, NumCategories());
+    return missing_[category] == 0;
+}
+
+std::vector<int> Method::FeaturesNeededToAdd(int category) const {
+    if (category < 0 || category > NumCategories()) {
+        throw InvalidArgument("method " + std::string(name()) + ": category " +
+                              std::to_string(category) + " out of range 0.." +
+                              std::to_string(NumCategories()));
+    }
+    return ReadsToLearn(category);
+}
+
+std::vector<int> Method::ReadsToLearn(int /*category*/) const {
+    std::vector<int> all(static_cast<std::size_t>(NumCategories()));
+    for (int c = 0; c < NumCategories(); ++c) all[c] = c;
+    return all;
+}
+
+std::vector<double> Method::PairDistances(int category,
+                                          std::span<const std::pair<int, int>> pairs) const {
+    detail::CheckCategory(name(), category, NumCategories());
+    const int count = NumInstances(category);
+    for (const auto& [i, j] : pairs) {
+        if (i < 0 || j < 0 || i >= count || j >= count) {
+            throw InvalidArgument("method " + std::string(name()) + ": pair out of range");
+        }
+    }
+    std::vector<double> out(pairs.size());
+    if (ComparesStored()) {
+        StoredPairDistances(category, pairs, out);
+        return out;
+    }
+    RequireFeatures(category, "PairDistances");
+    // One Compare per distinct first instance (pairs sharing it are usually adjacent).
+    for (std::size_t p = 0; p < pairs.size();) {
+        const int i = pairs[p].first;
+        const auto all = Compare(instances_[category][i]);
+        for (; p < pairs.size() && pairs[p].first == i; ++p) {
+            out[p] = all[category][pairs[p].second];
+        }
+    }
+    return out;
 }
 
 void Method::RequireFeatures(const char* call) const {
-    if (features_missing_) {
+    if (!HasFeatures()) {
         throw FeaturesNotAttached("method " + std::string(name()) + ": " + call +
                                   " needs the instances' features, and the method was restored "
                                   "without them (AttachFeatures first)");
+    }
+}
+
+void Method::RequireFeatures(int category, const char* call) const {
+    if (missing_[category] != 0) {
+        throw FeaturesNotAttached("method " + std::string(name()) + ": " + call +
+                                  " needs the features of category " + std::to_string(category) +
+                                  ", and the method was restored without them (AttachFeatures "
+                                  "first)");
     }
 }
 

@@ -261,6 +261,31 @@ bool WordMethod::Fits(const features::ViewFeatures& view) const {
     return view.spin_images.rows() == 0 || view.spin_images.cols() == bins_;
 }
 
+std::vector<int> WordMethod::ReadsToLearn(int category) const {
+    std::vector<int> needed;
+    if (shared_topics_ && WholeReadsSpinImages()) {
+        // The topics move with every change: every stored representation is recomputed.
+        for (int c = 0; c < NumCategories(); ++c) needed.push_back(c);
+    } else if ((WholeReadsSpinImages() || SpecificReadsSpinImages()) &&
+               category < NumCategories()) {
+        needed.push_back(category);
+    }
+    return needed;
+}
+
+double WordMethod::StoredDistance(int category, int i, int j) const {
+    return HistogramDistance(params().distance, Span(stored_.whole[category][i]),
+                             Span(stored_.whole[category][j]));
+}
+
+void WordMethod::StoredPairDistances(int category, std::span<const std::pair<int, int>> pairs,
+                                     std::span<double> out) const {
+    Refresh();
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+        out[p] = StoredDistance(category, pairs[p].first, pairs[p].second);
+    }
+}
+
 void WordMethod::Refresh() const {
     std::lock_guard guard(cache_mutex_);
     const int categories = NumCategories();
@@ -276,6 +301,15 @@ void WordMethod::Refresh() const {
         const bool whole_dirty = stored_.whole_dirty[c] != 0;
         const bool specific_dirty = specific && stored_.specific_dirty[c] != 0;
         if (!whole_dirty && !specific_dirty) continue;
+        // FeaturesNeededToAdd attached what a change needs; anything else is a bug, and
+        // recomputing from the placeholders would give wrong representations.
+        if (((whole_dirty && WholeReadsSpinImages()) ||
+             (specific_dirty && SpecificReadsSpinImages())) &&
+            !HasFeatures(c)) {
+            throw FeaturesNotAttached("method " + params().method + ": category " +
+                                      std::to_string(c) +
+                                      " must be recomputed from features it was restored without");
+        }
         const std::size_t count = instances()[c].size();
         if (whole_dirty) stored_.whole[c].resize(count);
         if (specific_dirty) stored_.specific[c].resize(count);

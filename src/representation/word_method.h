@@ -69,6 +69,19 @@ class WordMethod : public Method {
     virtual void LoadModels(const ByteReader& /*in*/, ModelCaches /*caches*/,
                             std::size_t /*categories*/) {}
     virtual void ResetModels() {}
+    // What computing the stored representations reads beside words_of_ and the models: the
+    // instances' spin images (whole: generic's nearest topic vectors, local-lda's topic-vector
+    // space; specific: hybrid's category dictionaries). A category whose representations must be
+    // recomputed needs its features then (FeaturesNeededToAdd).
+    virtual bool WholeReadsSpinImages() const { return false; }
+    virtual bool SpecificReadsSpinImages() const { return false; }
+    // True when a target is described as its stored instance is (DescribeShared(instance) ==
+    // Represent, and for hybrid the specific half too), so stored instances compare with each
+    // other from their stored representations (PairDistances) exactly as Distances would.
+    virtual bool StoredIsDescription() const { return false; }
+    // d(i -> j) within `category` from the stored representations (fresh); the default compares
+    // the whole representations with params().distance, as CompareCategory does.
+    virtual double StoredDistance(int category, int i, int j) const;
 
     // --- Shared with the method files.
     std::span<const features::ViewFeatures> Earlier(int category) const;
@@ -94,6 +107,10 @@ class WordMethod : public Method {
     void SaveDerived(ByteWriter& out) const final;
     bool LoadDerived(ByteReader& state, ByteReader& caches, std::span<const int> counts) final;
     bool Fits(const features::ViewFeatures& view) const final;
+    std::vector<int> ReadsToLearn(int category) const final;
+    bool ComparesStored() const final { return StoredIsDescription(); }
+    void StoredPairDistances(int category, std::span<const std::pair<int, int>> pairs,
+                             std::span<double> out) const final;
 
     // Reads SaveState's bytes for categories of counts[c] instances (not the words).
     void ReadState(ByteReader& in, std::span<const int> counts);

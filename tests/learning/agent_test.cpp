@@ -199,6 +199,55 @@ TEST_F(AgentTest, ColourScalesMatchADirectComputation) {
     }
 }
 
+// Beyond 2^17 within-category pairs the scales come from a seeded sample of each category's
+// instances: deterministic, close to the exact medians, the same recognition distances as an
+// agent built the same way; below it, exactly every pair (ComputeScales(budget) both ways).
+TEST_F(AgentTest, ScalesBeyondThePairBudgetAreASeededSampleCloseToTheExactOnes) {
+    auto params = SmallParams("bow");
+    params.colour_weight = 0.3;
+    params.unknown_threshold = 2.0;
+    auto build = [&] {
+        Agent agent(params, pool_);
+        Rng rng(9);
+        SyntheticCategories views(2, 4, 31);
+        for (int c = 0; c < 2; ++c) {
+            std::vector<features::ViewFeatures> taught;
+            for (int i = 0; i < 270; ++i) {
+                Vector h(12);
+                for (auto& v : h) v = static_cast<float>(rng.Uniform());
+                taught.push_back(ToView(views.View(c, kRows), Vector(h / h.sum())));
+            }
+            agent.Teach(c == 0 ? "a" : "b", taught);  // 2 x 270 x 269 = 145,260 pairs
+        }
+        return agent;
+    };
+    const Agent agent = build();
+    const auto sampled = agent.Scales();
+    EXPECT_TRUE(sampled.sampled);
+    const auto exact = agent.ComputeScales(std::int64_t{1} << 20);
+    EXPECT_FALSE(exact.sampled);
+    EXPECT_NEAR(sampled.shape / exact.shape, 1.0, 0.02);
+    EXPECT_NEAR(sampled.colour / exact.colour, 1.0, 0.02);
+    ASSERT_EQ(sampled.category_spread.size(), 2u);
+    for (int c = 0; c < 2; ++c) {
+        EXPECT_NEAR(sampled.category_spread[c] / exact.category_spread[c], 1.0, 0.05);
+    }
+    // The same as what ComputeScales gives with the agent's budget, and seeded.
+    const auto again = agent.ComputeScales(std::int64_t{1} << 17);
+    EXPECT_EQ(again.shape, sampled.shape);
+    EXPECT_EQ(again.colour, sampled.colour);
+    EXPECT_EQ(again.category_spread, sampled.category_spread);
+    const Agent twin = build();
+    Vector colour = Vector::Ones(12) / 12.0f;
+    const auto target = ToView(data_.View(0, kRows), colour);
+    const auto x = agent.Recognize(target);
+    const auto y = twin.Recognize(target);
+    ASSERT_EQ(x.ranking.size(), y.ranking.size());
+    for (std::size_t r = 0; r < x.ranking.size(); ++r) {
+        EXPECT_EQ(x.ranking[r].distance, y.ranking[r].distance);
+    }
+}
+
 TEST_F(AgentTest, UnknownThresholdRejectsFarTargets) {
     auto params = SmallParams("bow");
     params.unknown_threshold = 3.0;
@@ -306,21 +355,40 @@ TEST_F(AgentTest, LoadWithoutFeaturesRecognizesExactlyAndNeedsSpinImagesToChange
         };
         expect_same(agent, *light);
 
-        // Without the spin images nothing can change, and they cannot be handed out.
+        // Without the spin images nothing that reads them can change, and they cannot be
+        // handed out: a typed error, before anything changes.
         const auto more = coloured(views.Views(0, 2, kRows), 0);
-        // A typed error, before anything changes.
         using representation::FeaturesNotAttached;
-        EXPECT_THROW(light->Teach("mug", more), FeaturesNotAttached);
+        const auto needed = light->FeaturesNeededToTeach("mug");
+        // bow and esf teach from the new views alone (and their scales compare stored
+        // representations); generic and hybrid recompute every stored generic histogram from
+        // its spin images, lda and local-lda compare instances through their features.
+        const bool reads_none = method == "bow" || method == "esf";
+        EXPECT_EQ(needed.empty(), reads_none);
+        if (!reads_none) {
+            EXPECT_THROW(light->Teach("mug", more), FeaturesNotAttached);
+        }
         EXPECT_THROW(light->UpdateTopics(), FeaturesNotAttached);
         EXPECT_THROW(light->Forget("mug"), FeaturesNotAttached);
         EXPECT_THROW(light->Rename("mug", "cup"), FeaturesNotAttached);
         EXPECT_THROW((void)light->method().Instance(0, 0), FeaturesNotAttached);
         EXPECT_EQ(light->Categories(), agent.Categories());
         EXPECT_EQ(light->TotalInstances(), 9);
+        if (reads_none) {
+            // It learns without them, exactly as the agent with them.
+            agent.Teach("mug", more);
+            light->Teach("mug", more);
+            expect_same(agent, *light);
+            EXPECT_TRUE(light->method().Instance(0, 3).spin_images ==
+                        agent.method().Instance(0, 3).spin_images);
+            EXPECT_THROW((void)light->method().Instance(0, 2), FeaturesNotAttached);
+        }
 
         std::vector<std::vector<features::ViewFeatures>> stored(3);
         for (int c = 0; c < 3; ++c) {
-            for (int i = 0; i < 3; ++i) stored[c].push_back(agent.method().Instance(c, i));
+            for (int i = 0; i < agent.InstanceCount(names[c]); ++i) {
+                stored[c].push_back(agent.method().Instance(c, i));
+            }
         }
         auto wrong = stored;
         wrong.pop_back();

@@ -8,7 +8,9 @@
 #include <fstream>
 #include <iterator>
 #include <thread>
+#include <tuple>
 
+#include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
 #include "synthetic_views.h"
 #include "test_data.h"
@@ -57,9 +59,49 @@ void CorruptBlob(const std::filesystem::path& path, const char* table, const cha
     sqlite3_close(db);
 }
 
-// What the committed code of schema version 1 wrote: the same tables and blobs, no caches.
-void MakeVersionOne(const std::filesystem::path& path) {
-    Exec(path, "DROP TABLE caches; PRAGMA user_version = 1;");
+// Turns a current memory into what the code of an older schema version wrote: version 2 (until
+// 2026-12-16: the state and caches contents whole in their rows, no chunks table) or version 1
+// (also no caches table).
+void MakeVersion(const std::filesystem::path& path, int version) {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    for (const char* table : {"state", "caches"}) {
+        sqlite3_stmt* stmt = nullptr;
+        const std::string select = std::string("SELECT blob FROM ") + table + " WHERE id = 1";
+        ASSERT_EQ(sqlite3_prepare_v2(db, select.c_str(), -1, &stmt, nullptr), SQLITE_OK);
+        ASSERT_EQ(sqlite3_step(stmt), SQLITE_ROW);
+        const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt, 0));
+        const std::vector<std::uint8_t> manifest_bytes(data, data + sqlite3_column_bytes(stmt, 0));
+        sqlite3_finalize(stmt);
+        ByteReader manifest(manifest_bytes, "manifest");
+        manifest.ExpectHeader("OEMF", 1);
+        const auto length = manifest.Get<std::uint64_t>();
+        std::vector<std::uint8_t> content;
+        for (const std::int64_t id : manifest.GetArray<std::int64_t>()) {
+            ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT bytes FROM chunks WHERE id = ?", -1, &stmt,
+                                         nullptr),
+                      SQLITE_OK);
+            sqlite3_bind_int64(stmt, 1, id);
+            ASSERT_EQ(sqlite3_step(stmt), SQLITE_ROW);
+            const auto* chunk = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt, 0));
+            content.insert(content.end(), chunk, chunk + sqlite3_column_bytes(stmt, 0));
+            sqlite3_finalize(stmt);
+        }
+        ASSERT_EQ(content.size(), length);
+        const std::string update = std::string("UPDATE ") + table + " SET blob = ? WHERE id = 1";
+        ASSERT_EQ(sqlite3_prepare_v2(db, update.c_str(), -1, &stmt, nullptr), SQLITE_OK);
+        sqlite3_bind_blob(stmt, 1, content.data(), static_cast<int>(content.size()),
+                          SQLITE_TRANSIENT);
+        ASSERT_EQ(sqlite3_step(stmt), SQLITE_DONE);
+        sqlite3_finalize(stmt);
+    }
+    const std::string sql = version == 1
+                                ? "DROP TABLE chunks; DROP TABLE caches; PRAGMA user_version = 1;"
+                                : "DROP TABLE chunks; PRAGMA user_version = 2;";
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK)
+        << sqlite3_errmsg(db);
+    ASSERT_EQ(sqlite3_exec(db, "VACUUM", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
 }
 
 void ExpectSameRecognition(const learning::Recognition& a, const learning::Recognition& b) {
@@ -126,9 +168,13 @@ INSTANTIATE_TEST_SUITE_P(EveryMethod, RoundTrip, ::testing::ValuesIn(representat
 // A memory written in the old format (schema 1: no caches, the agent recomputed from the
 // spin images at every open) opens and recognizes as before, untouched; its first change makes
 // it version 2, after which it answers exactly as a memory that was always version 2.
-class VersionOne : public ::testing::TestWithParam<std::string> {};
+class OldVersions : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
 
-TEST_P(VersionOne, OpensUnchangedAndIsUpgradedAtItsFirstChange) {
+// A memory of schema version 1 or 2 opens read-only and read-write, recognizes bit for bit as it
+// did and is left byte for byte unchanged; its first change makes it the current version, after
+// which it answers bit for bit as a memory that was always current.
+TEST_P(OldVersions, OpenUnchangedAndAreUpgradedAtTheirFirstChange) {
+    const auto& [method, version] = GetParam();
     oe3d::testing::TempDir dir;
     const auto old_path = dir / "old.oe3d";
     const auto new_path = dir / "new.oe3d";
@@ -136,18 +182,22 @@ TEST_P(VersionOne, OpensUnchangedAndIsUpgradedAtItsFirstChange) {
     std::vector<learning::Recognition> before;
     std::vector<learning::Recognition> after;
     {
-        Memory memory = MakeTaught(old_path, GetParam());
+        Memory memory = MakeTaught(old_path, method);
         for (int q = 0; q < 3; ++q) before.push_back(memory.Recognize(SyntheticView(q, 60 + q)));
-        MakeTaught(new_path, GetParam()).Teach("cup", more);
+        MakeTaught(new_path, method).Teach("cup", more);
         Memory reference = Memory::Open(new_path, Mode::kRead);
         for (int q = 0; q < 3; ++q) after.push_back(reference.Recognize(SyntheticView(q, 60 + q)));
     }
-    MakeVersionOne(old_path);
+    MakeVersion(old_path, version);
     const auto bytes = ReadBytes(old_path);
     for (const Mode mode : {Mode::kRead, Mode::kWrite}) {
         Memory memory = Memory::Open(old_path, mode);
-        EXPECT_EQ(memory.Info().schema_version, 1);
-        EXPECT_EQ(memory.Info().caches_bytes, 0);
+        EXPECT_EQ(memory.Info().schema_version, version);
+        if (version == 1) {
+            EXPECT_EQ(memory.Info().caches_bytes, 0);
+        } else {
+            EXPECT_GT(memory.Info().caches_bytes, 0);
+        }
         for (int q = 0; q < 3; ++q) {
             ExpectSameRecognition(before[q], memory.Recognize(SyntheticView(q, 60 + q)));
         }
@@ -168,16 +218,18 @@ TEST_P(VersionOne, OpensUnchangedAndIsUpgradedAtItsFirstChange) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryMethod, VersionOne,
-                         ::testing::ValuesIn(representation::MethodNames()),
+INSTANTIATE_TEST_SUITE_P(EveryMethod, OldVersions,
+                         ::testing::Combine(::testing::ValuesIn(representation::MethodNames()),
+                                            ::testing::Values(1, 2)),
                          [](const auto& param_info) {
-                             std::string name = param_info.param;
+                             std::string name = std::get<0>(param_info.param);
                              for (auto& c : name) c = c == '-' ? '_' : c;
-                             return name;
+                             return name + "_version" + std::to_string(std::get<1>(param_info.param));
                          });
 
 // Recognition reads the state and the caches, not the instances' spin images (but for race);
-// everything that changes the memory reads and checks them first, and refuses a corrupted one
+// a change reads and checks those it needs first (hybrid's teach: every instance, its generic
+// half recomputes them all; forget and rename: every instance), and refuses a corrupted one
 // with the file left as it was.
 TEST(Memory, SpinImagesAreCheckedBeforeAnythingUsesThem) {
     oe3d::testing::TempDir dir;
@@ -220,6 +272,37 @@ TEST(Memory, SpinImagesAreCheckedBeforeAnythingUsesThem) {
     }
 }
 
+// A teach reads the features of no other instance when its method does not need them (bow:
+// the shared dictionary never changes): a corrupted instance of another category is not read
+// (and the memory then answers as one that was taught the same without the corruption), while
+// what needs every instance still refuses it.
+TEST(Memory, ATeachReadsOnlyTheInstancesItNeeds) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "bow.oe3d";
+    const auto twin_path = dir / "twin.oe3d";
+    { MakeTaught(path, "bow"); }
+    { MakeTaught(twin_path, "bow"); }
+    CorruptBlob(path, "instances", "features", 2);  // cup's third view
+    const std::vector more{SyntheticView(2, 11)};
+    Memory memory = Memory::Open(path, Mode::kWrite);
+    Memory twin = Memory::Open(twin_path, Mode::kWrite);
+    EXPECT_EQ(memory.Teach("fork", more).category_instances, 4);
+    EXPECT_EQ(memory.Teach("cup", more).category_instances, 4);
+    twin.Teach("fork", more);
+    twin.Teach("cup", more);
+    ExpectSameRecognition(twin.Recognize(SyntheticView(0, 70)),
+                          Memory::Open(path, Mode::kRead).Recognize(SyntheticView(0, 70)));
+    try {
+        memory.Forget("bowl");
+        ADD_FAILURE() << "forget accepted a corrupted instance";
+    } catch (const FormatError& error) {
+        EXPECT_NE(std::string(error.what()).find("instance 2 fails its checksum"),
+                  std::string::npos)
+            << error.what();
+    }
+    EXPECT_EQ(Memory::Open(path, Mode::kRead).Categories().size(), 3u);
+}
+
 TEST(Memory, CorruptedCachesAreRefusedAndStaleOnesIgnored) {
     oe3d::testing::TempDir dir;
     const auto path = dir / "m.oe3d";
@@ -239,6 +322,27 @@ TEST(Memory, CorruptedCachesAreRefusedAndStaleOnesIgnored) {
         }
     }
     EXPECT_EQ(ReadBytes(path), bytes);
+
+    // A corrupted chunk of the caches (the last written) fails the caches' checksum.
+    WriteBytes(path, good);
+    {
+        sqlite3* db = nullptr;
+        ASSERT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+        sqlite3_stmt* stmt = nullptr;
+        sqlite3_prepare_v2(db, "SELECT max(id) FROM chunks", -1, &stmt, nullptr);
+        ASSERT_EQ(sqlite3_step(stmt), SQLITE_ROW);
+        const std::int64_t last = sqlite3_column_int64(stmt, 0);
+        sqlite3_finalize(stmt);
+        sqlite3_close(db);
+        CorruptBlob(path, "chunks", "bytes", last);
+    }
+    try {
+        Memory::Open(path, Mode::kRead).Recognize(SyntheticView(2, 70));
+        ADD_FAILURE() << "a corrupted chunk was accepted";
+    } catch (const FormatError& error) {
+        EXPECT_NE(std::string(error.what()).find("fails its checksum"), std::string::npos)
+            << error.what();
+    }
 
     // Caches written for another generation (as no oe3d writes them) are not used.
     WriteBytes(path, good);

@@ -539,6 +539,8 @@ TEST(MethodTest, RestoredWithoutFeaturesAMethodRefusesChangesWithATypedError) {
     const ViewFeatures target = AsView(data.View(0, kRows));
     EXPECT_EQ(light->Distances(target), method->Distances(target));
     const auto more = AsViews(data.Views(0, 1, kRows));
+    // hybrid's generic half recomputes every stored histogram from its spin images.
+    EXPECT_EQ(light->FeaturesNeededToAdd(0), (std::vector<int>{0, 1}));
     EXPECT_THROW(light->AddInstances(0, more), FeaturesNotAttached);
     EXPECT_THROW(light->RemoveCategory(0), FeaturesNotAttached);
     EXPECT_THROW(light->UpdateTopics(), FeaturesNotAttached);

@@ -10,6 +10,7 @@
 // threads at once; Teach, Correct, UpdateTopics, Forget and Rename take an exclusive lock.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <shared_mutex>
@@ -32,7 +33,9 @@ struct AgentParams {
     // Channels beside the method's distance (issue 12). 0 = the method's distance alone (the
     // paper); else d = shape / s_shape + colour_weight chi2(colour) / s_colour + esf_weight
     // chi2(esf) / s_esf, each scale the median of its channel's distances over every ordered
-    // pair of distinct stored instances of one category; a channel a view lacks adds nothing.
+    // pair of distinct stored instances of one category (up to 2^17 pairs in all; beyond, over a
+    // seeded sample of each category's instances against the rest of their category, see
+    // docs/memory.md); a channel a view lacks adds nothing.
     double colour_weight = 0.0;
     double unknown_threshold = 0.0;  // 0 = off; else answer unknown above this normalised OCD
     double esf_weight = 0.0;         // the ESF channel (ViewFeatures::esf)
@@ -82,6 +85,15 @@ struct Recognition {
 // answers unknown when this exceeds unknown_threshold (scene::UnknownRule applies it after).
 double NormalisedDistance(double distance, std::size_t category, std::span<const double> spreads);
 
+// The scales the channels and the unknown rule divide by (Agent::Scales).
+struct DistanceScales {
+    double shape = 1.0;   // median within-category shape distance (1 when no channel is on)
+    double colour = 1.0;  // the same for the colour histograms
+    double esf = 1.0;     // and the ESF histograms
+    std::vector<double> category_spread;  // Agent::CategorySpreads
+    bool sampled = false;  // estimated from a sample of the pairs (more than 2^17 of them)
+};
+
 class Agent {
   public:
     // `pool` is the spin images of the pool views (representation::StackPool; may be empty
@@ -106,6 +118,11 @@ class Agent {
     // nearest other instance; 0 for a category of one instance. Learned lazily from the stored
     // instances (and cached: SaveCaches keeps them when colour or the threshold is on).
     std::vector<double> CategorySpreads() const;
+    // The current scales (computed as Recognize uses them, and cached).
+    DistanceScales Scales() const;
+    // The scales computed afresh comparing every pair up to `pair_budget` pairs and a sample
+    // beyond (the agent uses 2^17): for measuring the sampled estimate against the exact one.
+    DistanceScales ComputeScales(std::int64_t pair_budget) const;
     int InstanceCount(const std::string& category) const;
     int TotalInstances() const;
     const AgentParams& params() const;
@@ -122,9 +139,10 @@ class Agent {
     void SaveCaches(ByteWriter& out) const;
     // Restores an agent from Save's state and the SaveCaches written with it, without the
     // instances' features: counts[c] instances of category c, in the order of Categories().
-    // The agent recognizes and answers every const query but method().Instance; changes throw
-    // representation::FeaturesNotAttached (before changing anything) until AttachFeatures
-    // gives it the features. nullopt when its method cannot recognize without them (race):
+    // The agent recognizes and answers every const query but method().Instance; a teach
+    // throws representation::FeaturesNotAttached (before changing anything) unless the
+    // categories FeaturesNeededToTeach names have their features attached, every other change
+    // until AttachFeatures gives it all of them. nullopt when its method cannot recognize without them (race):
     // use Load.
     static std::optional<Agent> LoadWithoutFeatures(ByteReader& state, ByteReader& caches,
                                                     std::span<const int> counts);
@@ -133,6 +151,18 @@ class Agent {
     void AttachFeatures(std::vector<std::vector<features::ViewFeatures>> views);
     // False for an agent restored by LoadWithoutFeatures until AttachFeatures.
     bool HasFeatures() const;
+    // The categories (indices in Categories()) whose instances' features Teach(category, ...)
+    // or Correct(.., category) reads: an agent restored without features can learn once these
+    // are attached (AttachFeatures(c, ...)), and throws FeaturesNotAttached before changing
+    // anything otherwise. Empty for bow, lda and esf (and for the channels' scales, which
+    // compare stored representations), the category for hybrid with the bag-of-words half or
+    // most-probable topics, every category while stored generic histograms must be recomputed
+    // from spin images (generic, hybrid: the topics move with every change).
+    std::vector<int> FeaturesNeededToTeach(const std::string& category) const;
+    // The features of category c's instances restored without them (views[i] for instance i),
+    // for an agent restored by LoadWithoutFeatures; FeaturesNotAttached when it has them.
+    void AttachFeatures(int category, std::vector<features::ViewFeatures> views);
+    bool HasFeatures(int category) const;
 
   private:
     struct State;

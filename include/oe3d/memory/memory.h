@@ -11,10 +11,15 @@
 // each blob with a checksum. Reopening restores the agent exactly: recognition after reopening
 // gives the same answers and distances, bit for bit, for every method. Recognition reads the
 // state and the caches only, and no instance's spin images (but for race, which compares them);
-// a change reads and checks every instance first.
+// a teach (or correct) reads and checks the instances of the categories it needs and no others
+// (learning::Agent::FeaturesNeededToTeach: none for bow, lda, esf; hybrid and generic: every
+// instance, their generic histograms are recomputed from the spin images after every change of
+// topics), forget, rename and update-topics every instance.
 //
-// Schema versions: 2 adds the caches. A version 1 file is read (its agent recomputed from the
-// spin images at each load, as version 1 did) and becomes version 2 at its first change.
+// Schema versions: 2 adds the caches; 3 stores the state and caches blobs in content-defined
+// chunks, so that a change writes only the chunks whose bytes changed (docs/memory.md). A
+// version 1 file is read (its agent recomputed from the spin images at each load, as version 1
+// did), a version 2 file read as it is; either becomes version 3 at its first change.
 //
 // Durability: rollback journal (journal_mode=DELETE) with synchronous=FULL, so a call that
 // returned has reached the disk and a closed memory is one file a user can copy. Each mutating
@@ -50,7 +55,7 @@
 namespace oe3d::memory {
 
 inline constexpr std::int32_t kApplicationId = 0x4F453344;  // "OE3D"
-inline constexpr std::int32_t kSchemaVersion = 2;
+inline constexpr std::int32_t kSchemaVersion = 3;
 inline constexpr std::chrono::milliseconds kDefaultTimeout{10000};
 
 enum class Mode {

@@ -156,12 +156,33 @@ class Method {
     // FeaturesNotAttached until AttachFeatures gives it the features. Returns false (and
     // changes nothing) when the method cannot recognize without them (race): use Load.
     bool LoadWithoutFeatures(ByteReader& state, ByteReader& caches, std::span<const int> counts);
-    // The features of a method restored by LoadWithoutFeatures, in Load's order.
-    // FeaturesNotAttached when it has them already; InvalidArgument for features of other
-    // instances than the restored state's.
+    // The features of a method restored by LoadWithoutFeatures, in Load's order: instances[c]
+    // holds every instance of category c (also those added since, whose features the method
+    // has). FeaturesNotAttached when it has them all already; InvalidArgument for features of
+    // other instances than the restored state's.
     void AttachFeatures(std::vector<std::vector<features::ViewFeatures>> instances);
-    // False between LoadWithoutFeatures and AttachFeatures.
-    bool HasFeatures() const { return !features_missing_; }
+    // The features of the instances of one category restored without them (`views` holds
+    // those restored instances, in order). FeaturesNotAttached when it has them already.
+    void AttachFeatures(int category, std::vector<features::ViewFeatures> views);
+    // False between LoadWithoutFeatures and AttachFeatures (of every category).
+    bool HasFeatures() const;
+    // False while some instance of `category` was restored without its features.
+    bool HasFeatures(int category) const;
+
+    // The categories whose stored instances' features AddInstances(category, ...) reads (to
+    // recompute their representations or re-learn a category model from them); category ==
+    // NumCategories() is a new category. A method restored without features can learn once
+    // these categories are attached; AddInstances throws FeaturesNotAttached otherwise.
+    // (bow, lda, race, esf: none; hybrid: the category, and every category while its generic
+    // half assigns spin images to topic vectors, which move with every change of topics.)
+    std::vector<int> FeaturesNeededToAdd(int category) const;
+    // d(i -> j) for each (i, j) in `pairs` of instances of `category`: bit for bit
+    // Distances(Instance(category, i))[category][j]. Reads no features when
+    // PairDistancesNeedFeatures() is false (the stored representations are compared: bow,
+    // generic, hybrid, esf); else FeaturesNotAttached unless the category has them.
+    std::vector<double> PairDistances(int category,
+                                      std::span<const std::pair<int, int>> pairs) const;
+    bool PairDistancesNeedFeatures() const { return !ComparesStored(); }
 
   protected:
     explicit Method(const MethodParams& params) : params_(params) {}
@@ -192,13 +213,27 @@ class Method {
     }
     // AttachFeatures: true when `view` fits what LoadDerived restored (e.g. its width).
     virtual bool Fits(const features::ViewFeatures& /*view*/) const { return true; }
+    // FeaturesNeededToAdd (after the category was checked); default: every category.
+    virtual std::vector<int> ReadsToLearn(int category) const;
+    // True when a stored instance is compared as a target described the same way would be, so
+    // that StoredPairDistances gives Distances' values from the stored representations alone.
+    virtual bool ComparesStored() const { return false; }
+    // out[p] = d(pairs[p].first -> pairs[p].second) within `category`, from what is stored.
+    virtual void StoredPairDistances(int /*category*/,
+                                     std::span<const std::pair<int, int>> /*pairs*/,
+                                     std::span<double> /*out*/) const {}
 
   private:
     void RequireFeatures(const char* call) const;
 
     MethodParams params_;
+    // Checks that `category` has every feature; FeaturesNotAttached naming `call` if not.
+    void RequireFeatures(int category, const char* call) const;
+
     std::vector<std::vector<features::ViewFeatures>> instances_;
-    bool features_missing_ = false;  // LoadWithoutFeatures until AttachFeatures
+    // Per category: how many of its first instances were restored without their features
+    // (LoadWithoutFeatures until AttachFeatures); 0 = it has them all.
+    std::vector<int> missing_;
 };
 
 // Every method name CreateMethod accepts, in the factory's order.

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# The memory growth benchmark (issue 14): memories of 200, 1,000, 5,000 and 10,000 instances in
+# 100 categories (restaurant20 views taught under 100 category names, built through the library
+# by oe3d_memory_growth), and at each size: `oe3d teach` of one view and `oe3d recognize` of one
+# view through the command line (process start-up included; median of REPEAT runs), the library
+# open until ready to recognize (median of 10), and the file's bytes per instance.
+#
+#   benchmarks/memory/growth.sh [CONFIG...]     CONFIG: hybrid bow hybrid-colour bow-colour
+#                                               (default all four)
+# Environment: BUILD (build folder, default build-memory), OE3D_DATA_DIR (../shared/data),
+# OUT (where the memories go, default ${XDG_CACHE_HOME:-~/.cache}/oe3d/growth; reused when
+# present: delete it after changing the file format), SIZES (200,1000,5000,10000),
+# CATEGORIES (100), REPEAT (5). Prints one tab-separated row per configuration and size.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/../.." && pwd)
+build=${BUILD:-$here/build-memory}
+data=${OE3D_DATA_DIR:-$here/../shared/data}
+out=${OUT:-${XDG_CACHE_HOME:-$HOME/.cache}/oe3d/growth}
+sizes=${SIZES:-200,1000,5000,10000}
+categories=${CATEGORIES:-100}
+repeat=${REPEAT:-5}
+oe3d=$build/apps/oe3d/oe3d
+growth=$build/benchmarks/memory/oe3d_memory_growth
+configs=("$@")
+[ ${#configs[@]} -gt 0 ] || configs=(hybrid bow hybrid-colour bow-colour)
+[ -x "$oe3d" ] && [ -x "$growth" ] || {
+    echo "build oe3d_cli and oe3d_memory_growth in $build first" >&2
+    exit 2
+}
+mkdir -p "$out"
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+teach_view=$data/restaurant20/bowl/bowl_50.pcd
+query_view=$data/restaurant20/cup/cup_51.pcd
+
+params_of() {
+    case $1 in
+        hybrid) echo "--param method=hybrid" ;;
+        bow) echo "--param method=bow" ;;
+        hybrid-colour) echo "--param method=hybrid --param colour_weight=0.1" ;;
+        bow-colour) echo "--param method=bow --param colour_weight=0.1" ;;
+        *) echo "unknown configuration $1" >&2; exit 2 ;;
+    esac
+}
+
+now_ns() { date +%s%N; }
+
+median() { sort -n | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
+
+printf 'config\tinstances\tteach_ms\trecognize_ms\topen_ms\tkb_per_instance\tfile_mb\n'
+for config in "${configs[@]}"; do
+    last=${sizes##*,}
+    if [ ! -f "$out/${config}_${last}.oe3d" ]; then
+        # shellcheck disable=SC2046
+        "$growth" build "$data" "$out" "$config" --sizes "$sizes" --categories "$categories" \
+            $(params_of "$config") >&2
+    fi
+    for size in ${sizes//,/ }; do
+        memory=$out/${config}_${size}.oe3d
+        bytes=$(stat -c %s "$memory")
+        copy=$scratch/teach.oe3d
+        cp "$memory" "$copy"
+        teach=$(for _ in $(seq "$repeat"); do
+            t0=$(now_ns)
+            "$oe3d" teach "$copy" --category bowl_0 "$teach_view" >/dev/null
+            echo $((($(now_ns) - t0) / 1000000))
+        done | median)
+        rm -f "$copy"
+        recognize=$(for _ in $(seq "$repeat"); do
+            t0=$(now_ns)
+            "$oe3d" recognize "$memory" "$query_view" >/dev/null
+            echo $((($(now_ns) - t0) / 1000000))
+        done | median)
+        open=$("$growth" open "$memory" --repeat 10)
+        printf '%s\t%d\t%d\t%d\t%s\t%.1f\t%.1f\n' "$config" "$size" "$teach" "$recognize" \
+            "$open" "$(echo "$bytes / $size / 1024" | bc -l)" "$(echo "$bytes / 1048576" | bc -l)"
+    done
+done
