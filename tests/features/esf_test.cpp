@@ -360,6 +360,44 @@ TEST(Esf, DegenerateViewsAreInvalidInput) {
     ExpectHistogram(Esf(triangle, params));
 }
 
+// Near-degenerate views: distinct points a float step apart far from the origin, or a tight
+// cluster with one outlier (almost every point in one voxel), give a histogram or a clear
+// InvalidInput, never NaN bins.
+TEST(Esf, NearDegenerateViewsGiveAHistogramOrInvalidInputNeverNan) {
+    const EsfParams params{2000, 64, 1};
+    const auto check = [&](const Points& points, const char* what) {
+        try {
+            ExpectHistogram(Esf(points, params));
+        } catch (const InvalidInput& error) {
+            EXPECT_FALSE(std::string(error.what()).empty()) << what;
+        }
+    };
+    // Three distinct points 1e-4 apart at 1 km (float spacing there is 6e-5), each repeated.
+    Points far;
+    for (int i = 0; i < 20; ++i) {
+        far.insert(far.end(), {{1000.0f, 1000.0f, 1000.0f},
+                               {1000.0001f, 1000.0f, 1000.0f},
+                               {1000.0f, 1000.0001f, 1000.0f}});
+    }
+    check(far, "three points a float step apart at 1 km");
+    // Three distinct points a few float steps apart near the origin (denormal-free).
+    Points tiny;
+    for (int i = 0; i < 10; ++i) {
+        tiny.insert(tiny.end(), {{0, 0, 0}, {1e-30f, 0, 0}, {0, 1e-30f, 0}});
+    }
+    check(tiny, "a triangle of side 1e-30");
+    // 500 points in a 1 mm cluster and one 1 m away: the cluster is one voxel of the grid.
+    Points cluster;
+    Rng rng(4);
+    for (int i = 0; i < 500; ++i) {
+        cluster.emplace_back(static_cast<float>(rng.Uniform() * 1e-3),
+                             static_cast<float>(rng.Uniform() * 1e-3),
+                             static_cast<float>(rng.Uniform() * 1e-3));
+    }
+    cluster.emplace_back(1.0f, 0.0f, 0.0f);
+    check(cluster, "a cluster in one voxel and one far point");
+}
+
 TEST(Esf, OneTripletIsAHistogramToo) { ExpectHistogram(Esf(Sphere(50, 12), EsfParams{1, 64, 3})); }
 
 TEST(Esf, ConcurrentCallsGiveTheSequentialBins) {
