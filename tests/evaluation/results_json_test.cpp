@@ -71,6 +71,32 @@ TEST(ResultsJson, CrossvalRecordsEveryParameterTheProtocolAndEveryFold) {
     EXPECT_EQ(j["per_category_accuracy"].size(), 3u);
 }
 
+// params.esf records what the views were extracted with (AgentParams::Extraction): on for
+// method esf and for esf_weight > 0 even when features.esf was left false, as the CLI leaves it.
+TEST(ResultsJson, ParamsRecordEsfAsExtracted) {
+    auto params = SmallParams("bow");
+    ASSERT_FALSE(params.features.esf);
+    EXPECT_EQ(ParamsJson(params)["esf"], "false");
+    params.esf_weight = 1.0;
+    EXPECT_EQ(ParamsJson(params)["esf"], "true");
+    EXPECT_EQ(ParamsJson(params)["esf_weight"], "1");
+    EXPECT_EQ(ParamsJson(SmallParams("esf"))["esf"], "true");
+    // The other fields are Fields()'s, unchanged.
+    const json recorded = ParamsJson(params);
+    for (const auto& [name, value] : params.Fields()) {
+        if (name != "esf") {
+            EXPECT_EQ(recorded[name], value) << name;
+        }
+    }
+    // The result objects take it from there.
+    auto result = SmallCrossval();
+    result.params.esf_weight = 0.5;
+    EXPECT_EQ(ToJson(result)["params"]["esf"], "true");
+    result.params.esf_weight = 0.0;
+    result.params.method.method = "esf";
+    EXPECT_EQ(ToJson(result)["params"]["esf"], "true");
+}
+
 TEST(ResultsJson, OpenEndedRecordsTheTeacherAndEveryRun) {
     const auto data = MakeSyntheticSet(3, 2, 5);
     OpenEndedParams protocol;
