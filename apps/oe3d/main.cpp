@@ -55,7 +55,8 @@ std::string DurationText(double seconds) {
 evaluation::ProgressCallback ProgressLines(std::string label) {
     return [label = std::move(label)](const evaluation::ProgressStep& step) {
         std::string line = label + ": " + std::string(step.unit) + " " + std::to_string(step.done) +
-                           "/" + std::to_string(step.total) + " done";
+                           "/" + std::to_string(step.total) +
+                           (step.error.empty() ? " done" : " FAILED: " + std::string(step.error));
         if (step.score >= 0.0) {
             char score[48];
             std::snprintf(score, sizeof score, " (%s %.4f)",

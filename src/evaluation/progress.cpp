@@ -12,7 +12,13 @@ ProgressCounter::ProgressCounter(ProgressCallback callback, std::string_view uni
       total_(total),
       start_(std::chrono::steady_clock::now()) {}
 
-void ProgressCounter::Finished(std::size_t index, double score) {
+void ProgressCounter::Finished(std::size_t index, double score) { Report(index, score, {}); }
+
+void ProgressCounter::Failed(std::size_t index, std::string_view error) {
+    Report(index, -1.0, error);
+}
+
+void ProgressCounter::Report(std::size_t index, double score, std::string_view error) {
     std::lock_guard lock(mutex_);
     ++done_;
     if (!callback_) return;
@@ -26,6 +32,7 @@ void ProgressCounter::Finished(std::size_t index, double score) {
     step.remaining_seconds = step.elapsed_seconds / static_cast<double>(done_) *
                              static_cast<double>(total_ > done_ ? total_ - done_ : 0);
     step.score = score;
+    step.error = error;
     try {
         callback_(step);
     } catch (const std::exception&) {

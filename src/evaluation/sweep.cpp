@@ -1,7 +1,10 @@
 #include "oe3d/evaluation/sweep.h"
 
 #include <algorithm>
+#include <exception>
 #include <map>
+#include <mutex>
+#include <set>
 
 #include "oe3d/core/error.h"
 #include "oe3d/core/parallel.h"
@@ -131,18 +134,47 @@ SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shar
         }
     }
     ProgressCounter counter(progress, "configuration", todo.size());
+    std::mutex failures_mutex;
     ParallelForDynamic(todo.size(), jobs, [&](std::size_t i) {
         const auto config = GridConfig(grid, todo[i]);
         const auto hash = ConfigHash(config);
-        json record = {
-            {"config", config}, {"hash", hash}, {"index", todo[i]}, {"result", evaluate(config)}};
-        WriteJson(out_dir / (hash + ".json"), record);
-        const json::json_pointer accuracy("/result/accuracy/mean");
-        counter.Finished(todo[i], record.contains(accuracy) && record[accuracy].is_number()
-                                      ? record[accuracy].get<double>()
-                                      : -1.0);
+        const auto failed_file = out_dir / (hash + std::string(kFailedSuffix));
+        std::string message;
+        try {
+            json record = {{"config", config},
+                           {"hash", hash},
+                           {"index", todo[i]},
+                           {"result", evaluate(config)}};
+            WriteJson(out_dir / (hash + ".json"), record);
+            std::error_code ignored;
+            std::filesystem::remove(failed_file, ignored);  // an earlier attempt's record
+            const json::json_pointer accuracy("/result/accuracy/mean");
+            counter.Finished(todo[i], record.contains(accuracy) && record[accuracy].is_number()
+                                          ? record[accuracy].get<double>()
+                                          : -1.0);
+            return;
+        } catch (const std::exception& failure) {
+            message = failure.what();
+        } catch (...) {
+            message = "unknown error";
+        }
+        // Recorded, not lost: no <hash>.json is written, so a resumed sweep runs it again.
+        try {
+            WriteJson(failed_file,
+                      {{"config", config}, {"hash", hash}, {"index", todo[i]}, {"error", message}});
+        } catch (const std::exception& failure) {
+            message += std::string(" (and its record was not written: ") + failure.what() + ")";
+        }
+        {
+            std::lock_guard lock(failures_mutex);
+            stats.failures.push_back({todo[i], hash, message});
+        }
+        counter.Failed(todo[i], message);
     });
-    stats.evaluated = todo.size();
+    std::sort(stats.failures.begin(), stats.failures.end(),
+              [](const auto& a, const auto& b) { return a.index < b.index; });
+    stats.failed = stats.failures.size();
+    stats.evaluated = todo.size() - stats.failed;
     return stats;
 }
 
@@ -158,9 +190,23 @@ SweepSummary SummarizeSweep(const std::filesystem::path& out_dir, const std::str
     std::sort(files.begin(), files.end());
     const json::json_pointer pointer(metric);
     std::vector<std::pair<json, double>> configs;
+    std::set<std::string> finished;
+    std::vector<std::pair<std::filesystem::path, json>> failed;
     for (const auto& file : files) {
+        const auto name = file.filename().string();
+        if (name.size() > kFailedSuffix.size() &&
+            name.compare(name.size() - kFailedSuffix.size(), kFailedSuffix.size(), kFailedSuffix) ==
+                0) {
+            try {
+                failed.emplace_back(file, ReadJson(file));
+            } catch (const Error&) {
+                failed.emplace_back(file, json::object());  // a torn record still counts
+            }
+            continue;
+        }
         const auto value = ReadJson(file);
         if (!value.is_object() || !value.contains("config") || !value.contains("result")) continue;
+        finished.insert(file.stem().string());
         const auto& result = value["result"];
         if (!result.contains(pointer) || !result[pointer].is_number()) {
             throw FormatError(file.string() + ": no number at " + metric);
@@ -169,7 +215,25 @@ SweepSummary SummarizeSweep(const std::filesystem::path& out_dir, const std::str
     }
     SweepSummary summary;
     summary.configs = configs.size();
-    if (configs.empty()) throw InvalidInput(out_dir.string() + ": no finished configurations");
+    for (const auto& [file, value] : failed) {
+        const auto name = file.filename().string();
+        const auto hash = name.substr(0, name.size() - kFailedSuffix.size());
+        if (finished.count(hash) > 0) continue;  // failed once, finished since
+        SweepSummary::Failure failure;
+        failure.hash = hash;
+        if (value.is_object() && value.contains("config")) failure.config = value["config"];
+        failure.error = value.is_object() && value.contains("error") && value["error"].is_string()
+                            ? value["error"].get<std::string>()
+                            : "unreadable record " + file.string();
+        summary.failures.push_back(std::move(failure));
+    }
+    if (configs.empty()) {
+        throw InvalidInput(out_dir.string() + ": no finished configurations" +
+                           (summary.failures.empty()
+                                ? std::string()
+                                : " (" + std::to_string(summary.failures.size()) +
+                                      " failed, e.g. " + summary.failures.front().error + ")"));
+    }
     // Parameters whose values differ among the configurations, in key order.
     std::map<std::string, std::map<std::string, std::pair<json, std::vector<double>>>> by_value;
     for (const auto& [config, score] : configs) {

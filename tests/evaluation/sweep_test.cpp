@@ -4,7 +4,9 @@
 
 #include <atomic>
 #include <fstream>
+#include <mutex>
 #include <set>
+#include <stdexcept>
 
 #include "oe3d/core/error.h"
 #include "oe3d/evaluation/json_files.h"
@@ -88,21 +90,16 @@ TEST(Sweep, ResumesSkippingFinishedAndRedoingCorruptConfigurations) {
     const auto grid = ParseGrid(kGrid, "grid.json");
     oe3d::testing::TempDir dir;
     std::atomic<int> calls{0};
-    std::atomic<bool> fail_on_topics_90{true};
     auto evaluate = [&](const json& config) {
-        if (fail_on_topics_90 && config["topics"] == 90) throw InvalidInput("interrupted");
         ++calls;
         return json{{"accuracy", {{"mean", Score(config)}}}};
     };
-    // An interrupted first attempt (one job): it stops at the first configuration with
-    // K = 90; those finished before it are written and must be skipped on resuming.
-    EXPECT_THROW(RunSweep(grid, dir.path(), Shard{}, 1, evaluate), InvalidInput);
-    fail_on_topics_90 = false;
-    const int first_calls = calls;
-    EXPECT_GT(first_calls, 0);
+    // A first attempt that stopped after the first half of the grid (shard 0/2 = 6 of 12).
+    EXPECT_EQ(RunSweep(grid, dir.path(), ParseShard("0/2"), 1, evaluate).evaluated, 6u);
     const auto stats = RunSweep(grid, dir.path(), Shard{}, 2, evaluate);
-    EXPECT_EQ(stats.skipped, static_cast<std::size_t>(first_calls));
-    EXPECT_EQ(stats.evaluated, 12u - static_cast<std::size_t>(first_calls));
+    EXPECT_EQ(stats.skipped, 6u);
+    EXPECT_EQ(stats.evaluated, 6u);
+    EXPECT_EQ(calls, 12);
     // Everything finished: nothing to do.
     EXPECT_EQ(RunSweep(grid, dir.path(), Shard{}, 2, evaluate).evaluated, 0u);
     // A corrupt entry is evaluated again.
@@ -112,6 +109,103 @@ TEST(Sweep, ResumesSkippingFinishedAndRedoingCorruptConfigurations) {
     EXPECT_EQ(RunSweep(grid, dir.path(), Shard{}, 2, evaluate).evaluated, 1u);
     EXPECT_EQ(calls, 1);
     EXPECT_EQ(ReadJson(file)["index"], 3);
+}
+
+TEST(Sweep, AFailedConfigurationIsRecordedTheOthersGoOnAndResumingRetriesIt) {
+    const auto grid = ParseGrid(kGrid, "grid.json");
+    oe3d::testing::TempDir dir;
+    std::atomic<bool> fail{true};
+    std::atomic<int> calls{0};
+    // K = 90 fails deterministically (grid indices 4, 5, 10, 11), once as an oe3d error and
+    // once as another std::exception; every other configuration succeeds.
+    auto evaluate = [&](const json& config) {
+        ++calls;
+        if (fail && config["topics"] == 90) {
+            if (config["voxel_size"] == 0.02) throw InvalidInput("view 7: no points");
+            throw std::runtime_error("out of memory");
+        }
+        return json{{"accuracy", {{"mean", Score(config)}}}};
+    };
+    std::vector<std::pair<std::size_t, std::string>> lines;
+    std::mutex lines_mutex;
+    auto progress = [&](const ProgressStep& step) {
+        std::lock_guard lock(lines_mutex);
+        lines.emplace_back(step.index, std::string(step.error));
+    };
+    for (const int jobs : {1, 2}) {
+        oe3d::testing::TempDir run;
+        calls = 0;
+        lines.clear();
+        const auto stats = RunSweep(grid, run.path(), Shard{}, jobs, evaluate, progress);
+        EXPECT_EQ(calls, 12) << "jobs " << jobs;  // the shard did not stop at the first error
+        EXPECT_EQ(stats.in_shard, 12u);
+        EXPECT_EQ(stats.evaluated, 8u);
+        EXPECT_EQ(stats.failed, 4u);
+        ASSERT_EQ(stats.failures.size(), 4u);
+        const std::size_t expected[] = {4, 5, 10, 11};
+        for (std::size_t i = 0; i < 4; ++i) {
+            EXPECT_EQ(stats.failures[i].index, expected[i]);
+            EXPECT_EQ(stats.failures[i].hash, ConfigHash(GridConfig(grid, expected[i])));
+        }
+        EXPECT_EQ(stats.failures[0].error, "view 7: no points");
+        EXPECT_EQ(stats.failures[3].error, "out of memory");
+        ASSERT_EQ(lines.size(), 12u);  // one progress line per configuration, failed ones too
+        std::size_t error_lines = 0;
+        for (const auto& [index, error] : lines) {
+            if (!error.empty()) {
+                ++error_lines;
+                EXPECT_EQ(GridConfig(grid, index)["topics"], 90);
+            }
+        }
+        EXPECT_EQ(error_lines, 4u);
+    }
+    // The record of each failure, and no finished file for it.
+    const auto stats = RunSweep(grid, dir.path(), Shard{}, 2, evaluate);
+    ASSERT_EQ(stats.failed, 4u);
+    for (const auto& failure : stats.failures) {
+        EXPECT_FALSE(std::filesystem::exists(dir / (failure.hash + ".json")));
+        const auto record = ReadJson(dir / (failure.hash + ".failed.json"));
+        EXPECT_EQ(record["config"], GridConfig(grid, failure.index));
+        EXPECT_EQ(record["index"], failure.index);
+        EXPECT_EQ(record["error"], failure.error);
+    }
+    // The summary counts the finished ones and lists the failed ones.
+    auto summary = SummarizeSweep(dir.path(), "/accuracy/mean");
+    EXPECT_EQ(summary.configs, 8u);
+    ASSERT_EQ(summary.failures.size(), 4u);
+    for (const auto& failure : summary.failures) {
+        EXPECT_EQ(failure.config["topics"], 90);
+        EXPECT_FALSE(failure.error.empty());
+    }
+    // Resuming retries exactly the failed ones; their records go once they succeed.
+    fail = false;
+    calls = 0;
+    const auto resumed = RunSweep(grid, dir.path(), Shard{}, 2, evaluate);
+    EXPECT_EQ(calls, 4);
+    EXPECT_EQ(resumed.skipped, 8u);
+    EXPECT_EQ(resumed.evaluated, 4u);
+    EXPECT_EQ(resumed.failed, 0u);
+    for (const auto& failure : stats.failures) {
+        EXPECT_TRUE(std::filesystem::exists(dir / (failure.hash + ".json")));
+        EXPECT_FALSE(std::filesystem::exists(dir / (failure.hash + ".failed.json")));
+    }
+    summary = SummarizeSweep(dir.path(), "/accuracy/mean");
+    EXPECT_EQ(summary.configs, 12u);
+    EXPECT_TRUE(summary.failures.empty());
+    // A stale failure record beside a finished file (another shard's host) is not a failure;
+    // a folder where everything failed is InvalidInput naming the failures.
+    WriteJson(dir / (stats.failures[0].hash + ".failed.json"), json{{"error", "stale"}});
+    EXPECT_TRUE(SummarizeSweep(dir.path(), "/accuracy/mean").failures.empty());
+    oe3d::testing::TempDir all_failed;
+    RunSweep(grid, all_failed.path(), Shard{}, 2,
+             [](const json&) -> json { throw IoError("disk full"); });
+    try {
+        SummarizeSweep(all_failed.path(), "/accuracy/mean");
+        ADD_FAILURE() << "no InvalidInput";
+    } catch (const InvalidInput& error) {
+        EXPECT_NE(std::string(error.what()).find("12 failed, e.g. disk full"), std::string::npos)
+            << error.what();
+    }
 }
 
 TEST(Sweep, SummaryIsTheMeanPerValueAndTheBestConfiguration) {

@@ -129,18 +129,33 @@ int RunSweepCommand(const SweepOptions& o) {
         },
         ProgressLines("sweep " + o.out));
     if (o.json) {
+        nlohmann::json failures = nlohmann::json::array();
+        for (const auto& f : stats.failures) {
+            failures.push_back({{"index", f.index}, {"hash", f.hash}, {"error", f.error}});
+        }
         std::printf("%s\n", nlohmann::json({{"out", o.out},
                                             {"shard", o.shard},
                                             {"in_shard", stats.in_shard},
                                             {"skipped", stats.skipped},
-                                            {"evaluated", stats.evaluated}})
+                                            {"evaluated", stats.evaluated},
+                                            {"failed", stats.failed},
+                                            {"failures", failures}})
                                 .dump(2)
                                 .c_str());
     } else {
-        std::printf("sweep %s: %zu configurations in shard %s, %zu already done, %zu evaluated\n",
-                    o.out.c_str(), stats.in_shard, o.shard.c_str(), stats.skipped, stats.evaluated);
+        std::printf(
+            "sweep %s: %zu configurations in shard %s, %zu already done, %zu evaluated, %zu "
+            "failed\n",
+            o.out.c_str(), stats.in_shard, o.shard.c_str(), stats.skipped, stats.evaluated,
+            stats.failed);
     }
-    return 0;
+    for (const auto& f : stats.failures) {
+        std::fprintf(stderr, "oe3d: sweep %s: configuration %zu (%s) failed: %s\n", o.out.c_str(),
+                     f.index, f.hash.c_str(), f.error.c_str());
+    }
+    // Non-zero when any configuration failed (each is recorded in DIR/<hash>.failed.json and
+    // evaluated again when the same command is run again).
+    return stats.failed > 0 ? 1 : 0;
 }
 
 std::function<int()> SetupSweep(CLI::App& app) {

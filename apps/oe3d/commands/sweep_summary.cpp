@@ -21,12 +21,18 @@ int RunSweepSummary(const std::string& dir, const std::string& metric, bool json
             }
             parameters[name] = std::move(rows);
         }
+        nlohmann::json failures = nlohmann::json::array();
+        for (const auto& f : summary.failures) {
+            failures.push_back({{"hash", f.hash}, {"config", f.config}, {"error", f.error}});
+        }
         std::printf("%s\n", nlohmann::json({{"dir", dir},
                                             {"metric", metric},
                                             {"configs", summary.configs},
                                             {"parameters", parameters},
                                             {"best", summary.best},
-                                            {"best_config", summary.best_config}})
+                                            {"best_config", summary.best_config},
+                                            {"failed", summary.failures.size()},
+                                            {"failures", failures}})
                                 .dump(2)
                                 .c_str());
         return 0;
@@ -43,6 +49,13 @@ int RunSweepSummary(const std::string& dir, const std::string& metric, bool json
         std::printf("\n");
     }
     std::printf("best %.4f: %s\n", summary.best, summary.best_config.dump().c_str());
+    // Failed configurations (a <hash>.failed.json without a finished <hash>.json): run the
+    // sweep again to retry them.
+    std::printf("%zu failed configurations\n", summary.failures.size());
+    for (const auto& f : summary.failures) {
+        std::printf("failed %s: %s: %s\n", f.hash.c_str(), f.config.dump().c_str(),
+                    f.error.c_str());
+    }
     return 0;
 }
 

@@ -23,6 +23,7 @@ struct ProgressStep {
     double elapsed_seconds = 0.0;    // since the evaluation started
     double remaining_seconds = 0.0;  // estimate: elapsed / done * (total - done)
     double score = -1.0;             // the unit's accuracy (fold) or -1 when it has none
+    std::string_view error;          // empty, or why the unit failed (a sweep configuration)
 };
 
 // Empty = no reporting.
@@ -34,8 +35,12 @@ class ProgressCounter {
   public:
     ProgressCounter(ProgressCallback callback, std::string_view unit, std::size_t total);
     void Finished(std::size_t index, double score = -1.0);
+    // The unit ended with an error (counted as done; the step's score is -1).
+    void Failed(std::size_t index, std::string_view error);
 
   private:
+    void Report(std::size_t index, double score, std::string_view error);
+
     ProgressCallback callback_;
     std::string_view unit_;
     std::size_t total_;

@@ -7,8 +7,9 @@
 // last parameter varying fastest), each merged with "fixed". A configuration is identified by
 // ConfigHash (the hash of its canonical JSON, keys sorted) and written, when finished, to
 // DIR/<hash>.json atomically; a sweep skips every configuration whose file is present and
-// readable, so an interrupted sweep resumes where it stopped. --shard i/N keeps configuration
-// k (0-based, in product order) when k % N == i, so N machines split one grid.
+// readable, so an interrupted sweep resumes where it stopped; a configuration that failed is
+// recorded in DIR/<hash>.failed.json and evaluated again on resuming. --shard i/N keeps
+// configuration k (0-based, in product order) when k % N == i, so N machines split one grid.
 #pragma once
 
 #include <cstddef>
@@ -55,22 +56,36 @@ Shard ParseShard(std::string_view text);
 // Evaluates one configuration; returns its result (written under "result").
 using EvaluateConfig = std::function<nlohmann::json(const nlohmann::json& config)>;
 
+// A failed configuration's record: DIR/<hash>.failed.json = {"config", "hash", "index",
+// "error"}. It is not a finished file, so a resumed sweep evaluates the configuration again
+// (and removes the record when it succeeds).
+inline constexpr std::string_view kFailedSuffix = ".failed.json";
+
+struct SweepFailure {
+    std::size_t index = 0;  // grid index
+    std::string hash;
+    std::string error;  // the exception's message
+};
+
 struct SweepStats {
-    std::size_t in_shard = 0, skipped = 0, evaluated = 0;
+    // evaluated = finished now; failed = threw (recorded in DIR/<hash>.failed.json).
+    std::size_t in_shard = 0, skipped = 0, evaluated = 0, failed = 0;
+    std::vector<SweepFailure> failures;  // in grid order
 };
 
 // Runs every configuration of `shard` not yet in `out_dir`, `jobs` at a time (0 = every core),
-// writing DIR/<hash>.json = {"config", "hash", "index", "result"}. The first error thrown by
-// `evaluate` is rethrown after the running configurations finish (finished ones stay written).
-// `progress` is called once per evaluated configuration (unit "configuration", index = its
-// grid index, total = the configurations left to evaluate, score = the result's
-// /accuracy/mean when it has one).
+// writing DIR/<hash>.json = {"config", "hash", "index", "result"}. A configuration whose
+// `evaluate` throws (any std::exception) is recorded in DIR/<hash>.failed.json and listed in
+// the stats; the others go on. `progress` is called once per configuration (unit
+// "configuration", index = its grid index, total = the configurations left to evaluate,
+// score = the result's /accuracy/mean when it has one; a failed one has its error set).
 SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shard shard, int jobs,
                     const EvaluateConfig& evaluate, const ProgressCallback& progress = {});
 
 // Table I from a sweep folder: for each parameter whose value varies among the finished
 // configurations, the mean of `metric` (a JSON pointer into each result, e.g.
-// "/accuracy/mean") per value; and the best configuration.
+// "/accuracy/mean") per value; the best configuration; and the failed ones. InvalidInput when
+// no configuration finished.
 struct SweepSummary {
     struct Value {
         nlohmann::json value;
@@ -81,6 +96,13 @@ struct SweepSummary {
     std::size_t configs = 0;
     nlohmann::json best_config;
     double best = 0.0;
+    // Configurations with a failed record and no finished file (sorted by hash).
+    struct Failure {
+        std::string hash;
+        nlohmann::json config;  // null when the record is unreadable
+        std::string error;
+    };
+    std::vector<Failure> failures;
 };
 SweepSummary SummarizeSweep(const std::filesystem::path& out_dir, const std::string& metric);
 
