@@ -14,6 +14,7 @@
 #include "oe3d/evaluation/dataset_views.h"
 #include "oe3d/evaluation/feature_cache.h"
 #include "oe3d/io/dataset.h"
+#include "oe3d/learning/presets.h"
 #include "test_data.h"
 
 namespace oe3d::evaluation {
@@ -60,6 +61,59 @@ INSTANTIATE_TEST_SUITE_P(Methods, AccuracyFloorTest,
                              std::string name = param_info.param.method;
                              for (char& c : name) c = c == '-' ? '_' : c;
                              return name;
+                         });
+
+// The ESF and colour channels (issue 12), the same protocol: BoW + ESF (shape only) and the
+// recommended preset (BoW + ESF + HSV 8x4x4 colour). Both extract their views with the
+// recommended preset's feature parameters (ESF on, HSV 8x4x4; colour is not read by BoW + ESF),
+// so the two share one feature-cache entry per view: on a fresh machine one extraction.
+struct ChannelFloor {
+    std::string name;
+    bool shape_only;  // the recommended preset with colour_weight 0: BoW + ESF
+    double accuracy;  // least acceptable mean over folds
+};
+
+void PrintTo(const ChannelFloor& floor, std::ostream* out) {
+    *out << floor.name << " >= " << floor.accuracy;
+}
+
+class ChannelFloorTest : public ::testing::TestWithParam<ChannelFloor> {};
+
+TEST_P(ChannelFloorTest, ObjectHeldOutFiveFoldOnRestaurant20) {
+    const auto root = OE3D_DATA_OR_SKIP("restaurant20");
+    const LabelledSet set = FromDataset(io::LoadDataset(root));
+    ASSERT_TRUE(set.has_instances());
+
+    learning::AgentParams params = learning::ApplyPreset("recommended", learning::AgentParams{});
+    ASSERT_EQ(params.method.method, "bow");
+    const features::FeatureParams extraction = params.Extraction();
+    ASSERT_TRUE(extraction.esf);
+    if (GetParam().shape_only) {  // BoW + ESF at weight 1, as docs/results.md section 8
+        params.esf_weight = 1.0;
+        params.colour_weight = 0.0;
+    }
+    const auto features =
+        LoadFeatures(set.files, extraction, DefaultCacheDir(), 0, PipelineFeatures(extraction));
+    CrossValParams cv;
+    cv.folds = 5;
+    cv.seed = 1;
+    cv.split = SplitKind::kInstance;
+    const CrossValResult result = CrossValidate(set, features, params, cv);
+    ASSERT_EQ(result.folds.size(), 5u);
+    EXPECT_GE(result.accuracy.mean, GetParam().accuracy)
+        << GetParam().name << ": " << result.accuracy.mean;
+}
+
+// Measured at seed 1 (docs/results.md section 8, the stored JSON): BoW + ESF .794, recommended
+// .8125 (three-seed means .802 and .815). The floors sit about two points under, as above:
+// issue 12's floors (BoW + ESF >= 0.80, recommended >= 0.82) are NOT shown at seed 1, so they
+// are not claimed here. Time: 43 s of CPU for both with the features cached; a fresh machine
+// extracts the 1,200 views once more (ESF on, HSV 8x4x4) for them.
+INSTANTIATE_TEST_SUITE_P(Channels, ChannelFloorTest,
+                         ::testing::Values(ChannelFloor{"bow_esf", true, 0.77},
+                                           ChannelFloor{"recommended", false, 0.79}),
+                         [](const ::testing::TestParamInfo<ChannelFloor>& param_info) {
+                             return param_info.param.name;
                          });
 
 }  // namespace

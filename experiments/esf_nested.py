@@ -1,0 +1,55 @@
+#!/usr/bin/env python3
+"""Summarises experiments/esf_nested.sh: for each outer fold, the grid point with the best inner
+(training-part) mean accuracy (ties: the smaller weights), the outer accuracy of that fold with
+it, and the nested estimate (the mean over the outer folds); then every grid point's outer
+5-fold mean, which is chosen on the test folds (optimistic), for comparison.
+
+    experiments/esf_nested.py OUT_DIR SEED
+"""
+import glob
+import json
+import os
+import re
+import sys
+
+
+def load(path):
+    return json.load(open(path))["results"][0]
+
+
+def main(out, seed):
+    outer = {}
+    for path in glob.glob(os.path.join(out, f"outer_seed{seed}_esf*_colour*.json")):
+        e, c = re.search(r"_esf([^_]+)_colour(.+)\.json$", path).groups()
+        outer[(e, c)] = load(path)
+    grid = sorted(outer, key=lambda g: (float(g[0]), float(g[1])))
+    if not grid:
+        sys.exit(f"no outer results in {out} for seed {seed}")
+    folds = outer[grid[0]]["protocol"]["folds"]
+    nested = []
+    print(f"seed {seed}, grid (ESF weight / colour weight): " + ", ".join("/".join(g) for g in grid))
+    for f in range(folds):
+        inner = {}
+        for g in grid:
+            path = os.path.join(out, f"inner_seed{seed}_fold{f}_esf{g[0]}_colour{g[1]}.json")
+            if os.path.exists(path):
+                inner[g] = load(path)["accuracy"]["mean"]
+        if len(inner) < len(grid):
+            print(f"  outer fold {f}: {len(inner)} of {len(grid)} inner runs, not summarised")
+            continue
+        best = max(grid, key=lambda g: (inner[g], -float(g[0]), -float(g[1])))
+        accuracy = outer[best]["folds"][f]["accuracy"]
+        nested.append(accuracy)
+        scores = ", ".join(f"{g[0]}/{g[1]} {inner[g]:.4f}" for g in grid)
+        print(f"  outer fold {f}: chose {best[0]}/{best[1]} -> outer accuracy {accuracy:.4f}"
+              f"   (inner means: {scores})")
+    if nested:
+        print(f"nested estimate over {len(nested)} of {folds} outer folds: "
+              f"{sum(nested) / len(nested):.4f}")
+    print("outer 5-fold mean of each grid point (chosen on the test folds, optimistic):")
+    for g in grid:
+        print(f"  {g[0]}/{g[1]}: {outer[g]['accuracy']['mean']:.4f}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])

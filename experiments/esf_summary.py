@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+"""Prints the three-seed table of docs/results.md section 8 from the result files of
+experiments/esf_study.sh (and, for seed 1, the files of earlier runs of the same commands):
+per configuration and method, the object-held-out 5-fold accuracy at seeds 1, 2, 3, their
+mean, and the mean accuracy on the 16 categories other than the four cans.
+
+    experiments/esf_summary.py [RESULTS_DIR]      (default experiments/results)
+"""
+import glob
+import json
+import os
+import sys
+
+CANS = {"cocacola", "pepsi", "fanta", "sprite"}
+
+# (row label, method, esf_weight, colour_weight) -> found in any file whose result matches.
+ROWS = [
+    ("RACE", "race", "0", "0"),
+    ("BoW", "bow", "0", "0"),
+    ("Hybrid (paper settings)", "hybrid", "0", "0"),
+    ("ESF", "esf", "0", "0"),
+    ("open-ended LDA + ESF", "lda", "1", "0"),
+    ("Local-LDA + ESF", "local-lda", "1", "0"),
+    ("Generic + ESF", "generic", "1", "0"),
+    ("RACE + ESF", "race", "1", "0"),
+    ("BoW + ESF", "bow", "1", "0"),
+    ("Hybrid + ESF", "hybrid", "1", "0"),
+    ("ESF + colour", "esf", "0", "0.2"),
+    ("RACE + ESF + colour", "race", "1", "0.2"),
+    ("Hybrid + ESF + colour", "hybrid", "1", "0.2"),
+    ("**recommended** (BoW + ESF + colour)", "bow", "1", "0.2"),
+]
+
+
+def no_cans(result):
+    categories, confusion = result["categories"], result["confusion"]
+    keep = [i for i, c in enumerate(categories) if c not in CANS]
+    return sum(confusion[i][i] for i in keep) / sum(sum(confusion[i]) for i in keep)
+
+
+def main(folder):
+    found = {}  # (method, esf, colour, seed) -> (accuracy, no-cans, file)
+    files = sorted(glob.glob(os.path.join(folder, "crossval_instance_*.json")))
+    for path in files:
+        document = json.load(open(path))
+        for r in document.get("results", [document]):
+            p, protocol = r.get("params", {}), r.get("protocol", {})
+            if protocol.get("split") != "instance" or protocol.get("folds") != 5:
+                continue
+            colour = p.get("colour_weight", "0")
+            if colour != "0" and (p.get("colour_space", "hsv"), p.get("colour_bins")) != ("hsv", "8x4x4"):
+                continue
+            if p.get("esf_samples", "20000") != "20000" or p.get("k", "1") != "1":
+                continue
+            if r["method"] == "hybrid" and p.get("specific_neighbours", "1") != "1":
+                continue
+            if r["method"] == "local-lda" and p.get("specific_neighbours", "1") != "1":
+                continue
+            key = (r["method"], p.get("esf_weight", "0"), colour, protocol["seed"])
+            # The study's files first (sorted names put esfstudy after older files: keep the
+            # first found, which is the older run at seed 1 only when no study file exists).
+            if key not in found or "esfstudy" in os.path.basename(path):
+                found[key] = (r["accuracy"]["mean"], no_cans(r), os.path.basename(path))
+    print("| configuration | seed 1 | seed 2 | seed 3 | mean | 16 w/o cans, mean |")
+    print("|---|---|---|---|---|---|")
+    for label, method, esf, colour in ROWS:
+        cells = [found.get((method, esf, colour, s)) for s in (1, 2, 3)]
+        have = [c for c in cells if c]
+        if not have:
+            continue
+        mean = sum(c[0] for c in have) / len(have)
+        mean16 = sum(c[1] for c in have) / len(have)
+        text = [f"{c[0]:.3f}" if c else "-" for c in cells]
+        n = "" if len(have) == 3 else f" ({len(have)} seed{'s' if len(have) > 1 else ''})"
+        print(f"| {label} | {' | '.join(text)} | {mean:.3f}{n} | {mean16:.3f} |")
+    print()
+    for label, method, esf, colour in ROWS:
+        for s in (1, 2, 3):
+            if (method, esf, colour, s) in found:
+                print(f"{label}, seed {s}: {found[(method, esf, colour, s)][2]}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "experiments/results")
