@@ -13,7 +13,8 @@ import sys
 
 CANS = {"cocacola", "pepsi", "fanta", "sprite"}
 
-# (row label, method, esf_weight, colour_weight) -> found in any file whose result matches.
+# (row label, method, esf_weight, colour_weight[, esf_samples]) -> found in any file whose
+# result matches (ESF 20,000 triplets unless given).
 ROWS = [
     ("RACE", "race", "0", "0"),
     ("BoW", "bow", "0", "0"),
@@ -28,7 +29,9 @@ ROWS = [
     ("ESF + colour", "esf", "0", "0.2"),
     ("RACE + ESF + colour", "race", "1", "0.2"),
     ("Hybrid + ESF + colour", "hybrid", "1", "0.2"),
-    ("**recommended** (BoW + ESF + colour)", "bow", "1", "0.2"),
+    ("BoW + ESF + colour (ESF 20,000 triplets)", "bow", "1", "0.2"),
+    ("BoW + ESF, 5,000 triplets", "bow", "1", "0", "5000"),
+    ("**recommended**: BoW + ESF (5,000 triplets) + colour", "bow", "1", "0.2", "5000"),
 ]
 
 
@@ -50,21 +53,23 @@ def main(folder):
             colour = p.get("colour_weight", "0")
             if colour != "0" and (p.get("colour_space", "hsv"), p.get("colour_bins")) != ("hsv", "8x4x4"):
                 continue
-            if p.get("esf_samples", "20000") != "20000" or p.get("k", "1") != "1":
+            if p.get("k", "1") != "1":
                 continue
             if r["method"] == "hybrid" and p.get("specific_neighbours", "1") != "1":
                 continue
             if r["method"] == "local-lda" and p.get("specific_neighbours", "1") != "1":
                 continue
-            key = (r["method"], p.get("esf_weight", "0"), colour, protocol["seed"])
+            samples = p.get("esf_samples", "20000") if p.get("esf") == "true" or r["method"] == "esf" or p.get("esf_weight", "0") != "0" else "20000"
+            key = (r["method"], p.get("esf_weight", "0"), colour, samples, protocol["seed"])
             # The study's files first (sorted names put esfstudy after older files: keep the
             # first found, which is the older run at seed 1 only when no study file exists).
             if key not in found or "esfstudy" in os.path.basename(path):
                 found[key] = (r["accuracy"]["mean"], no_cans(r), os.path.basename(path))
     print("| configuration | seed 1 | seed 2 | seed 3 | mean | 16 w/o cans, mean |")
     print("|---|---|---|---|---|---|")
-    for label, method, esf, colour in ROWS:
-        cells = [found.get((method, esf, colour, s)) for s in (1, 2, 3)]
+    for label, method, esf, colour, *rest in ROWS:
+        samples = rest[0] if rest else "20000"
+        cells = [found.get((method, esf, colour, samples, s)) for s in (1, 2, 3)]
         have = [c for c in cells if c]
         if not have:
             continue
@@ -74,10 +79,11 @@ def main(folder):
         n = "" if len(have) == 3 else f" ({len(have)} seed{'s' if len(have) > 1 else ''})"
         print(f"| {label} | {' | '.join(text)} | {mean:.3f}{n} | {mean16:.3f} |")
     print()
-    for label, method, esf, colour in ROWS:
+    for label, method, esf, colour, *rest in ROWS:
+        samples = rest[0] if rest else "20000"
         for s in (1, 2, 3):
-            if (method, esf, colour, s) in found:
-                print(f"{label}, seed {s}: {found[(method, esf, colour, s)][2]}")
+            if (method, esf, colour, samples, s) in found:
+                print(f"{label}, seed {s}: {found[(method, esf, colour, samples, s)][2]}")
 
 
 if __name__ == "__main__":

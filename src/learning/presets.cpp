@@ -12,6 +12,7 @@ std::span<const Preset> Presets() {
          "section 8",
          {{"method", "bow"},
           {"esf_weight", "1"},
+          {"esf_samples", "5000"},
           {"colour_weight", "0.2"},
           {"colour_space", "hsv"},
           {"colour_bins", "8x4x4"}}},

@@ -104,13 +104,13 @@ TEST_P(ChannelFloorTest, ObjectHeldOutFiveFoldOnRestaurant20) {
         << GetParam().name << ": " << result.accuracy.mean;
 }
 
-// Measured at seed 1 (docs/results.md section 8, the stored JSON): BoW + ESF .794, recommended
-// .8125 (three-seed means .802 and .815). The floors sit about two points under, as above:
-// issue 12's floors (BoW + ESF >= 0.80, recommended >= 0.82) are NOT shown at seed 1, so they
-// are not claimed here. Time: 43 s of CPU for both with the features cached; a fresh machine
-// extracts the 1,200 views once more (ESF on, HSV 8x4x4) for them.
+// Measured at seed 1 (docs/results.md section 8, the stored JSON), ESF at the preset's 5,000
+// triplets: BoW + ESF 0.800, recommended 0.8158. The floors sit about two points under, as
+// above: issue 12's floors (BoW + ESF >= 0.80, recommended >= 0.82) are not claimed here (the
+// first is met at seed 1 with no margin, the second is not met). Time: 43 s of CPU for both
+// with the features cached; a fresh machine extracts the 1,200 views once more for them.
 INSTANTIATE_TEST_SUITE_P(Channels, ChannelFloorTest,
-                         ::testing::Values(ChannelFloor{"bow_esf", true, 0.77},
+                         ::testing::Values(ChannelFloor{"bow_esf", true, 0.78},
                                            ChannelFloor{"recommended", false, 0.79}),
                          [](const ::testing::TestParamInfo<ChannelFloor>& param_info) {
                              return param_info.param.name;

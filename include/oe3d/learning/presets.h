@@ -10,8 +10,8 @@
 //
 //   paper        the paper's method at the paper's settings: hybrid, AgentParams{} defaults
 //   recommended  the configuration chosen for restaurant20 with whole objects held out
-//                (issue 12; docs/results.md section 8 gives the nested selection): BoW on
-//                spin images + the ESF channel + an HSV colour channel
+//                (issue 12; docs/results.md section 8): BoW on spin images + the ESF
+//                channel (weight 1, 5,000 triplets) + an HSV 8x4x4 colour channel (weight 0.2)
 //
 // Threading: the table is immutable; every function may be called from any thread.
 #pragma once
