@@ -142,8 +142,8 @@ async function forgetCategory(name) {
   if (!window.confirm(`Forget the category "${name}" and all its instances?`)) return;
   try {
     const result = await post('/api/forget', {category: name});
-    message(`Forgot ${name}.`, 'ok');
     await afterChange(result);
+    message(`Forgot ${name}.`, 'ok');
   } catch (error) {
     message(error.message, 'error');
   }
@@ -154,8 +154,8 @@ async function renameCategory(name) {
   if (to === null || to === name) return;
   try {
     const result = await post('/api/rename', {from: name, to: to.trim()});
-    message(`Renamed ${name} to ${to.trim()}.`, 'ok');
     await afterChange(result);
+    message(`Renamed ${name} to ${to.trim()}.`, 'ok');
   } catch (error) {
     message(error.message, 'error');
   }
@@ -353,11 +353,12 @@ async function change(kind) {
     const result = await post(`/api/${kind}`,
                               {scene: state.scene.name, object: state.selected, category});
     const done = result.taught || result.corrected;
+    await afterChange(result);
     const ms = performance.now() - started;
     message(`${kind === 'teach' ? 'Taught' : 'Corrected'} object ${done.object} as ${done.category}` +
             (done.created ? ' (new category)' : '') +
-            `: ${done.instances} instances; answers updated in ${ms.toFixed(0)} ms.`, 'ok');
-    await afterChange(result);
+            `: ${done.instances} instances; every answer updated in ${ms.toFixed(0)} ms ` +
+            `(server ${done.round_trip_ms.toFixed(0)} ms).`, 'ok');
   } catch (error) {
     message(error.status === 503 ? `Busy, try again: ${error.message}` : error.message, 'error');
   } finally {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "oe3d/core/error.h"
+#include "oe3d/core/parallel.h"
 #include "oe3d/features/features.h"
 #include "oe3d/io/cloud_file.h"
 #include "oe3d/memory/memory.h"
@@ -307,13 +308,22 @@ struct Api::State {
             rule.emplace(memory->agent(), params.unknown_threshold);
             rule_stale = false;
         }
+        // Every object at once: the agent's Recognize may run on many threads (agent.h), and
+        // agent() is the latest committed state (Refresh above).
+        std::vector<learning::Recognition> recognitions(loaded.views.size());
+        if (known) {
+            const learning::Agent& agent = memory->agent();
+            const scene::UnknownRule& unknown = *rule;
+            ParallelForDynamic(loaded.views.size(), params.threads, [&](std::size_t o) {
+                if (loaded.views[o].keypoints.rows() > 0) {
+                    recognitions[o] = unknown.Apply(agent.Recognize(loaded.views[o]));
+                }
+            });
+        }
         json objects = json::array();
         for (std::size_t o = 0; o < loaded.views.size(); ++o) {
             json j = loaded.objects[o];
-            learning::Recognition recognition;
-            if (known && loaded.views[o].keypoints.rows() > 0) {
-                recognition = rule->Apply(memory->Recognize(loaded.views[o]));
-            }
+            const learning::Recognition& recognition = recognitions[o];
             j["category"] = recognition.category;
             j["unknown"] = recognition.category == learning::kUnknown;
             j["distance"] =

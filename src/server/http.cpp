@@ -117,6 +117,10 @@ HttpServer::HttpServer(Api& api, HttpParams params) : state_(std::make_unique<St
     s.server.set_write_timeout(30, 0);
     s.server.set_pre_routing_handler([&s, limits](const httplib::Request& req,
                                                   httplib::Response& res) {
+        // No compression: cpp-httplib compresses text with brotli at quality 11, which took 26 s
+        // for three.min.js (600 KB) on the loaded 2-core machine, and saves nothing on a local
+        // connection. (The request object is not const: httplib hands it over as const only.)
+        const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
         if (s.loopback && !IsLoopbackHost(HostName(req.get_header_value("Host")))) {
             JsonError(res, 403,
                       "Host " + req.get_header_value("Host").substr(0, 100) +

@@ -26,16 +26,17 @@ const OTHER = 'learn14.pcd';
 
 const work = fs.mkdtempSync(path.join(os.tmpdir(), 'oe3d-browser-'));
 const shots = process.env.OE3D_SCREENSHOTS || path.join(work, 'shots');
-fs.mkdirSync(shots, {recursive: true});
+if (process.env.OE3D_SCREENSHOTS) fs.mkdirSync(shots, {recursive: true});
 const memory = path.join(work, 'memory.oe3d');
 let passed = 0;
+const t0 = Date.now();
 let server = null;
 let browser = null;
 
 function check(condition, what) {
   if (!condition) throw new Error(`check failed: ${what}`);
   passed += 1;
-  console.log(`ok ${passed} - ${what}`);
+  console.log(`ok ${passed} - ${what} (${((Date.now() - t0) / 1000).toFixed(1)} s)`);
 }
 
 function startServer() {
@@ -56,7 +57,10 @@ function startServer() {
   });
 }
 
+// Only when asked for (docs/serve.md's pictures): a full-page PNG costs a second or two on the
+// loaded machine.
 async function shot(page, name) {
+  if (!process.env.OE3D_SCREENSHOTS) return;
   await page.screenshot({path: path.join(shots, name), fullPage: true});
 }
 
@@ -100,6 +104,7 @@ async function waitMessage(page, prefix) {
 async function main() {
   const started = Date.now();
   const url = await startServer();
+  console.log(`# server up (${((Date.now() - t0) / 1000).toFixed(1)} s)`);
   browser = await chromium.launch({
     executablePath: process.env.OE3D_CHROMIUM,
     headless: true,
@@ -107,10 +112,12 @@ async function main() {
            '--disable-background-networking', '--disable-component-update', '--disable-sync',
            '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
   });
+  console.log(`# chromium up (${((Date.now() - t0) / 1000).toFixed(1)} s)`);
   const page = await browser.newPage({viewport: {width: 1440, height: 1000}});
   const errors = [];
   page.on('pageerror', (error) => errors.push(error.message));
   await page.goto(url);
+  console.log(`# page loaded (${((Date.now() - t0) / 1000).toFixed(1)} s)`);
   await page.waitForSelector('body[data-ready="1"]', {timeout: 20000});
   check((await page.$$('#scene-list button')).length === 45, 'the page lists the 45 learn scenes');
   check(await page.isVisible('#no-categories'), 'a fresh memory knows nothing');
@@ -143,7 +150,16 @@ async function main() {
   console.log(`# ${OTHER} answers: ${other.join(', ')}`);
   check(other.includes('box') && other.includes('tin'),
         `${OTHER}'s answers include both taught categories`);
-  await page.waitForTimeout(300);  // the 3D view's points
+  // Turn the 3D view with the mouse once its points are in.
+  await page.waitForFunction(() => state.three === null || state.three.points !== null,
+                             null, {timeout: 20000});
+  const box = await page.locator('#three-view canvas').boundingBox().catch(() => null);
+  if (box) {
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(box.x + box.width / 2 + 120, box.y + box.height / 2 + 40, {steps: 5});
+    await page.mouse.up();
+  }
   await shot(page, '5-other-scene.png');
 
   // Correct a wrong answer: every object of learn14 is a box; the first one answered tin.

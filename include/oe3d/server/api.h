@@ -48,10 +48,10 @@ struct ServerParams {
     // scene teach --create` without --pool). nullopt: a missing memory is an error at start.
     std::optional<learning::AgentParams> create;
     Limits limits;
-    std::size_t max_uploads = 32;          // uploaded scenes kept (in memory, never written)
-    std::size_t max_cached_scenes = 16;    // segmented scenes kept (least recently used dropped)
-    std::size_t max_view_points = 150000;  // points sent to the 3D view (every k-th point)
-    int threads = 2;                       // feature extraction over a scene's objects
+    std::size_t max_uploads = 32;         // uploaded scenes kept (in memory, never written)
+    std::size_t max_cached_scenes = 16;   // segmented scenes kept (least recently used dropped)
+    std::size_t max_view_points = 80000;  // points sent to the 3D view (every k-th point)
+    int threads = 2;                      // feature extraction over a scene's objects
     std::chrono::milliseconds memory_timeout{5000};  // the server's lock, and the memory's
 
     // Throws InvalidArgument naming the parameter.
