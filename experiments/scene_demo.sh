@@ -38,15 +38,16 @@ rm -f "$memory"
 echo "== outputs in $out"
 
 echo "== 1. the teaching scene, segmented (learn33)"
-# The teaching indices below are those of the Euclidean segmenter (the default convex one
-# numbers learn33's objects otherwise); recognition uses the default.
-"$oe3d" scene segment "$scenes/learn33.pcd" --segmenter euclidean --out "$out/learn33-objects" \
+# The teaching indices below are those of the default (convex) segmenter on learn33: 0 the
+# cookie tin, 1 the pot, 2 and 5 the bowl's inside and outside, 3 and 7 the right mug's outside
+# and inside, 4 and 6 the front mug's; 8 (379 points under the pot's rim) is not taught.
+"$oe3d" scene segment "$scenes/learn33.pcd" --out "$out/learn33-objects" \
   --image "$out/learn33-segmented.png"
 
 echo "== 2. teaching: a new, empty memory (the race method: no shared dictionary to learn),"
-echo "      taught from the objects of learn33, by index and by image position"
-"$oe3d" scene teach "$memory" "$scenes/learn33.pcd" --segmenter euclidean --create --method race \
-  --labels "0=cookie-tin,1=pot,2=mug,4=mug,3=bowl,130x270=bowl" \
+echo "      taught from the objects of learn33, by index and by image position (130x270: 5)"
+"$oe3d" scene teach "$memory" "$scenes/learn33.pcd" --create --method race \
+  --labels "0=cookie-tin,1=pot,2=bowl,130x270=bowl,3=mug,7=mug,4=mug,6=mug" \
   --image "$out/learn33-taught.png"
 
 echo "== 3. recognition in other scenes"

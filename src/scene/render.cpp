@@ -39,24 +39,51 @@ Rgb ObjectColour(const std::vector<ObjectLabel>& labels, std::size_t i) {
     return kPalette[i % kPalette.size()];
 }
 
-// A label in a filled box whose top-left corner is at (x, y), kept inside the picture.
-void DrawLabel(cairo_t* cr, const std::string& text, double x, double y, const Rgb& colour,
-               int width, int height) {
+constexpr double kLabelPad = 3.0;
+constexpr double kLabelHeight = 17.0;
+
+void SetLabelFont(cairo_t* cr) {
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
     cairo_set_font_size(cr, 13.0);
+}
+
+// The size of a label's filled box.
+Rect LabelSize(cairo_t* cr, const std::string& text) {
+    SetLabelFont(cr);
     cairo_text_extents_t extents;
     cairo_text_extents(cr, text.c_str(), &extents);
-    const double pad = 3.0;
-    const double box_w = extents.x_advance + 2 * pad;
-    const double box_h = 17.0;
-    x = std::clamp(x, 0.0, std::max(0.0, width - box_w));
-    y = std::clamp(y, 0.0, std::max(0.0, height - box_h));
+    return {0.0, 0.0, extents.x_advance + 2 * kLabelPad, kLabelHeight};
+}
+
+// A label in a filled box at `where`.
+void DrawLabel(cairo_t* cr, const std::string& text, const Rect& where, const Rgb& colour) {
+    SetLabelFont(cr);
     cairo_set_source_rgb(cr, colour[0], colour[1], colour[2]);
-    cairo_rectangle(cr, x, y, box_w, box_h);
+    cairo_rectangle(cr, where.x, where.y, where.w, where.h);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
-    cairo_move_to(cr, x + pad, y + box_h - 4.5);
+    cairo_move_to(cr, where.x + kLabelPad, where.y + where.h - 4.5);
     cairo_show_text(cr, text.c_str());
+}
+
+// An object's outline and its label's text and colour.
+struct Outlined {
+    Rect box;
+    std::string text;
+    Rgb colour;
+};
+
+// Places and draws the labels of the outlined objects.
+void DrawLabels(cairo_t* cr, const std::vector<Outlined>& objects, int width, int height) {
+    std::vector<Rect> boxes, sizes;
+    for (const auto& object : objects) {
+        boxes.push_back(object.box);
+        sizes.push_back(LabelSize(cr, object.text));
+    }
+    const auto places = PlaceLabels(boxes, sizes, width, height);
+    for (std::size_t o = 0; o < objects.size(); ++o) {
+        DrawLabel(cr, objects[o].text, places[o], objects[o].colour);
+    }
 }
 
 void WritePng(cairo_surface_t* surface, const std::filesystem::path& path) {
@@ -146,6 +173,7 @@ void RenderCameraImage(const io::PointCloud& scene, const Segmentation& segmenta
     cairo_surface_mark_dirty(surface.get());
     std::unique_ptr<cairo_t, ContextDeleter> context(cairo_create(surface.get()));
     cairo_t* cr = context.get();
+    std::vector<Outlined> outlined;
     for (std::size_t o = 0; o < segmentation.objects.size(); ++o) {
         const auto& object = segmentation.objects[o];
         if (!object.box) continue;
@@ -155,12 +183,14 @@ void RenderCameraImage(const io::PointCloud& scene, const Segmentation& segmenta
         cairo_set_line_width(cr, 1.0);
         const double dash[] = {4.0, 3.0};
         cairo_set_dash(cr, dash, 2, 0.0);
-        cairo_rectangle(cr, box.col_min - 3.5, box.row_min - 3.5, box.col_max - box.col_min + 7.0,
-                        box.row_max - box.row_min + 7.0);
+        const Rect outline{box.col_min - 3.5, box.row_min - 3.5, box.col_max - box.col_min + 7.0,
+                           box.row_max - box.row_min + 7.0};
+        cairo_rectangle(cr, outline.x, outline.y, outline.w, outline.h);
         cairo_stroke(cr);
         cairo_set_dash(cr, nullptr, 0, 0.0);
-        DrawLabel(cr, labels[o].text, box.col_min - 4.0, box.row_min - 22.0, colour, width, height);
+        outlined.push_back({outline, labels[o].text, colour});
     }
+    DrawLabels(cr, outlined, width, height);
     WritePng(surface.get(), path);
 }
 
@@ -238,6 +268,7 @@ void RenderTopView(const io::PointCloud& scene, const Segmentation& segmentation
         cairo_close_path(cr);
         cairo_stroke(cr);
     }
+    std::vector<Outlined> outlined;
     for (std::size_t o = 0; o < segmentation.objects.size(); ++o) {
         const auto& object = segmentation.objects[o];
         Eigen::Vector2d box_low = Eigen::Vector2d::Constant(std::numeric_limits<double>::max());
@@ -250,15 +281,86 @@ void RenderTopView(const io::PointCloud& scene, const Segmentation& segmentation
         const Rgb colour = ObjectColour(labels, o);
         cairo_set_source_rgb(cr, colour[0], colour[1], colour[2]);
         cairo_set_line_width(cr, 2.0);
-        cairo_rectangle(cr, box_low.x() - 3, box_low.y() - 3, box_high.x() - box_low.x() + 6,
-                        box_high.y() - box_low.y() + 6);
+        const Rect outline{box_low.x() - 3, box_low.y() - 3, box_high.x() - box_low.x() + 6,
+                           box_high.y() - box_low.y() + 6};
+        cairo_rectangle(cr, outline.x, outline.y, outline.w, outline.h);
         cairo_stroke(cr);
-        DrawLabel(cr, labels[o].text, box_low.x() - 3, box_low.y() - 22, colour, width, height);
+        outlined.push_back({outline, labels[o].text, colour});
     }
+    DrawLabels(cr, outlined, width, height);
     WritePng(surface.get(), path);
 }
 
 }  // namespace
+
+std::vector<Rect> PlaceLabels(const std::vector<Rect>& boxes, const std::vector<Rect>& sizes,
+                              int width, int height) {
+    if (boxes.size() != sizes.size()) {
+        throw InvalidArgument("PlaceLabels: " + std::to_string(sizes.size()) + " labels for " +
+                              std::to_string(boxes.size()) + " boxes");
+    }
+    constexpr double kGap = 2.0;  // between a label and its box, and between labels
+    std::vector<Rect> placed;
+    for (std::size_t o = 0; o < boxes.size(); ++o) {
+        const Rect& box = boxes[o];
+        const double w = sizes[o].w;
+        const double h = sizes[o].h;
+        const auto inside = [&](double x, double y) {
+            return Rect{std::clamp(x, 0.0, std::max(0.0, width - w)),
+                        std::clamp(y, 0.0, std::max(0.0, height - h)), w, h};
+        };
+        // Candidates, nearest first: the rows just above and below the box (its left then its
+        // right corner), the columns beside it, then every place of a grid over the picture
+        // by distance from the first.
+        std::vector<Rect> candidates;
+        const double left = box.x;
+        const double right = box.x + box.w - w;
+        const double step = h + kGap;
+        for (int k = 0; k < 2; ++k) {
+            const double above = box.y - h - kGap - k * step;
+            const double below = box.y + box.h + kGap + k * step;
+            for (const double y : {above, below}) {
+                for (const double x : {left, right}) candidates.push_back(inside(x, y));
+            }
+        }
+        for (int k = 0; k * step < box.h; ++k) {
+            candidates.push_back(inside(box.x + box.w + kGap, box.y + k * step));
+            candidates.push_back(inside(box.x - w - kGap, box.y + k * step));
+        }
+        const Rect anchor = candidates.front();
+        std::vector<Rect> grid;
+        for (double y = 0.0; y <= height - h; y += step) {
+            for (double x = 0.0; x <= width - w; x += 4.0) grid.push_back({x, y, w, h});
+        }
+        const auto far = [&](const Rect& r) { return std::hypot(r.x - anchor.x, r.y - anchor.y); };
+        std::stable_sort(grid.begin(), grid.end(),
+                         [&](const Rect& a, const Rect& b) { return far(a) < far(b); });
+        candidates.insert(candidates.end(), grid.begin(), grid.end());
+        const auto overlap = [&](const Rect& r) {
+            double area = 0.0;
+            for (const Rect& p : placed) {
+                const Rect grown{p.x - kGap / 2, p.y - kGap / 2, p.w + kGap, p.h + kGap};
+                if (!r.Overlaps(grown)) continue;
+                const double dx = std::min(r.x + r.w, grown.x + grown.w) - std::max(r.x, grown.x);
+                const double dy = std::min(r.y + r.h, grown.y + grown.h) - std::max(r.y, grown.y);
+                area += dx * dy;
+            }
+            return area;
+        };
+        Rect best = candidates.front();
+        double best_overlap = std::numeric_limits<double>::infinity();
+        for (const Rect& candidate : candidates) {
+            const double area = overlap(candidate);
+            if (area < best_overlap) {
+                best = candidate;
+                best_overlap = area;
+                if (area == 0.0) break;
+            }
+        }
+        placed.push_back(best);
+    }
+    return placed;
+}
 
 void RenderScene(const io::PointCloud& scene, const Segmentation& segmentation,
                  const std::vector<ObjectLabel>& labels, const std::filesystem::path& path) {
