@@ -2,6 +2,7 @@
 // file and back-projection, one thread.
 //   BM_Crop150/file    a 150 x 150 crop view from files (three files read, decoded, projected)
 //   BM_Crop150/memory  the same view already in memory (ParseWrgbdCrop: decoding + projection)
+//   BM_Crop150/*_2_threads  the same with decode_threads = 2 (wall time)
 //   BM_FixtureView     each real view of fixtures/wrgbd_crops, from files
 // The 150 x 150 view is cut from a real Kinect frame (fixtures/scenes/
 // milk_cartoon_all_small_clorox.pcd, organized 640 x 480): its depth in millimetres as a 16-bit
@@ -55,7 +56,7 @@ const oe3d::io::WrgbdCropFiles* Crop150() {
     return &files;
 }
 
-void BM_Crop150(benchmark::State& state, bool from_files) {
+void BM_Crop150(benchmark::State& state, bool from_files, int decode_threads) {
     const auto* files = Crop150();
     if (!files) {
         state.SkipWithError("data not found: fixtures/scenes/milk_cartoon_all_small_clorox.pcd");
@@ -64,10 +65,12 @@ void BM_Crop150(benchmark::State& state, bool from_files) {
     const auto depth = ReadAll(files->depth), colour = ReadAll(files->colour),
                loc = ReadAll(files->loc);
     const oe3d::io::WrgbdCropBytes bytes{depth, colour, loc, std::nullopt, *files};
+    oe3d::io::WrgbdCropParams params;
+    params.decode_threads = decode_threads;
     std::size_t points = 0;
     for (auto _ : state) {
-        const auto cloud =
-            from_files ? oe3d::io::LoadWrgbdCrop(files->depth) : oe3d::io::ParseWrgbdCrop(bytes);
+        const auto cloud = from_files ? oe3d::io::LoadWrgbdCrop(files->depth, params)
+                                      : oe3d::io::ParseWrgbdCrop(bytes, params);
         points = cloud.size();
         benchmark::DoNotOptimize(cloud.points.data());
     }
@@ -75,8 +78,15 @@ void BM_Crop150(benchmark::State& state, bool from_files) {
     state.counters["pixels"] = kSide * kSide;
     state.counters["png_bytes"] = static_cast<double>(depth.size() + colour.size());
 }
-BENCHMARK_CAPTURE(BM_Crop150, file, true)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Crop150, memory, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Crop150, file, true, 1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Crop150, memory, false, 1)->Unit(benchmark::kMicrosecond);
+// The colour crop decoded on a second thread (WrgbdCropParams::decode_threads = 2): wall time.
+BENCHMARK_CAPTURE(BM_Crop150, file_2_threads, true, 2)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Crop150, memory_2_threads, false, 2)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 void BM_FixtureView(benchmark::State& state, const std::string& relative) {
     const auto path = oe3d::testing::FindData("fixtures/wrgbd_crops/" + relative);

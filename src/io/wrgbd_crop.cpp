@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "file_bytes.h"
@@ -104,6 +106,9 @@ void WrgbdCropParams::Validate() const {
     if (!std::isfinite(depth_band) || depth_band < 0.0f) {
         throw InvalidArgument("wrgbd crop: depth_band must be finite and >= 0 (0 = off)");
     }
+    if (decode_threads != 1 && decode_threads != 2) {
+        throw InvalidArgument("wrgbd crop: decode_threads must be 1 or 2");
+    }
 }
 
 bool IsWrgbdDepthCrop(const fs::path& path) {
@@ -173,10 +178,33 @@ PointCloud ParseWrgbdCrop(const WrgbdCropBytes& bytes, const WrgbdCropParams& pa
         CheckSameSize(mask_png->header(), depth, names.mask.string(), "mask");
     }
 
-    const detail::PngPixels d = depth_png.Decode();
-    const detail::PngPixels c = colour_png.Decode();
-    detail::PngPixels m;
-    if (mask_png) m = mask_png->Decode();
+    detail::PngPixels d, c, m;
+    if (params.decode_threads == 2) {
+        // The decoders share nothing (png_image.h). Errors are reported in the sequential
+        // order: the depth crop's first.
+        std::exception_ptr companion_error;
+        std::thread companion([&]() {
+            try {
+                c = colour_png.Decode();
+                if (mask_png) m = mask_png->Decode();
+            } catch (...) {
+                companion_error = std::current_exception();
+            }
+        });
+        std::exception_ptr depth_error;
+        try {
+            d = depth_png.Decode();
+        } catch (...) {
+            depth_error = std::current_exception();
+        }
+        companion.join();
+        if (depth_error) std::rethrow_exception(depth_error);
+        if (companion_error) std::rethrow_exception(companion_error);
+    } else {
+        d = depth_png.Decode();
+        c = colour_png.Decode();
+        if (mask_png) m = mask_png->Decode();
+    }
 
     // The pixels kept: a valid depth, inside the mask.
     struct Kept {

@@ -186,6 +186,43 @@ TEST(WrgbdCrop, MaskSelectsItsPixels) {
                              "no pixel with a valid depth inside the mask");
 }
 
+// Two decode threads (the colour crop and the mask beside the depth crop) give the same cloud
+// as one, and the same errors, the depth crop's first.
+TEST(WrgbdCrop, TwoDecodeThreadsReadTheSameCloud) {
+    const fs::path root = OE3D_DATA_OR_SKIP("fixtures/wrgbd_crops");
+    const fs::path source = OE3D_DATA_OR_SKIP(kBall1);
+    WrgbdCropParams two;
+    two.decode_threads = 2;
+    const auto same = [](const PointCloud& a, const PointCloud& b) {
+        EXPECT_EQ(a.points, b.points);
+        EXPECT_EQ(a.colours, b.colours);
+        EXPECT_EQ(a.image_coords, b.image_coords);
+        EXPECT_EQ(a.pixel, b.pixel);
+        EXPECT_EQ(a.width, b.width);
+        EXPECT_EQ(a.height, b.height);
+    };
+    for (const FixtureView& view : kViews) {
+        SCOPED_TRACE(view.relative);
+        same(LoadWrgbdCrop(root / view.relative, two), LoadWrgbdCrop(root / view.relative));
+    }
+    TempDir dir;
+    const fs::path depth = CopyView(source, dir.path());
+    const WrgbdCropFiles files = WrgbdCropFilesOf(depth);
+    std::vector<std::uint16_t> mask(60 * 57, 0);
+    for (std::size_t i = 0; i < mask.size(); i += 3) mask[i] = 255;
+    testing::WritePng(files.mask, 60, 57, 1, 8, mask);
+    same(LoadWrgbdCrop(depth, two), LoadWrgbdCrop(depth));
+    // A corrupt colour crop: its error, from the second thread; with the depth crop corrupt
+    // too, the depth crop's error.
+    WriteText(files.colour, "\x89PNG\r\n\x1a\n not a png");
+    ExpectError<FormatError>([&] { LoadWrgbdCrop(depth, two); }, files.colour, "PNG");
+    WriteText(files.depth, "\x89PNG\r\n\x1a\n not a png either");
+    ExpectError<FormatError>([&] { LoadWrgbdCrop(depth, two); }, files.depth, "PNG");
+    WrgbdCropParams three;
+    three.decode_threads = 3;
+    EXPECT_THROW(three.Validate(), InvalidArgument);
+}
+
 TEST(WrgbdCrop, DepthBandDropsTheBackground) {
     const fs::path depth = OE3D_DATA_OR_SKIP(kBottle);
     EXPECT_EQ(LoadWrgbdCrop(depth).size(), 5595u);

@@ -65,9 +65,13 @@ struct WrgbdCropParams {
     // the background and table a crop without a mask shows; 0.15 suits the dataset's objects).
     float depth_band = 0.0f;
     CropFrame frame = CropFrame::kCamera;
+    // 1: every PNG decoded on the calling thread. 2: the colour crop (and the mask) decoded on
+    // a second thread while the depth crop decodes on this one (for reading one view at a
+    // time; a loader that reads many views in parallel keeps 1). The result is the same.
+    int decode_threads = 1;
 
     // InvalidArgument naming the field: fx, fy, depth_units_per_metre finite and > 0; cx, cy
-    // finite; frame sizes in 1..65535; depth_band finite and >= 0.
+    // finite; frame sizes in 1..65535; depth_band finite and >= 0; decode_threads 1 or 2.
     void Validate() const;
 };
 
