@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "oe3d/core/error.h"
 #include "oe3d/core/parallel.h"
@@ -49,10 +51,95 @@ void CheckShapes(const FeatureMatrix& words, const FeatureMatrix& features) {
     }
 }
 
+// Sixteen floats: GCC lowers it to one AVX-512 register, two AVX ones or four SSE ones.
+typedef float Lane __attribute__((vector_size(64)));
+constexpr Eigen::Index kLane = 16;
+// Rows computed together by the product kernel (they share every load of the words).
+constexpr Eigen::Index kKernelRows = 4;
+// Word chunks of 16 per pass of the kernel: 4 rows x 6 chunks = 24 accumulators.
+constexpr int kMaxChunks = 6;
+
+// The words transposed and padded for the product kernel: chunk c (words 16c .. 16c + 15) is a
+// (d x 16) block, row t holding coordinate t of those words; padding words are zero.
+struct PackedWords {
+    Eigen::Index k = 0, d = 0, chunks = 0;
+    std::vector<Lane> lanes;  // Dim: (chunks, d)
+    std::vector<Lane> norms;  // Dim: (chunks): |c_j|^2 of the chunk's words; padding +infinity
+};
+
+PackedWords Pack(const FeatureMatrix& words) {
+    PackedWords packed;
+    packed.k = words.rows();
+    packed.d = words.cols();
+    packed.chunks = (packed.k + kLane - 1) / kLane;
+    packed.lanes.assign(static_cast<std::size_t>(packed.chunks * packed.d), Lane{});
+    Lane infinite;
+    for (int l = 0; l < kLane; ++l) infinite[l] = std::numeric_limits<float>::infinity();
+    packed.norms.assign(static_cast<std::size_t>(packed.chunks), infinite);
+    for (Eigen::Index j = 0; j < packed.k; ++j) {
+        const Eigen::Index c = j / kLane, lane = j % kLane;
+        for (Eigen::Index t = 0; t < packed.d; ++t) {
+            packed.lanes[static_cast<std::size_t>(c * packed.d + t)][lane] = words(j, t);
+        }
+        packed.norms[static_cast<std::size_t>(c)][lane] = words.row(j).squaredNorm();
+    }
+    return packed;
+}
+
+// out[r * stride + j] = x_r . c_j (float, summed over coordinates in order) for `rows` <= 4
+// rows x and the words of chunks [first, first + Chunks).
+template <int Chunks>
+void ProductKernel(const PackedWords& words, const float* const* x, Eigen::Index rows,
+                   Eigen::Index first, float* out, Eigen::Index stride) {
+    Lane acc[kKernelRows][Chunks] = {};
+    const Lane* base = words.lanes.data() + first * words.d;
+    for (Eigen::Index t = 0; t < words.d; ++t) {
+        Lane w[Chunks];
+        for (int c = 0; c < Chunks; ++c) w[c] = base[c * words.d + t];
+        for (Eigen::Index r = 0; r < kKernelRows; ++r) {
+            const float v = x[r][t];
+            for (int c = 0; c < Chunks; ++c) acc[r][c] += v * w[c];
+        }
+    }
+    for (Eigen::Index r = 0; r < rows; ++r) {
+        for (int c = 0; c < Chunks; ++c) {
+            std::memcpy(out + r * stride + (first + c) * kLane, &acc[r][c], sizeof(Lane));
+        }
+    }
+}
+
+// The dot products of `rows` <= 4 rows with every word: out[r * stride + j], j < chunks * 16.
+void Products(const PackedWords& words, const float* const* x, Eigen::Index rows, float* out,
+              Eigen::Index stride) {
+    for (Eigen::Index first = 0; first < words.chunks; first += kMaxChunks) {
+        switch (std::min<Eigen::Index>(kMaxChunks, words.chunks - first)) {
+            case 1:
+                ProductKernel<1>(words, x, rows, first, out, stride);
+                break;
+            case 2:
+                ProductKernel<2>(words, x, rows, first, out, stride);
+                break;
+            case 3:
+                ProductKernel<3>(words, x, rows, first, out, stride);
+                break;
+            case 4:
+                ProductKernel<4>(words, x, rows, first, out, stride);
+                break;
+            case 5:
+                ProductKernel<5>(words, x, rows, first, out, stride);
+                break;
+            default:
+                ProductKernel<6>(words, x, rows, first, out, stride);
+                break;
+        }
+    }
+}
+
 // For every row of `features`: the nearest word and the exact squared distance to it.
-// Fast path: ||x||^2 - 2 x.c + ||c||^2 from one matrix product per block of rows; every word
-// whose approximate distance lies within twice the rounding bound of the smallest is then
-// compared exactly, so the answer is the brute-force one (ties: lowest index).
+// Fast path: ||c||^2 - 2 x.c (+ ||x||^2) from float dot products; every word whose approximate
+// distance lies within twice the rounding bound of the smallest is then compared exactly, so
+// the answer is the brute-force one (ties: lowest index). The bound holds for any order of the
+// float sums, so the products come from a kernel of our own (words packed once per call).
 //
 // When `second` is given, second[i] is a lower bound of the squared distance from row i to
 // every word other than its nearest (+infinity with one word).
@@ -69,58 +156,80 @@ void Assign(const FeatureMatrix& words, const FeatureMatrix& features, int threa
         second->assign(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
     }
     if (n == 0) return;
-    const Eigen::VectorXf word_norms = words.rowwise().squaredNorm();
-    const float max_word_norm = word_norms.maxCoeff();
+    const PackedWords packed = Pack(words);
+    float max_word_norm = 0.0f;
+    for (Eigen::Index j = 0; j < k; ++j) {
+        max_word_norm =
+            std::max(max_word_norm, packed.norms[static_cast<std::size_t>(j / kLane)][j % kLane]);
+    }
     // Forward error of a float dot product of length d, and of the norms, is below
     // (d + 2) u (|x|^2 + |c|^2) with u = 2^-24; 4 (d + 4) u leaves a wide margin.
     const double bound_factor = 4.0 * static_cast<double>(d + 4) * 0x1.0p-24;
+    const Eigen::Index stride = packed.chunks * kLane;
     const Eigen::Index blocks = (n + kBlockRows - 1) / kBlockRows;
+    const Lane* norm_lanes = packed.norms.data();
     ParallelFor(static_cast<std::size_t>(blocks), threads, [&](std::size_t b) {
         const Eigen::Index begin = static_cast<Eigen::Index>(b) * kBlockRows;
-        const Eigen::Index rows = std::min(kBlockRows, n - begin);
-        const auto block = features.middleRows(begin, rows);
-        Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> products =
-            block * words.transpose();
-        const Eigen::VectorXf row_norms = block.rowwise().squaredNorm();
-        for (Eigen::Index r = 0; r < rows; ++r) {
-            const float* p = products.row(r).data();
-            float best = std::numeric_limits<float>::infinity();
-            Eigen::Index best_j = 0;
-            for (Eigen::Index j = 0; j < k; ++j) {
-                const float approx = word_norms[j] - 2.0f * p[j];
-                if (approx < best) {
-                    best = approx;
-                    best_j = j;
-                }
+        const Eigen::Index end = std::min(n, begin + kBlockRows);
+        std::vector<Lane> scratch(static_cast<std::size_t>(kKernelRows * packed.chunks));
+        float* products = reinterpret_cast<float*>(scratch.data());
+        for (Eigen::Index r0 = begin; r0 < end; r0 += kKernelRows) {
+            const Eigen::Index rows = std::min(kKernelRows, end - r0);
+            const float* x[kKernelRows];
+            for (Eigen::Index r = 0; r < kKernelRows; ++r) {
+                x[r] = features.row(r0 + std::min(r, rows - 1)).data();
             }
-            const double margin =
-                2.0 * bound_factor * (static_cast<double>(row_norms[r]) + max_word_norm);
-            const float* x = features.row(begin + r).data();
-            // Exact comparison among every word that could be the true nearest one.
-            double best_exact = ExactDistance(x, words.row(best_j).data(), d);
-            Eigen::Index winner = best_j;
-            for (Eigen::Index j = 0; j < k; ++j) {
-                if (j == best_j) continue;
-                const double approx = static_cast<double>(word_norms[j]) - 2.0 * p[j];
-                if (approx > static_cast<double>(best) + margin) continue;
-                const double exact = ExactDistance(x, words.row(j).data(), d);
-                if (exact < best_exact || (exact == best_exact && j < winner)) {
-                    best_exact = exact;
-                    winner = j;
+            Products(packed, x, rows, products, stride);
+            for (Eigen::Index r = 0; r < rows; ++r) {
+                const auto row = static_cast<std::size_t>(r0 + r);
+                Lane* approx = reinterpret_cast<Lane*>(products + r * stride);
+                // approx_j = |c_j|^2 - 2 x.c_j (padding words: +infinity), and its minimum.
+                Lane low = norm_lanes[0] - 2.0f * approx[0];
+                approx[0] = low;
+                for (Eigen::Index c = 1; c < packed.chunks; ++c) {
+                    approx[c] = norm_lanes[c] - 2.0f * approx[c];
+                    low = approx[c] < low ? approx[c] : low;
                 }
-            }
-            nearest[static_cast<std::size_t>(begin + r)] = static_cast<int>(winner);
-            distance[static_cast<std::size_t>(begin + r)] = best_exact;
-            if (second != nullptr) {
-                // Each approximate distance is within margin / 2 of the true one.
-                double runner_up = std::numeric_limits<double>::infinity();
-                for (Eigen::Index j = 0; j < k; ++j) {
-                    if (j == winner) continue;
-                    runner_up =
-                        std::min(runner_up, static_cast<double>(word_norms[j]) - 2.0 * p[j]);
+                float best = low[0];
+                for (int l = 1; l < kLane; ++l) best = std::min(best, low[l]);
+                const double row_norm = static_cast<double>(features.row(r0 + r).squaredNorm());
+                const double margin = 2.0 * bound_factor * (row_norm + max_word_norm);
+                // Candidates: every word within the margin of the smallest (the threshold
+                // rounded up to a float, so no word the double test keeps is left out).
+                const float threshold =
+                    std::nextafter(static_cast<float>(static_cast<double>(best) + margin),
+                                   std::numeric_limits<float>::infinity());
+                double best_exact = std::numeric_limits<double>::infinity();
+                Eigen::Index winner = 0;
+                for (Eigen::Index c = 0; c < packed.chunks; ++c) {
+                    const auto keep = approx[c] <= threshold;
+                    bool any = false;
+                    for (int l = 0; l < kLane; ++l) any |= keep[l] != 0;
+                    if (!any) continue;
+                    for (int l = 0; l < kLane; ++l) {
+                        const Eigen::Index j = c * kLane + l;
+                        if (keep[l] == 0 || j >= k) continue;
+                        const double exact = ExactDistance(x[r], words.row(j).data(), d);
+                        if (exact < best_exact) {  // ascending j: ties keep the lowest index
+                            best_exact = exact;
+                            winner = j;
+                        }
+                    }
                 }
-                (*second)[static_cast<std::size_t>(begin + r)] =
-                    static_cast<double>(row_norms[r]) + runner_up - margin;
+                nearest[row] = static_cast<int>(winner);
+                distance[row] = best_exact;
+                if (second != nullptr) {
+                    // Each approximate distance is within margin / 2 of the true one. The
+                    // smallest over the other words (padding words are +infinity).
+                    approx[winner / kLane][winner % kLane] = std::numeric_limits<float>::infinity();
+                    Lane others = approx[0];
+                    for (Eigen::Index c = 1; c < packed.chunks; ++c) {
+                        others = approx[c] < others ? approx[c] : others;
+                    }
+                    float runner_up = others[0];
+                    for (int l = 1; l < kLane; ++l) runner_up = std::min(runner_up, others[l]);
+                    (*second)[row] = row_norm + static_cast<double>(runner_up) - margin;
+                }
             }
         }
     });
@@ -132,9 +241,26 @@ double Sum(const std::vector<double>& values) {
     return sum;
 }
 
+// True when every value is finite: x - x is 0 for a finite x and NaN for an infinite or NaN
+// one, so the sum is 0 exactly when all are (one vectorised pass; Eigen's allFinite took 4% of
+// a cross-validation).
+bool AllFinite(const FeatureMatrix& data) {
+    const float* values = data.data();
+    const Eigen::Index size = data.size();
+    float sum[kLane] = {};
+    Eigen::Index i = 0;
+    for (; i + kLane <= size; i += kLane) {
+        for (int l = 0; l < kLane; ++l) sum[l] += values[i + l] - values[i + l];
+    }
+    float total = 0.0f;
+    for (; i < size; ++i) total += values[i] - values[i];
+    for (int l = 0; l < kLane; ++l) total += sum[l];
+    return total == 0.0f;
+}
+
 void CheckData(const FeatureMatrix& data) {
     if (data.cols() == 0 && data.rows() > 0) throw InvalidInput("k-means: rows have no columns");
-    if (!data.allFinite()) throw InvalidInput("k-means: data has a non-finite value");
+    if (!AllFinite(data)) throw InvalidInput("k-means: data has a non-finite value");
 }
 
 }  // namespace
@@ -168,6 +294,15 @@ FeatureMatrix KMeansPlusPlus(const FeatureMatrix& data, const FeatureMatrix& exi
     // once the centres spread out.
     Eigen::VectorXf min_d2 = Eigen::VectorXf::Constant(n, std::numeric_limits<float>::infinity());
     std::vector<int> owner(static_cast<std::size_t>(n), -1);
+    //
+    // Second bound, also without reading the row: |x - c| >= | |x| - |c| |. The norms are taken
+    // in double; with a relative slack of 1e-6 on the norms and 1e-4 on the float distance
+    // (whose rounding error is below (d + 3) 2^-24 of itself: its terms are all positive), a
+    // row is skipped only when its float distance to c could not be below min_d2.
+    std::vector<double> norms(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) {
+        norms[static_cast<std::size_t>(i)] = std::sqrt(data.row(i).cast<double>().squaredNorm());
+    }
     std::vector<Eigen::RowVectorXf> centres;  // every centre so far, existing first
     std::vector<float> centre_d2;
     auto absorb = [&](const auto& centre) {
@@ -177,10 +312,19 @@ FeatureMatrix KMeansPlusPlus(const FeatureMatrix& data, const FeatureMatrix& exi
             centre_d2[j] = (centres[j] - centre).squaredNorm();
         }
         centres.emplace_back(centre);
+        const double centre_norm = std::sqrt(centre.template cast<double>().squaredNorm());
         for (Eigen::Index i = 0; i < n; ++i) {
             const int o = owner[static_cast<std::size_t>(i)];
             if (o >= 0 && 4.0f * min_d2[i] * 1.0001f < centre_d2[static_cast<std::size_t>(o)]) {
                 continue;
+            }
+            if (o >= 0) {
+                const double x_norm = norms[static_cast<std::size_t>(i)];
+                const double gap = std::abs(x_norm - centre_norm) - 1e-6 * (x_norm + centre_norm);
+                if (gap > 0.0 &&
+                    gap * gap * (1.0 - 1e-4) > static_cast<double>(min_d2[i]) + 1e-30) {
+                    continue;
+                }
             }
             const float d2 = (data.row(i) - centre).squaredNorm();
             if (d2 < min_d2[i]) {
@@ -221,9 +365,11 @@ FeatureMatrix KMeansPlusPlus(const FeatureMatrix& data, const FeatureMatrix& exi
     return chosen;
 }
 
-KMeansResult Lloyd(const FeatureMatrix& data, FeatureMatrix initial, const KMeansParams& params) {
-    params.Validate();
-    CheckData(data);
+namespace {
+
+// Lloyd's iterations on data already checked (CheckData) with valid params.
+KMeansResult CheckedLloyd(const FeatureMatrix& data, FeatureMatrix initial,
+                          const KMeansParams& params) {
     const Eigen::Index n = data.rows();
     const Eigen::Index k = initial.rows();
     const Eigen::Index d = data.cols();
@@ -253,22 +399,33 @@ KMeansResult Lloyd(const FeatureMatrix& data, FeatureMatrix initial, const KMean
     std::vector<Eigen::Index> search;
     std::vector<int> sub_nearest;
     std::vector<double> sub_distance, sub_second;
+    // is_mean[j]: centre j is the mean of its rows as they are now (no row joined or left it
+    // since that mean was taken), so the update would give it the same bits: it is skipped.
+    std::vector<char> is_mean(static_cast<std::size_t>(k), 0), recompute(k), unchanged(k);
     for (int iteration = 0; iteration < params.max_iterations; ++iteration) {
         // Update: each centre is the mean of its rows (double sums, in row order).
         const FeatureMatrix old_centres = result.centres;
-        sums.setZero();
         std::fill(sizes.begin(), sizes.end(), 0);
-        for (Eigen::Index i = 0; i < n; ++i) {
-            const auto j =
-                static_cast<Eigen::Index>(result.assignment[static_cast<std::size_t>(i)]);
-            sums.row(j) += data.row(i).cast<double>();
-            ++sizes[static_cast<std::size_t>(j)];
+        for (const int j : result.assignment) ++sizes[static_cast<std::size_t>(j)];
+        bool any = false;
+        for (Eigen::Index j = 0; j < k; ++j) {
+            const auto jj = static_cast<std::size_t>(j);
+            recompute[jj] = !is_mean[jj] && sizes[jj] > 0;
+            if (recompute[jj]) sums.row(j).setZero();
+            any = any || recompute[jj];
+        }
+        for (Eigen::Index i = 0; any && i < n; ++i) {
+            const auto j = result.assignment[static_cast<std::size_t>(i)];
+            if (recompute[static_cast<std::size_t>(j)]) sums.row(j) += data.row(i).cast<double>();
         }
         std::fill(taken.begin(), taken.end(), 0);
         for (Eigen::Index j = 0; j < k; ++j) {
             const auto size = sizes[static_cast<std::size_t>(j)];
+            is_mean[static_cast<std::size_t>(j)] = size > 0;
             if (size > 0) {
-                result.centres.row(j) = (sums.row(j) / static_cast<double>(size)).cast<float>();
+                if (recompute[static_cast<std::size_t>(j)]) {
+                    result.centres.row(j) = (sums.row(j) / static_cast<double>(size)).cast<float>();
+                }
                 continue;
             }
             // Empty cluster: the row farthest from its centre becomes this centre.
@@ -288,6 +445,9 @@ KMeansResult Lloyd(const FeatureMatrix& data, FeatureMatrix initial, const KMean
         double max_move = 0.0, second_move = 0.0;
         Eigen::Index max_mover = -1;
         for (Eigen::Index j = 0; j < k; ++j) {
+            unchanged[static_cast<std::size_t>(j)] =
+                std::memcmp(old_centres.row(j).data(), result.centres.row(j).data(),
+                            sizeof(float) * static_cast<std::size_t>(d)) == 0;
             const double move = std::sqrt(
                 ExactDistance(old_centres.row(j).data(), result.centres.row(j).data(), d));
             if (move > max_move) {
@@ -304,8 +464,12 @@ KMeansResult Lloyd(const FeatureMatrix& data, FeatureMatrix initial, const KMean
             const auto row = static_cast<std::size_t>(i);
             const int own_centre = result.assignment[row];
             lower[row] -= own_centre == max_mover ? second_move : max_move;
+            // distance[row] is the exact distance to own_centre as it was: the same bits when
+            // that centre did not move.
             const double own =
-                ExactDistance(data.row(i).data(), result.centres.row(own_centre).data(), d);
+                unchanged[static_cast<std::size_t>(own_centre)]
+                    ? distance[row]
+                    : ExactDistance(data.row(i).data(), result.centres.row(own_centre).data(), d);
             distance[row] = own;
             if (!(std::sqrt(own) < lower[row] * (1.0 - 1e-9))) search.push_back(i);
         }
@@ -328,6 +492,13 @@ KMeansResult Lloyd(const FeatureMatrix& data, FeatureMatrix initial, const KMean
                 lower[row] = std::sqrt(std::max(0.0, sub_second[r]));
             }
         }
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const auto row = static_cast<std::size_t>(i);
+            if (previous[row] != result.assignment[row]) {
+                is_mean[static_cast<std::size_t>(previous[row])] = 0;
+                is_mean[static_cast<std::size_t>(result.assignment[row])] = 0;
+            }
+        }
         const double objective = Sum(distance);
         const double improvement = result.objective - objective;
         result.objective = objective;
@@ -340,6 +511,14 @@ KMeansResult Lloyd(const FeatureMatrix& data, FeatureMatrix initial, const KMean
     return result;
 }
 
+}  // namespace
+
+KMeansResult Lloyd(const FeatureMatrix& data, FeatureMatrix initial, const KMeansParams& params) {
+    params.Validate();
+    CheckData(data);
+    return CheckedLloyd(data, std::move(initial), params);
+}
+
 KMeansResult KMeans(const FeatureMatrix& data, const KMeansParams& params) {
     params.Validate();
     CheckData(data);
@@ -350,7 +529,7 @@ KMeansResult KMeans(const FeatureMatrix& data, const KMeansParams& params) {
     Rng rng(params.seed);
     FeatureMatrix none(0, data.cols());
     FeatureMatrix initial = KMeansPlusPlus(data, none, params.clusters, rng);
-    return Lloyd(data, std::move(initial), params);
+    return CheckedLloyd(data, std::move(initial), params);
 }
 
 std::vector<int> NearestCentres(const FeatureMatrix& words, const FeatureMatrix& features,
