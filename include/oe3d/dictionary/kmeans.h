@@ -65,8 +65,8 @@ FeatureMatrix KMeansPlusPlus(const FeatureMatrix& data, const FeatureMatrix& exi
 // Dim: words (k, d), features (n, d) -> (n). Uses ||x||^2 - 2 x.c + ||c||^2 with float dot
 // products (the words packed once per call, 4 rows x 96 words per kernel pass), then re-checks
 // every word within the products' rounding bound of the nearest exactly (double precision,
-// direct differences), so the result equals a brute-force loop's (ties: lowest word index). k = 0 and n > 0 throws
-// InvalidInput; d mismatch throws InvalidArgument.
+// direct differences), so the result equals a brute-force loop's (ties: lowest word index).
+// k = 0 and n > 0 throws InvalidInput; d mismatch throws InvalidArgument.
 std::vector<int> NearestCentres(const FeatureMatrix& words, const FeatureMatrix& features,
                                 int threads = 1);
 
