@@ -372,13 +372,41 @@ std::vector<int> ObjectPoints(const io::PointCloud& scene, const Plane& plane,
                               const SegmentationParams& params) {
     const auto& points = scene.points;
     const auto [u, v] = PlaneBasis(plane);
+    // A quick yes first: every k-th hull vertex spans a convex polygon inside the hull; a point
+    // more than a micrometre inside each of its (at most 8) edges is that far inside every hull
+    // edge too, far beyond the rounding of InsideConvex's products (~1e-15 m here), so
+    // InsideConvex would say yes. Every other point gets InsideConvex itself.
+    struct Edge {
+        double ox, oy, ex, ey, length;
+    };
+    std::vector<Edge> inner;
+    if (hull.size() >= 12) {
+        const std::size_t step = (hull.size() + 7) / 8;
+        std::vector<Eigen::Vector2f> corners;
+        for (std::size_t k = 0; k < hull.size(); k += step) corners.push_back(hull[k]);
+        for (std::size_t k = 0; k < corners.size(); ++k) {
+            const auto& o = corners[k];
+            const auto& a = corners[(k + 1) % corners.size()];
+            const double ex = static_cast<double>(a.x()) - o.x();
+            const double ey = static_cast<double>(a.y()) - o.y();
+            inner.push_back({o.x(), o.y(), ex, ey, std::hypot(ex, ey)});
+        }
+    }
+    constexpr double kMargin = 1e-6;  // metres
+    const auto surely_inside = [&](const Eigen::Vector2f& p) {
+        if (inner.empty()) return false;
+        for (const Edge& e : inner) {
+            const double cross = e.ex * (p.y() - e.oy) - e.ey * (p.x() - e.ox);
+            if (!(cross > kMargin * e.length)) return false;
+        }
+        return true;
+    };
     std::vector<int> candidates;
     for (std::size_t i = 0; i < points.size(); ++i) {
         const float height = plane.SignedDistance(points[i]);
         if (height < params.min_height || height > params.max_height) continue;
-        if (!internal::InsideConvex(hull, Eigen::Vector2f(u.dot(points[i]), v.dot(points[i])))) {
-            continue;
-        }
+        const Eigen::Vector2f p(u.dot(points[i]), v.dot(points[i]));
+        if (!surely_inside(p) && !internal::InsideConvex(hull, p)) continue;
         candidates.push_back(static_cast<int>(i));
     }
     return candidates;
