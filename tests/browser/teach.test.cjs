@@ -195,6 +195,19 @@ async function main() {
       Object.fromEntries(trs.map((tr) => [tr.dataset.category, Number(tr.children[1].textContent)])));
   check(JSON.stringify(table) === JSON.stringify(Object.fromEntries(
       Object.keys(table).map((k) => [k, counts[k]]))), 'the page shows the same counts');
+
+  // Rename and forget from the category table (the page asks with a prompt and a confirm).
+  page.once('dialog', (dialog) => dialog.accept('round tin'));
+  await page.click('#category-table tr[data-category="tin"] button.rename');
+  await waitMessage(page, 'Renamed');
+  page.once('dialog', (dialog) => dialog.accept());
+  await page.click('#category-table tr[data-category="round tin"] button.forget');
+  await waitMessage(page, 'Forgot');
+  const after = JSON.parse(execFileSync(CLI, ['categories', memory, '--json'])).categories;
+  check(after.length === 1 && after[0].name === 'box' && after[0].instances === 2,
+        'renamed tin to round tin, then forgot it: oe3d categories lists box 2 alone');
+  const answersAfter = await answers(page);
+  check(answersAfter.every((c) => c === 'box'), 'every answer of learn14 is box once tin is forgotten');
   check(errors.length === 0, `no script errors in the page (${errors.join('; ')})`);
   console.log(`# browser test took ${((Date.now() - started) / 1000).toFixed(1)} s`);
 }
