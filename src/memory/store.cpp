@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -12,6 +13,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <initializer_list>
 #include <stdexcept>
 #include <system_error>
 
@@ -44,7 +46,9 @@ CREATE TABLE caches(id INTEGER PRIMARY KEY CHECK(id = 1), generation INTEGER NOT
 
 // Schema version 3 stores the state and caches blobs in content-defined chunks (below): the
 // state and caches rows hold a manifest (the content's length and its chunks' ids) and the
-// checksum of the whole content; a chunk is shared by every manifest that holds it (refs).
+// checksum of the whole content; a chunk is shared by every manifest that holds it, and deleted
+// when neither holds it any more (refs is always 1: kept for the files written with it, never
+// updated, since SQLite rewrites a whole row, its bytes too, to change one column).
 constexpr const char* kChunksTable = R"sql(
 CREATE TABLE chunks(id INTEGER PRIMARY KEY, hash INTEGER NOT NULL, length INTEGER NOT NULL,
                     refs INTEGER NOT NULL, bytes BLOB NOT NULL);
@@ -117,13 +121,13 @@ Manifest DecodeManifest(std::span<const std::uint8_t> bytes, const std::string& 
     return manifest;
 }
 
-// Stores `content` as chunks (reusing those already stored with the same bytes) and releases the
-// chunks of `old` (deleting those no manifest holds any more). Returns the new manifest.
-Manifest WriteChunks(Database& db, std::span<const std::uint8_t> content, const Manifest& old) {
+// Stores `content` as chunks, reusing those already stored with the same bytes (found by hash
+// and length; a stored chunk is never updated in place: SQLite would rewrite its whole row).
+// Returns the new manifest.
+Manifest WriteChunks(Database& db, std::span<const std::uint8_t> content) {
     Manifest manifest;
     manifest.length = content.size();
     auto find = db.Prepare("SELECT id FROM chunks WHERE hash = ? AND length = ?");
-    auto hold = db.Prepare("UPDATE chunks SET refs = refs + 1 WHERE id = ?");
     auto add = db.Prepare("INSERT INTO chunks(hash, length, refs, bytes) VALUES(?, ?, 1, ?)");
     std::size_t start = 0;
     for (const std::size_t end : ChunkEnds(content)) {
@@ -134,25 +138,29 @@ Manifest WriteChunks(Database& db, std::span<const std::uint8_t> content, const 
         find.Reset();
         find.Bind(1, hash).Bind(2, length);
         if (find.Step()) {
-            const std::int64_t id = find.Int(0);
-            hold.Reset();
-            hold.Bind(1, id).Run();
-            manifest.chunks.push_back(id);
+            manifest.chunks.push_back(find.Int(0));
         } else {
             add.Reset();
             add.Bind(1, hash).Bind(2, length).Bind(3, chunk).Run();
             manifest.chunks.push_back(db.LastInsertId());
         }
     }
-    if (!old.chunks.empty()) {
-        auto release = db.Prepare("UPDATE chunks SET refs = refs - 1 WHERE id = ?");
-        for (const std::int64_t id : old.chunks) {
-            release.Reset();
-            release.Bind(1, id).Run();
-        }
-        db.Exec("DELETE FROM chunks WHERE refs <= 0");
-    }
     return manifest;
+}
+
+// Deletes the chunks of `old` that none of `live` holds.
+void ReleaseChunks(Database& db, const Manifest& old, std::initializer_list<const Manifest*> live) {
+    std::vector<std::int64_t> kept;
+    for (const Manifest* manifest : live) {
+        kept.insert(kept.end(), manifest->chunks.begin(), manifest->chunks.end());
+    }
+    std::sort(kept.begin(), kept.end());
+    auto erase = db.Prepare("DELETE FROM chunks WHERE id = ?");
+    for (const std::int64_t id : old.chunks) {
+        if (std::binary_search(kept.begin(), kept.end(), id)) continue;
+        erase.Reset();
+        erase.Bind(1, id).Run();
+    }
 }
 
 std::vector<std::uint8_t> ReadChunks(Database& db, const Manifest& manifest,
@@ -340,11 +348,11 @@ void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, co
                 put_param.Bind(1, position++).Bind(2, key).Bind(3, value).Run();
             }
             db.Prepare("INSERT INTO state(id, blob, checksum) VALUES(1, ?, ?)")
-                .Bind(1, EncodeManifest(WriteChunks(db, state_blob, {})))
+                .Bind(1, EncodeManifest(WriteChunks(db, state_blob)))
                 .Bind(2, static_cast<std::int64_t>(Checksum(state_blob)))
                 .Run();
             db.Prepare("INSERT INTO caches(id, generation, blob, checksum) VALUES(1, 0, ?, ?)")
-                .Bind(1, EncodeManifest(WriteChunks(db, caches_blob, {})))
+                .Bind(1, EncodeManifest(WriteChunks(db, caches_blob)))
                 .Bind(2, static_cast<std::int64_t>(Checksum(caches_blob)))
                 .Run();
             db.Exec("COMMIT");
@@ -599,21 +607,27 @@ std::int64_t Store::InstanceCount() {
 
 void Store::SetState(std::span<const std::uint8_t> blob) {
     if (SchemaVersion() < 3) throw std::logic_error("memory: SetState before UpgradeSchema");
-    const auto manifest = EncodeManifest(WriteChunks(db_, blob, StoredManifest("state")));
+    const Manifest old = StoredManifest("state");
+    const Manifest fresh = WriteChunks(db_, blob);
     db_.Prepare("UPDATE state SET blob = ?, checksum = ? WHERE id = 1")
-        .Bind(1, manifest)
+        .Bind(1, EncodeManifest(fresh))
         .Bind(2, static_cast<std::int64_t>(Checksum(blob)))
         .Run();
+    const Manifest other = StoredManifest("caches");
+    ReleaseChunks(db_, old, {&fresh, &other});
 }
 
 void Store::SetCaches(std::int64_t generation, std::span<const std::uint8_t> blob) {
     if (SchemaVersion() < 3) throw std::logic_error("memory: SetCaches before UpgradeSchema");
-    const auto manifest = EncodeManifest(WriteChunks(db_, blob, StoredManifest("caches")));
+    const Manifest old = StoredManifest("caches");
+    const Manifest fresh = WriteChunks(db_, blob);
     db_.Prepare("INSERT OR REPLACE INTO caches(id, generation, blob, checksum) VALUES(1, ?, ?, ?)")
         .Bind(1, generation)
-        .Bind(2, manifest)
+        .Bind(2, EncodeManifest(fresh))
         .Bind(3, static_cast<std::int64_t>(Checksum(blob)))
         .Run();
+    const Manifest other = StoredManifest("state");
+    ReleaseChunks(db_, old, {&fresh, &other});
 }
 
 void Store::UpgradeSchema() {
@@ -631,7 +645,7 @@ void Store::UpgradeSchema() {
         if (!query.Step()) continue;
         const auto blob = query.Blob(0);
         db_.Prepare(std::string("UPDATE ") + table + " SET blob = ? WHERE id = 1")
-            .Bind(1, EncodeManifest(WriteChunks(db_, blob, {})))
+            .Bind(1, EncodeManifest(WriteChunks(db_, blob)))
             .Run();
     }
     db_.Exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));

@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
@@ -50,9 +51,15 @@ class KilledTeach : public Cli {
         EXPECT_EQ(listed.code, 0) << listed.err;
         std::vector<std::string> sources;
         if (listed.code != 0) return sources;
-        for (const auto& instance : nlohmann::json::parse(listed.out)["instances"]) {
-            sources.push_back(instance["source"].get<std::string>());
+        // By row id: the order they were taught in (the listing is by category).
+        const auto json = nlohmann::json::parse(listed.out);
+        std::vector<std::pair<std::int64_t, std::string>> rows;
+        for (const auto& instance : json["instances"]) {
+            rows.emplace_back(instance["id"].get<std::int64_t>(),
+                              instance["source"].get<std::string>());
         }
+        std::sort(rows.begin(), rows.end());
+        for (auto& row : rows) sources.push_back(std::move(row.second));
         return sources;
     }
 
