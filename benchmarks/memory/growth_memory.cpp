@@ -9,8 +9,8 @@
 //     dataset category, views 50-51 of each kept out (the script teaches and recognizes them).
 //     It grows by one Teach per category per step (every category gets size / categories
 //     instances), and after each step the file is copied to OUT_DIR/NAME_<size>.oe3d.
-//     Features come from the evaluation feature cache ($XDG_CACHE_HOME/oe3d/features), computed when
-//     absent. Prints one line per step: size, seconds of the step.
+//     Features come from the evaluation feature cache ($XDG_CACHE_HOME/oe3d/features), computed
+//     when absent. Prints one line per step: size, seconds of the step.
 //   oe3d_memory_growth open MEMORY [--repeat 10]
 //     Median wall ms of Memory::Open(kRead) + Refresh (ready to recognize).
 //   oe3d_memory_growth dictionary DATA_DIR
@@ -18,8 +18,8 @@
 //   oe3d_memory_growth scales MEMORY
 //     The channels' scales as the agent estimates them against every pair (docs/memory.md).
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -99,8 +99,7 @@ int Build(int argc, char** argv) {
     for (auto& list : usable) std::sort(list.begin(), list.end());
 
     const auto extraction = params.Extraction();
-    oe3d::evaluation::FeatureCache cache(oe3d::evaluation::DefaultCacheDir(),
-                                         extraction.Key());
+    oe3d::evaluation::FeatureCache cache(oe3d::evaluation::DefaultCacheDir(), extraction.Key());
     std::map<std::pair<int, int>, oe3d::features::ViewFeatures> features;
     auto load = [&](int c, int i) -> const oe3d::features::ViewFeatures& {
         auto& slot = features[{c, i}];
@@ -194,17 +193,17 @@ int Scales(int argc, char** argv) {
     double mean = 0.0;
     for (std::size_t c = 0; c < exact.category_spread.size(); ++c) {
         if (!(exact.category_spread[c] > 0.0)) continue;
-        const double error =
-            std::abs(sampled.category_spread[c] / exact.category_spread[c] - 1.0);
+        const double error = std::abs(sampled.category_spread[c] / exact.category_spread[c] - 1.0);
         worst = std::max(worst, error);
         mean += error / static_cast<double>(exact.category_spread.size());
     }
-    std::printf("instances %d sampled %d: shape %.6g / %.6g (%.2f%%), colour %.6g / %.6g (%.2f%%), "
-                "spreads mean %.2f%% worst %.2f%%; %.0f ms sampled, %.0f ms every pair\n",
-                agent.TotalInstances(), sampled.sampled ? 1 : 0, sampled.shape, exact.shape,
-                100.0 * (sampled.shape / exact.shape - 1.0), sampled.colour, exact.colour,
-                100.0 * (sampled.colour / exact.colour - 1.0), 100.0 * mean, 100.0 * worst,
-                sampled_ms, exact_ms);
+    std::printf(
+        "instances %d sampled %d: shape %.6g / %.6g (%.2f%%), colour %.6g / %.6g (%.2f%%), "
+        "spreads mean %.2f%% worst %.2f%%; %.0f ms sampled, %.0f ms every pair\n",
+        agent.TotalInstances(), sampled.sampled ? 1 : 0, sampled.shape, exact.shape,
+        100.0 * (sampled.shape / exact.shape - 1.0), sampled.colour, exact.colour,
+        100.0 * (sampled.colour / exact.colour - 1.0), 100.0 * mean, 100.0 * worst, sampled_ms,
+        exact_ms);
     return 0;
 }
 
@@ -235,8 +234,8 @@ int Dictionary(int argc, char** argv) {
     }
     for (const int n : {10, 50, 100, 200}) {
         if (static_cast<std::size_t>(n) >= views.size()) break;
-        for (const auto rule :
-             {oe3d::dictionary::UpdateRule::kRecluster, oe3d::dictionary::UpdateRule::kSequential}) {
+        for (const auto rule : {oe3d::dictionary::UpdateRule::kRecluster,
+                                oe3d::dictionary::UpdateRule::kSequential}) {
             oe3d::dictionary::IncrementalKMeansParams kmeans;
             kmeans.rule = rule;
             std::vector<double> ms;
@@ -250,10 +249,10 @@ int Dictionary(int argc, char** argv) {
                 ms.push_back(1000.0 * Seconds(start));
             }
             std::sort(ms.begin(), ms.end());
-            std::printf("%d views, %s: %.2f ms\n", n,
-                        rule == oe3d::dictionary::UpdateRule::kRecluster ? "recluster"
-                                                                         : "sequential",
-                        ms[2]);
+            std::printf(
+                "%d views, %s: %.2f ms\n", n,
+                rule == oe3d::dictionary::UpdateRule::kRecluster ? "recluster" : "sequential",
+                ms[2]);
         }
     }
     return 0;

@@ -271,12 +271,13 @@ struct Agent::State {
             if (exact) {
                 rows[c] = std::move(all);
             } else {
-                const auto wanted = static_cast<int>(std::ceil(
-                    static_cast<double>(budget) * n / static_cast<double>(total)));
+                const auto wanted = static_cast<int>(
+                    std::ceil(static_cast<double>(budget) * n / static_cast<double>(total)));
                 const int count = std::clamp(wanted, 2, n);
                 Rng rng = Rng(params.method.seed ^ 0x5ca1e5ca1e5ca1e5ull).Fork(c);
                 for (int r = 0; r < count; ++r) {
-                    const int pick = r + static_cast<int>(rng.Below(static_cast<std::uint64_t>(n - r)));
+                    const int pick =
+                        r + static_cast<int>(rng.Below(static_cast<std::uint64_t>(n - r)));
                     std::swap(all[r], all[pick]);
                 }
                 rows[c].assign(all.begin(), all.begin() + count);
@@ -409,8 +410,7 @@ void Agent::Teach(const std::string& category, std::span<const features::ViewFea
     for (const int needed : state_->FeaturesNeededToTeach(category)) {
         if (!state_->method->HasFeatures(needed)) {
             throw representation::FeaturesNotAttached(
-                "teach " + category + ": needs the features of category " +
-                state_->names[needed] +
+                "teach " + category + ": needs the features of category " + state_->names[needed] +
                 ", and the agent was restored without them (AttachFeatures first)");
         }
     }

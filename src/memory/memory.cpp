@@ -151,7 +151,8 @@ struct Memory::State {
         std::vector<features::ViewFeatures> views;
         const int bins = params.features.Bins();
         store.VisitFeatures(category.id, [&](std::int64_t id, auto features) {
-            views.push_back(DecodeView(features, Name() + ": instance " + std::to_string(id), bins));
+            views.push_back(
+                DecodeView(features, Name() + ": instance " + std::to_string(id), bins));
         });
         return views;
     }

@@ -66,8 +66,8 @@ class KilledTeach : public Cli {
     // Starts `oe3d teach` of one view; its output goes to /dev/null.
     static pid_t StartTeach(const std::string& memory, const std::string& category,
                             const std::string& view) {
-        std::vector<std::string> args = {OE3D_CLI_PATH, "teach",   memory,      "--category",
-                                         category,      "--timeout", "60", view};
+        std::vector<std::string> args = {OE3D_CLI_PATH, "teach",     memory, "--category",
+                                         category,      "--timeout", "60",   view};
         std::vector<char*> argv;
         for (auto& arg : args) argv.push_back(arg.data());
         argv.push_back(nullptr);
@@ -105,9 +105,9 @@ TEST_F(KilledTeach, EveryAcknowledgedTeachSurvivesSigkill) {
     auto timed_teach = [&](int attempt) {
         const auto start = std::chrono::steady_clock::now();
         const auto& category = categories[attempt % categories.size()];
-        EXPECT_EQ(Run({"teach", memory, "--category", category, View(data, category, attempt % 30)})
-                      .code,
-                  0);
+        EXPECT_EQ(
+            Run({"teach", memory, "--category", category, View(data, category, attempt % 30)}).code,
+            0);
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
     double teach_seconds = 0.0;
@@ -164,10 +164,11 @@ TEST_F(KilledTeach, EveryAcknowledgedTeachSurvivesSigkill) {
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("[ crash    ] %d kills (%d after the commit), %d acknowledged, %zu instances, "
-                "%.1f s (a teach took %.0f ms)\n",
-                kills, killed_but_committed, acknowledged, expected.size(), seconds,
-                1000.0 * teach_seconds);
+    std::printf(
+        "[ crash    ] %d kills (%d after the commit), %d acknowledged, %zu instances, "
+        "%.1f s (a teach took %.0f ms)\n",
+        kills, killed_but_committed, acknowledged, expected.size(), seconds,
+        1000.0 * teach_seconds);
 }
 
 }  // namespace

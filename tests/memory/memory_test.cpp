@@ -78,9 +78,9 @@ void MakeVersion(const std::filesystem::path& path, int version) {
         const auto length = manifest.Get<std::uint64_t>();
         std::vector<std::uint8_t> content;
         for (const std::int64_t id : manifest.GetArray<std::int64_t>()) {
-            ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT bytes FROM chunks WHERE id = ?", -1, &stmt,
-                                         nullptr),
-                      SQLITE_OK);
+            ASSERT_EQ(
+                sqlite3_prepare_v2(db, "SELECT bytes FROM chunks WHERE id = ?", -1, &stmt, nullptr),
+                SQLITE_OK);
             sqlite3_bind_int64(stmt, 1, id);
             ASSERT_EQ(sqlite3_step(stmt), SQLITE_ROW);
             const auto* chunk = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt, 0));
@@ -224,7 +224,8 @@ INSTANTIATE_TEST_SUITE_P(EveryMethod, OldVersions,
                          [](const auto& param_info) {
                              std::string name = std::get<0>(param_info.param);
                              for (auto& c : name) c = c == '-' ? '_' : c;
-                             return name + "_version" + std::to_string(std::get<1>(param_info.param));
+                             return name + "_version" +
+                                    std::to_string(std::get<1>(param_info.param));
                          });
 
 // Recognition reads the state and the caches, not the instances' spin images (but for race);

@@ -142,8 +142,8 @@ class Agent {
     // The agent recognizes and answers every const query but method().Instance; a teach
     // throws representation::FeaturesNotAttached (before changing anything) unless the
     // categories FeaturesNeededToTeach names have their features attached, every other change
-    // until AttachFeatures gives it all of them. nullopt when its method cannot recognize without them (race):
-    // use Load.
+    // until AttachFeatures gives it all of them. nullopt when its method cannot recognize without
+    // them (race): use Load.
     static std::optional<Agent> LoadWithoutFeatures(ByteReader& state, ByteReader& caches,
                                                     std::span<const int> counts);
     // The instances' features, views[c][i] in Load's order. FeaturesNotAttached when the agent
