@@ -3,6 +3,7 @@
 #   oe3d_wrgbd_crop_fuzz                ParseWrgbdCrop (libpng, loc text, mask, depth band)
 #   oe3d_agent_load_fuzz                Agent::Load (state blob + instance features)
 #   oe3d_agent_caches_fuzz              Agent::LoadWithoutFeatures (state + caches blobs)
+#   oe3d_server_request_fuzz            oe3d serve's request parsers (server/request.h)
 # and oe3d_make_agent_seeds, oe3d_make_crop_seeds, which write the seeds of the agent targets
 # (agent_inputs.h) and of the crop target (wrgbd_crop_input.h).
 #
@@ -48,6 +49,10 @@ oe3d_add_fuzzing_library(io io)
 target_link_libraries(oe3d_io_fuzzing PRIVATE liblzf::liblzf PNG::PNG)
 oe3d_add_fuzzing_library(agent core features dictionary topics representation learning)
 target_link_libraries(oe3d_agent_fuzzing PUBLIC Threads::Threads)
+# The server's request parsers: request.cpp alone (nlohmann-json is header-only), with io.
+find_package(nlohmann_json 3 REQUIRED)
+add_library(oe3d_server_fuzzing STATIC ${oe3d_root}/src/server/request.cpp)
+target_link_libraries(oe3d_server_fuzzing PUBLIC oe3d_io_fuzzing nlohmann_json::nlohmann_json)
 
 function(oe3d_add_fuzzer name library)
   add_executable(oe3d_${name}_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzz.cpp)
@@ -61,6 +66,7 @@ oe3d_add_fuzzer(ply oe3d_io_fuzzing)
 oe3d_add_fuzzer(wrgbd_crop oe3d_io_fuzzing)
 oe3d_add_fuzzer(agent_load oe3d_agent_fuzzing)
 oe3d_add_fuzzer(agent_caches oe3d_agent_fuzzing)
+oe3d_add_fuzzer(server_request oe3d_server_fuzzing)
 add_executable(oe3d_make_agent_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_agent_seeds.cpp)
 target_link_libraries(oe3d_make_agent_seeds PRIVATE oe3d_agent_fuzzing)
 add_executable(oe3d_make_crop_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_crop_seeds.cpp)
