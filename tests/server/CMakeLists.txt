@@ -14,5 +14,4 @@ add_test(NAME oe3d_serve_browser
     OE3D_CLI=$<TARGET_FILE:oe3d_cli> OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}
     OE3D_NODE=${OE3D_NODE}
     sh ${PROJECT_SOURCE_DIR}/tests/browser/run.sh)
-set_tests_properties(oe3d_serve_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
-  RUN_SERIAL TRUE)
+set_tests_properties(oe3d_serve_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
