@@ -40,6 +40,7 @@
 #include "oe3d/scene/recognition.h"
 #include "oe3d/scene/render.h"
 #include "oe3d/scene/segmentation.h"
+#include "scene_options.h"
 
 namespace oe3d::cli {
 namespace {
@@ -53,7 +54,6 @@ struct Options {
     std::string out;
     std::string image;
     std::string labels;
-    std::string up;
     bool json = false;
     double unknown_threshold = 0.0;
     double min_iou = 0.5;
@@ -62,94 +62,12 @@ struct Options {
     std::string method;
     AgentOptions agent;  // with teach --create: the new memory's parameters
     std::string pool;
-    scene::SegmentationParams segmentation;
-    std::string segmenter = scene::SegmenterName(scene::SegmentationParams{}.segmenter);
+    SegmentationOptions segmentation_options;  // as given
+    scene::SegmentationParams segmentation;    // resolved by Prepare
 };
 
-void AddSegmentationOptions(CLI::App& app, Options& options) {
-    auto& p = options.segmentation;
-    app.add_option("--up", options.up,
-                   "Up axis 'x,y,z' in the cloud's frame (default: the camera's vertical)");
-    app.add_option("--max-plane-angle", p.max_plane_angle_deg,
-                   "Largest angle between the table's normal and the up axis, degrees")
-        ->capture_default_str();
-    app.add_option("--plane-distance", p.plane_distance, "Table inlier band, metres")
-        ->capture_default_str();
-    app.add_option("--min-height", p.min_height, "Object points start this high, metres")
-        ->capture_default_str();
-    app.add_option("--max-height", p.max_height, "Object points end this high, metres")
-        ->capture_default_str();
-    app.add_option("--segmenter", options.segmenter,
-                   "euclidean (clusters of points closer than --cluster-tolerance) or convex "
-                   "(splits touching objects at concave edges: supervoxels + LCCP)")
-        ->capture_default_str();
-    app.add_option("--cluster-tolerance", p.cluster_tolerance,
-                   "Clustering distance, metres (euclidean)")
-        ->capture_default_str();
-    auto& c = p.convex;
-    app.add_option("--voxel-resolution", c.voxel_resolution, "Voxel size, metres (convex)")
-        ->capture_default_str();
-    app.add_option("--seed-resolution", c.seed_resolution,
-                   "Supervoxel seed spacing, metres (convex)")
-        ->capture_default_str();
-    app.add_option("--normal-importance", c.normal_importance,
-                   "Supervoxel weight of normals (convex; spatial weight 1)")
-        ->capture_default_str();
-    app.add_option("--colour-importance", c.colour_importance,
-                   "Supervoxel weight of colour (convex)")
-        ->capture_default_str();
-    app.add_option("--concavity-tolerance", c.concavity_tolerance_deg,
-                   "Concave edges flatter than this join, degrees (convex)")
-        ->capture_default_str();
-    app.add_option("--sanity-criterion", c.sanity_criterion,
-                   "Cut edges whose convexity is singular, true/false (convex)")
-        ->capture_default_str();
-    app.add_option("--step-criterion", c.step_criterion,
-                   "Cut parallel patches offset along their normals, true/false (convex)")
-        ->capture_default_str();
-    app.add_option("--step-tolerance", c.step_tolerance,
-                   "Slack of the step criterion, voxels (convex)")
-        ->capture_default_str();
-    app.add_option("--colour-threshold", c.colour_threshold,
-                   "Cut flat edges whose mean colours differ more than this, 0 = off (convex)")
-        ->capture_default_str();
-    app.add_option("--min-segment-points", c.min_segment_points,
-                   "Smaller segments merge into their best neighbour, points (convex)")
-        ->capture_default_str();
-    app.add_option("--min-cluster-size", p.min_cluster_size, "Smallest object, points")
-        ->capture_default_str();
-    app.add_option("--max-cluster-size", p.max_cluster_size, "Largest object, points")
-        ->capture_default_str();
-    app.add_option("--seed", p.seed,
-                   "Seed of every random choice: the table's RANSAC (and, with teach --create, "
-                   "the new memory's method: agent parameter seed)")
-        ->capture_default_str();
-}
-
 void Prepare(Options& options) {
-    options.segmentation.segmenter = scene::ParseSegmenter(options.segmenter);
-    if (!options.up.empty()) {
-        std::vector<float> values;
-        std::stringstream stream(options.up);
-        std::string item;
-        while (std::getline(stream, item, ',')) {
-            try {
-                std::size_t used = 0;
-                values.push_back(std::stof(item, &used));
-                if (used != item.size()) throw std::invalid_argument(item);
-            } catch (const std::exception&) {
-                throw InvalidArgument("--up " + options.up + ": expected three numbers x,y,z");
-            }
-        }
-        if (values.size() != 3) {
-            throw InvalidArgument("--up " + options.up + ": expected three numbers x,y,z");
-        }
-        options.segmentation.up = Eigen::Vector3f(values[0], values[1], values[2]);
-        if (!options.segmentation.up.allFinite() || options.segmentation.up.norm() == 0.0f) {
-            throw InvalidArgument("--up " + options.up + ": must be a finite non-zero vector");
-        }
-    }
-    options.segmentation.Validate();
+    options.segmentation = options.segmentation_options.Resolve();
     if (options.threads < 0 || options.threads > 1024) {
         throw InvalidArgument("--threads " + std::to_string(options.threads) +
                               ": must be in 0..1024");
@@ -601,7 +519,7 @@ std::function<int()> Setup(CLI::App& app) {
     segment->add_option("--out", options->out, "Folder for object_<i>.pcd")->required();
     segment->add_flag("--json", options->json, "Summary as JSON");
     segment->add_option("--image", options->image, "PNG of the scene with the objects outlined");
-    AddSegmentationOptions(*segment, *options);
+    AddSegmentationOptions(*segment, options->segmentation_options);
     SetExample(*segment, "oe3d scene segment scene.pcd --out objects/ --image scene.png");
 
     CLI::App* recognize =
@@ -617,7 +535,7 @@ std::function<int()> Setup(CLI::App& app) {
         ->capture_default_str();
     recognize->add_option("--threads", options->threads, "Threads (0 = all cores)")
         ->capture_default_str();
-    AddSegmentationOptions(*recognize, *options);
+    AddSegmentationOptions(*recognize, options->segmentation_options);
     SetExample(*recognize,
                "oe3d scene recognize kitchen.oe3d scene.pcd --unknown-threshold 2 --json");
 
@@ -638,7 +556,7 @@ std::function<int()> Setup(CLI::App& app) {
     teach->add_option("--image", options->image, "PNG with the taught objects named");
     teach->add_option("--threads", options->threads, "Threads (0 = all cores)")
         ->capture_default_str();
-    AddSegmentationOptions(*teach, *options);
+    AddSegmentationOptions(*teach, options->segmentation_options);
     // With --create: every other agent parameter, spelled as `oe3d init` spells it.
     options->agent.Add(*teach, AgentOptions::Fields::kAll, {"method", "seed", "threads"});
     SetExample(*teach,
@@ -651,7 +569,7 @@ std::function<int()> Setup(CLI::App& app) {
     evaluate->add_flag("--json", options->json, "Results as JSON");
     evaluate->add_option("--min-iou", options->min_iou, "IoU for an object to count as found")
         ->capture_default_str();
-    AddSegmentationOptions(*evaluate, *options);
+    AddSegmentationOptions(*evaluate, options->segmentation_options);
     SetExample(*evaluate, "oe3d scene evaluate mosd_learn/learn*.pcd --min-iou 0.5 --json");
 
     return [options, segment, recognize, teach, evaluate]() {
