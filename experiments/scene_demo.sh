@@ -24,7 +24,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 if [[ -z "$oe3d" ]]; then
-  for candidate in "$here"/../build*/apps/oe3d/oe3d "$(command -v oe3d || true)"; do
+  for candidate in "$here"/../build/apps/oe3d/oe3d "$(command -v oe3d || true)"; do
     if [[ -x "$candidate" ]]; then oe3d="$candidate"; break; fi
   done
 fi
