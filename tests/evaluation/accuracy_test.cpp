@@ -20,6 +20,19 @@
 namespace oe3d::evaluation {
 namespace {
 
+// The object-held-out 5-fold cross-validation (seed 1) every floor below is checked on, with the
+// views' features extracted as `extraction` says (through the feature cache).
+CrossValResult ObjectHeldOutFiveFold(const LabelledSet& set, const learning::AgentParams& params,
+                                     const features::FeatureParams& extraction) {
+    const auto features =
+        LoadFeatures(set.files, extraction, DefaultCacheDir(), 0, PipelineFeatures(extraction));
+    CrossValParams cv;
+    cv.folds = 5;
+    cv.seed = 1;
+    cv.split = SplitKind::kInstance;
+    return CrossValidate(set, features, params, cv);
+}
+
 struct Floor {
     std::string method;
     double accuracy;  // least acceptable mean over folds
@@ -39,13 +52,7 @@ TEST_P(AccuracyFloorTest, ObjectHeldOutFiveFoldOnRestaurant20) {
 
     learning::AgentParams params;
     params.method.method = GetParam().method;
-    const auto features = LoadFeatures(set.files, params.features, DefaultCacheDir(), 0,
-                                       PipelineFeatures(params.features));
-    CrossValParams cv;
-    cv.folds = 5;
-    cv.seed = 1;
-    cv.split = SplitKind::kInstance;
-    const CrossValResult result = CrossValidate(set, features, params, cv);
+    const CrossValResult result = ObjectHeldOutFiveFold(set, params, params.features);
     ASSERT_EQ(result.folds.size(), 5u);
     EXPECT_GE(result.accuracy.mean, GetParam().accuracy)
         << GetParam().method << ": " << result.accuracy.mean;
@@ -92,13 +99,7 @@ TEST_P(ChannelFloorTest, ObjectHeldOutFiveFoldOnRestaurant20) {
         params.esf_weight = 1.0;
         params.colour_weight = 0.0;
     }
-    const auto features =
-        LoadFeatures(set.files, extraction, DefaultCacheDir(), 0, PipelineFeatures(extraction));
-    CrossValParams cv;
-    cv.folds = 5;
-    cv.seed = 1;
-    cv.split = SplitKind::kInstance;
-    const CrossValResult result = CrossValidate(set, features, params, cv);
+    const CrossValResult result = ObjectHeldOutFiveFold(set, params, extraction);
     ASSERT_EQ(result.folds.size(), 5u);
     EXPECT_GE(result.accuracy.mean, GetParam().accuracy)
         << GetParam().name << ": " << result.accuracy.mean;
