@@ -25,6 +25,8 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 find_package(liblzf REQUIRED)
 find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 get_filename_component(oe3d_root ${CMAKE_CURRENT_SOURCE_DIR} DIRECTORY)
 
@@ -46,7 +48,7 @@ function(oe3d_add_fuzzing_library name)
 endfunction()
 
 oe3d_add_fuzzing_library(io io)
-target_link_libraries(oe3d_io_fuzzing PRIVATE liblzf::liblzf PNG::PNG)
+target_link_libraries(oe3d_io_fuzzing PRIVATE liblzf::liblzf PNG::PNG PkgConfig::LIBDEFLATE)
 oe3d_add_fuzzing_library(agent core features dictionary topics representation learning)
 target_link_libraries(oe3d_agent_fuzzing PUBLIC Threads::Threads)
 # The server's request parsers: request.cpp alone (nlohmann-json is header-only), with io.

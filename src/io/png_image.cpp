@@ -1,5 +1,7 @@
 #include "png_image.h"
 
+#include <emmintrin.h>
+#include <libdeflate.h>
 #include <png.h>
 
 #include <bit>
@@ -67,6 +69,244 @@ bool ReadRows(PngDecoder::Reader* reader, png_bytepp rows) {
     if (setjmp(png_jmpbuf(reader->png))) return false;
     png_read_image(reader->png, rows);
     return true;  // the chunks after the image data (text, time) are not read
+}
+
+// ---- The direct path: libdeflate inflates the image data in one call, the rows are unfiltered
+// here (PNG specification, 3rd edition, section 7.3 and 9). It takes only what it can decode
+// exactly as libpng would; anything it does not take, or any doubt about the data, and
+// Decode() goes on with libpng from where libpng stopped (so errors and libpng's leniencies
+// stay libpng's).
+
+std::uint32_t BigEndian32(const std::uint8_t* p) {
+    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+           std::uint32_t{p[3]};
+}
+
+// Bytes after the image data and after the zero row, for LoadPixel's 8-byte loads.
+constexpr std::size_t kPadding = 8;
+
+// The layouts the direct path decodes: not interlaced, 8 or 16 bits per sample, grey, grey +
+// alpha, RGB or RGBA (palettes, fewer bits and Adam7 go to libpng).
+bool DirectLayout(const PngHeader& header) {
+    return !header.interlaced && (header.bit_depth == 8 || header.bit_depth == 16) &&
+           (header.colour_type == PNG_COLOR_TYPE_GRAY ||
+            header.colour_type == PNG_COLOR_TYPE_GRAY_ALPHA ||
+            header.colour_type == PNG_COLOR_TYPE_RGB ||
+            header.colour_type == PNG_COLOR_TYPE_RGB_ALPHA);
+}
+
+// One pixel's kB bytes (kB <= 8) as 16-bit lanes, and back. The load reads 8 bytes (the rows
+// are padded), the store writes kB: a wider store would overlap the next load and stall it.
+template <int kB>
+__m128i LoadPixel(const std::uint8_t* p) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, p, 8);
+    if constexpr (kB < 8) bits &= (std::uint64_t{1} << (8 * kB)) - 1;
+    return _mm_unpacklo_epi8(_mm_cvtsi64_si128(static_cast<long long>(bits)), _mm_setzero_si128());
+}
+template <int kB>
+void StorePixel(std::uint8_t* p, __m128i lanes) {
+    const auto bits = static_cast<std::uint64_t>(_mm_cvtsi128_si64(
+        _mm_packus_epi16(_mm_and_si128(lanes, _mm_set1_epi16(0xff)), _mm_setzero_si128())));
+    if constexpr (kB == 3) {
+        const auto low = static_cast<std::uint16_t>(bits);
+        std::memcpy(p, &low, 2);
+        p[2] = static_cast<std::uint8_t>(bits >> 16);
+    } else if constexpr (kB == 6) {
+        const auto low = static_cast<std::uint32_t>(bits);
+        const auto high = static_cast<std::uint16_t>(bits >> 32);
+        std::memcpy(p, &low, 4);
+        std::memcpy(p + 4, &high, 2);
+    } else {
+        std::memcpy(p, &bits, kB);
+    }
+}
+__m128i Abs16(__m128i x) { return _mm_max_epi16(x, _mm_sub_epi16(_mm_setzero_si128(), x)); }
+__m128i Select(__m128i mask, __m128i yes, __m128i no) {
+    return _mm_or_si128(_mm_and_si128(mask, yes), _mm_andnot_si128(mask, no));
+}
+
+// Reverses one row's filter in place (kB bytes per pixel); `prev` is the row above, already
+// unfiltered (zeros above the first row). The filters work on bytes modulo 256, one pixel's
+// bytes at a time in 16-bit lanes (the Paeth predictor needs 9 bits). False for an unknown
+// filter type.
+template <int kB>
+bool Unfilter(std::uint8_t filter, std::uint8_t* row, const std::uint8_t* prev,
+              std::size_t pixels) {
+    const std::size_t n = pixels * kB;
+    switch (filter) {
+        case 0:
+            return true;
+        case 1: {  // Sub: x + a
+            __m128i a = _mm_setzero_si128();
+            for (std::size_t i = 0; i < n; i += kB) {
+                a = _mm_add_epi16(LoadPixel<kB>(row + i), a);
+                StorePixel<kB>(row + i, a);
+                a = _mm_and_si128(a, _mm_set1_epi16(0xff));
+            }
+            return true;
+        }
+        case 2:  // Up: x + b
+            for (std::size_t i = 0; i < n; ++i)
+                row[i] = static_cast<std::uint8_t>(row[i] + prev[i]);
+            return true;
+        case 3: {  // Average: x + floor((a + b) / 2)
+            __m128i a = _mm_setzero_si128();
+            for (std::size_t i = 0; i < n; i += kB) {
+                const __m128i b = LoadPixel<kB>(prev + i);
+                a = _mm_and_si128(
+                    _mm_add_epi16(LoadPixel<kB>(row + i), _mm_srli_epi16(_mm_add_epi16(a, b), 1)),
+                    _mm_set1_epi16(0xff));
+                StorePixel<kB>(row + i, a);
+            }
+            return true;
+        }
+        case 4: {  // Paeth: x + the one of a, b, c nearest a + b - c (ties: a, then b)
+            __m128i a = _mm_setzero_si128(), c = _mm_setzero_si128();
+            for (std::size_t i = 0; i < n; i += kB) {
+                const __m128i b = LoadPixel<kB>(prev + i);
+                const __m128i pa_signed = _mm_sub_epi16(b, c);  // p - a
+                const __m128i pb_signed = _mm_sub_epi16(a, c);  // p - b
+                const __m128i pa = Abs16(pa_signed), pb = Abs16(pb_signed);
+                const __m128i pc = Abs16(_mm_add_epi16(pa_signed, pb_signed));  // p - c
+                const __m128i smallest = _mm_min_epi16(pc, _mm_min_epi16(pa, pb));
+                const __m128i nearest = Select(_mm_cmpeq_epi16(smallest, pa), a,
+                                               Select(_mm_cmpeq_epi16(smallest, pb), b, c));
+                a = _mm_and_si128(_mm_add_epi16(LoadPixel<kB>(row + i), nearest),
+                                  _mm_set1_epi16(0xff));
+                StorePixel<kB>(row + i, a);
+                c = b;
+            }
+            return true;
+        }
+        default:
+            return false;
+    }
+}
+
+// Unfilters every row of `raw` (each its filter type byte, then the row) in place and writes
+// the samples libpng's transforms in SetTransforms give: alpha dropped, 16-bit samples in host
+// order. kSamples per pixel of kSampleBytes each. False for an unknown filter type.
+template <int kSamples, int kSampleBytes>
+bool UnfilterImage(std::uint8_t* raw, std::size_t width, std::size_t height, std::uint16_t* out) {
+    constexpr int kB = kSamples * kSampleBytes;
+    constexpr int kChannels = kSamples == 2 || kSamples == 4 ? kSamples - 1 : kSamples;
+    const std::size_t stride = width * kB + 1;
+    const std::vector<std::uint8_t> zeros(width * kB + kPadding, 0);
+    for (std::size_t y = 0; y < height; ++y) {
+        std::uint8_t* row = raw + y * stride + 1;
+        const std::uint8_t* prev = y == 0 ? zeros.data() : row - stride;
+        if (!Unfilter<kB>(row[-1], row, prev, width)) return false;
+        for (std::size_t x = 0; x < width; ++x, row += kB) {
+            for (int k = 0; k < kChannels; ++k) {
+                if constexpr (kSampleBytes == 2) {
+                    *out++ = static_cast<std::uint16_t>((row[2 * k] << 8) | row[2 * k + 1]);
+                } else {
+                    *out++ = row[k];
+                }
+            }
+        }
+    }
+    return true;
+}
+
+struct DeflateDecompressor {
+    void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+};
+
+// Decodes the image data into `out`, or returns false having changed nothing libpng reads (the
+// reader's position is untouched) when the layout is not one it decodes or anything about the
+// data is not as it should be.
+bool DecodeDirect(const PngDecoder::Reader& reader, const PngHeader& header, PngPixels& out) {
+    if (!DirectLayout(header)) return false;
+    // png_read_info stops right after the first IDAT chunk's length and type.
+    const std::uint8_t* data = reader.data;
+    std::size_t at = reader.position;
+    if (at < 8 || std::memcmp(data + at - 4, "IDAT", 4) != 0) return false;
+    at -= 8;
+    // The IDAT chunks, each checked against its CRC; the zlib stream is their data joined.
+    std::vector<std::span<const std::uint8_t>> parts;
+    std::size_t stream_bytes = 0;
+    while (reader.size - at >= 12 && std::memcmp(data + at + 4, "IDAT", 4) == 0) {
+        const std::uint32_t length = BigEndian32(data + at);
+        if (length > 0x7fffffffu || length > reader.size - at - 12) return false;
+        const std::uint32_t crc = BigEndian32(data + at + 8 + length);
+        if (libdeflate_crc32(0, data + at + 4, std::size_t{length} + 4) != crc) return false;
+        parts.emplace_back(data + at + 8, length);
+        stream_bytes += length;
+        at += 12 + std::size_t{length};
+    }
+    if (stream_bytes < 2) return false;
+    const int samples = header.colour_type == PNG_COLOR_TYPE_GRAY         ? 1
+                        : header.colour_type == PNG_COLOR_TYPE_GRAY_ALPHA ? 2
+                        : header.colour_type == PNG_COLOR_TYPE_RGB        ? 3
+                                                                          : 4;
+    const int sample_bytes = header.bit_depth / 8;
+    const std::size_t width = static_cast<std::size_t>(header.width);
+    const std::size_t height = static_cast<std::size_t>(header.height);
+    const std::size_t raw_bytes =
+        (width * static_cast<std::size_t>(samples * sample_bytes) + 1) * height;
+    // DEFLATE expands at most 1032:1; a shorter stream cannot hold the image (libpng reports it).
+    if (raw_bytes / 1032 > stream_bytes + 64) return false;
+    std::vector<std::uint8_t> joined;
+    const std::uint8_t* stream = parts.front().data();
+    if (parts.size() > 1) {
+        joined.reserve(stream_bytes);
+        for (const auto part : parts) joined.insert(joined.end(), part.begin(), part.end());
+        stream = joined.data();
+    }
+    // A 32 KiB window (CINFO 7) only: libpng lets zlib take the window from the header, and
+    // zlib refuses distances beyond a smaller one that libdeflate would accept.
+    if ((stream[0] >> 4) != 7) return false;
+
+    std::unique_ptr<libdeflate_decompressor, DeflateDecompressor> inflater(
+        libdeflate_alloc_decompressor());
+    if (!inflater) return false;
+    const auto raw = std::make_unique_for_overwrite<std::uint8_t[]>(raw_bytes + kPadding);
+    std::memset(raw.get() + raw_bytes, 0, kPadding);
+    std::size_t in_used = 0, out_size = 0;
+    if (libdeflate_zlib_decompress_ex(inflater.get(), stream, stream_bytes, raw.get(), raw_bytes,
+                                      &in_used, &out_size) != LIBDEFLATE_SUCCESS ||
+        out_size != raw_bytes) {
+        return false;
+    }
+
+    const int channels = samples == 2 || samples == 4 ? samples - 1 : samples;
+    std::vector<std::uint16_t> decoded(width * height * static_cast<std::size_t>(channels));
+    bool unfiltered = false;
+    switch (samples * 10 + sample_bytes) {
+        case 11:
+            unfiltered = UnfilterImage<1, 1>(raw.get(), width, height, decoded.data());
+            break;
+        case 12:
+            unfiltered = UnfilterImage<1, 2>(raw.get(), width, height, decoded.data());
+            break;
+        case 21:
+            unfiltered = UnfilterImage<2, 1>(raw.get(), width, height, decoded.data());
+            break;
+        case 22:
+            unfiltered = UnfilterImage<2, 2>(raw.get(), width, height, decoded.data());
+            break;
+        case 31:
+            unfiltered = UnfilterImage<3, 1>(raw.get(), width, height, decoded.data());
+            break;
+        case 32:
+            unfiltered = UnfilterImage<3, 2>(raw.get(), width, height, decoded.data());
+            break;
+        case 41:
+            unfiltered = UnfilterImage<4, 1>(raw.get(), width, height, decoded.data());
+            break;
+        case 42:
+            unfiltered = UnfilterImage<4, 2>(raw.get(), width, height, decoded.data());
+            break;
+        default:
+            break;
+    }
+    if (!unfiltered) return false;
+    out.channels = channels;
+    out.bit_depth = header.bit_depth;
+    out.samples = std::move(decoded);
+    return true;
 }
 
 }  // namespace
@@ -150,11 +390,11 @@ PngPixels PngDecoder::Decode() {
         throw FormatError(name_ + ": PNG of " + std::to_string(header_.width) + " x " +
                           std::to_string(header_.height) + " pixels is too large");
     }
-    if (!SetTransforms(reader_.get(), header_.colour_type, header_.bit_depth)) Fail();
-
     PngPixels out;
     out.width = header_.width;
     out.height = header_.height;
+    if (DecodeDirect(*reader_, header_, out)) return out;
+    if (!SetTransforms(reader_.get(), header_.colour_type, header_.bit_depth)) Fail();
     out.channels = static_cast<int>(png_get_channels(reader_->png, reader_->info));
     out.bit_depth = static_cast<int>(png_get_bit_depth(reader_->png, reader_->info));
     const std::size_t row_bytes = png_get_rowbytes(reader_->png, reader_->info);

@@ -1,5 +1,17 @@
-// Private to src/io: PNG decoding from memory with libpng (the Debian libpng-dev 1.6), for the
-// Washington RGB-D crop reader (wrgbd_crop.h).
+// Private to src/io: PNG decoding from memory with libpng (the Debian libpng-dev 1.6) and
+// libdeflate (libdeflate-dev), for the Washington RGB-D crop reader (wrgbd_crop.h).
+//
+// libpng reads and checks the signature and every chunk before the image data. For the layouts
+// the crops use (not interlaced, 8 or 16 bits per sample, grey, grey + alpha, RGB, RGBA) the
+// image data is then inflated by libdeflate in one call and unfiltered here (SSE2, a pixel at
+// a time), about 3x faster than libpng's row-at-a-time inflate and unfiltering. That path
+// checks every IDAT chunk's CRC, the zlib header (a 32 KiB window, as zlib needs for
+// libdeflate's distances), the Adler-32, the exact size and every filter type; on anything
+// else (other layouts, any doubt about the data) libpng decodes the image from where it
+// stopped, so what is accepted, the samples and the error messages are libpng's. The one
+// known difference: a deflate stream with a degenerate Huffman code that zlib refuses and
+// libdeflate accepts (a code-length code of one symbol: the DEFLATE specification leaves it
+// open) decodes instead of failing, when its CRCs and Adler-32 are right.
 //
 // Decoding is in two steps so that a caller can check the image's size against what it expects
 // before anything the size of the image is allocated: PngDecoder reads the header, Decode the
