@@ -1,10 +1,9 @@
 #include "png_image.h"
 
-#include <emmintrin.h>
+#include <immintrin.h>
 #include <libdeflate.h>
 #include <png.h>
 
-#include <bit>
 #include <csetjmp>
 #include <cstring>
 
@@ -59,7 +58,6 @@ bool SetTransforms(PngDecoder::Reader* reader, int colour_type, int bit_depth) {
     if (colour_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
     if (colour_type == PNG_COLOR_TYPE_GRAY && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
     if ((colour_type & PNG_COLOR_MASK_ALPHA) != 0) png_set_strip_alpha(png);
-    if (bit_depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);
     png_set_interlace_handling(png);
     png_read_update_info(png, reader->info);
     return true;
@@ -95,8 +93,9 @@ bool DirectLayout(const PngHeader& header) {
             header.colour_type == PNG_COLOR_TYPE_RGB_ALPHA);
 }
 
-// One pixel's kB bytes (kB <= 8) as 16-bit lanes, and back. The load reads 8 bytes (the rows
-// are padded), the store writes kB: a wider store would overlap the next load and stall it.
+// One pixel's kB bytes (kB <= 8) as 16-bit lanes, and back (lanes of 0..255). The load
+// reads 8 bytes (the rows are padded); the store writes kB: a wider store would overlap the
+// next load and stall it.
 template <int kB>
 __m128i LoadPixel(const std::uint8_t* p) {
     std::uint64_t bits = 0;
@@ -106,8 +105,8 @@ __m128i LoadPixel(const std::uint8_t* p) {
 }
 template <int kB>
 void StorePixel(std::uint8_t* p, __m128i lanes) {
-    const auto bits = static_cast<std::uint64_t>(_mm_cvtsi128_si64(
-        _mm_packus_epi16(_mm_and_si128(lanes, _mm_set1_epi16(0xff)), _mm_setzero_si128())));
+    const auto bits =
+        static_cast<std::uint64_t>(_mm_cvtsi128_si64(_mm_packus_epi16(lanes, _mm_setzero_si128())));
     if constexpr (kB == 3) {
         const auto low = static_cast<std::uint16_t>(bits);
         std::memcpy(p, &low, 2);
@@ -121,15 +120,27 @@ void StorePixel(std::uint8_t* p, __m128i lanes) {
         std::memcpy(p, &bits, kB);
     }
 }
-__m128i Abs16(__m128i x) { return _mm_max_epi16(x, _mm_sub_epi16(_mm_setzero_si128(), x)); }
+// |x| and mask ? yes : no on 16-bit lanes: one instruction with SSSE3 / SSE4.1 (-march=native
+// on this machine), else SSE2's two or three.
+__m128i Abs16(__m128i x) {
+#ifdef __SSSE3__
+    return _mm_abs_epi16(x);
+#else
+    return _mm_max_epi16(x, _mm_sub_epi16(_mm_setzero_si128(), x));
+#endif
+}
 __m128i Select(__m128i mask, __m128i yes, __m128i no) {
+#ifdef __SSE4_1__
+    return _mm_blendv_epi8(no, yes, mask);
+#else
     return _mm_or_si128(_mm_and_si128(mask, yes), _mm_andnot_si128(mask, no));
+#endif
 }
 
 // Reverses one row's filter in place (kB bytes per pixel); `prev` is the row above, already
 // unfiltered (zeros above the first row). The filters work on bytes modulo 256, one pixel's
-// bytes at a time in 16-bit lanes (the Paeth predictor needs 9 bits). False for an unknown
-// filter type.
+// bytes at a time in 16-bit lanes whose high bytes stay 0 (the Paeth predictor needs 9 bits
+// signed), so a byte-wise add is the sum modulo 256. False for an unknown filter type.
 template <int kB>
 bool Unfilter(std::uint8_t filter, std::uint8_t* row, const std::uint8_t* prev,
               std::size_t pixels) {
@@ -140,9 +151,8 @@ bool Unfilter(std::uint8_t filter, std::uint8_t* row, const std::uint8_t* prev,
         case 1: {  // Sub: x + a
             __m128i a = _mm_setzero_si128();
             for (std::size_t i = 0; i < n; i += kB) {
-                a = _mm_add_epi16(LoadPixel<kB>(row + i), a);
+                a = _mm_add_epi8(LoadPixel<kB>(row + i), a);
                 StorePixel<kB>(row + i, a);
-                a = _mm_and_si128(a, _mm_set1_epi16(0xff));
             }
             return true;
         }
@@ -154,26 +164,27 @@ bool Unfilter(std::uint8_t filter, std::uint8_t* row, const std::uint8_t* prev,
             __m128i a = _mm_setzero_si128();
             for (std::size_t i = 0; i < n; i += kB) {
                 const __m128i b = LoadPixel<kB>(prev + i);
-                a = _mm_and_si128(
-                    _mm_add_epi16(LoadPixel<kB>(row + i), _mm_srli_epi16(_mm_add_epi16(a, b), 1)),
-                    _mm_set1_epi16(0xff));
+                a = _mm_add_epi8(LoadPixel<kB>(row + i), _mm_srli_epi16(_mm_add_epi16(a, b), 1));
                 StorePixel<kB>(row + i, a);
             }
             return true;
         }
-        case 4: {  // Paeth: x + the one of a, b, c nearest a + b - c (ties: a, then b)
+        case 4: {  // Paeth: x + the one of a, b, c nearest p = a + b - c (ties: a, then b)
+            // a if |p - a| <= min(|p - b|, |p - c|), else b if |p - b| <= |p - c|, else c:
+            // |p - a| = |b - c| does not wait for the pixel on the left.
             __m128i a = _mm_setzero_si128(), c = _mm_setzero_si128();
             for (std::size_t i = 0; i < n; i += kB) {
                 const __m128i b = LoadPixel<kB>(prev + i);
-                const __m128i pa_signed = _mm_sub_epi16(b, c);  // p - a
-                const __m128i pb_signed = _mm_sub_epi16(a, c);  // p - b
-                const __m128i pa = Abs16(pa_signed), pb = Abs16(pb_signed);
-                const __m128i pc = Abs16(_mm_add_epi16(pa_signed, pb_signed));  // p - c
-                const __m128i smallest = _mm_min_epi16(pc, _mm_min_epi16(pa, pb));
-                const __m128i nearest = Select(_mm_cmpeq_epi16(smallest, pa), a,
-                                               Select(_mm_cmpeq_epi16(smallest, pb), b, c));
-                a = _mm_and_si128(_mm_add_epi16(LoadPixel<kB>(row + i), nearest),
-                                  _mm_set1_epi16(0xff));
+                const __m128i x = LoadPixel<kB>(row + i);
+                const __m128i bc = _mm_sub_epi16(b, c);
+                const __m128i pa = Abs16(bc);
+                const __m128i ac = _mm_sub_epi16(a, c);
+                const __m128i pb = Abs16(ac);
+                const __m128i pc = Abs16(_mm_add_epi16(ac, bc));
+                const __m128i b_or_c = Select(_mm_cmpgt_epi16(pb, pc), c, b);
+                const __m128i nearest =
+                    Select(_mm_cmpgt_epi16(pa, _mm_min_epi16(pb, pc)), b_or_c, a);
+                a = _mm_add_epi8(x, nearest);
                 StorePixel<kB>(row + i, a);
                 c = b;
             }
@@ -184,28 +195,16 @@ bool Unfilter(std::uint8_t filter, std::uint8_t* row, const std::uint8_t* prev,
     }
 }
 
-// Unfilters every row of `raw` (each its filter type byte, then the row) in place and writes
-// the samples libpng's transforms in SetTransforms give: alpha dropped, 16-bit samples in host
-// order. kSamples per pixel of kSampleBytes each. False for an unknown filter type.
-template <int kSamples, int kSampleBytes>
-bool UnfilterImage(std::uint8_t* raw, std::size_t width, std::size_t height, std::uint16_t* out) {
-    constexpr int kB = kSamples * kSampleBytes;
-    constexpr int kChannels = kSamples == 2 || kSamples == 4 ? kSamples - 1 : kSamples;
+// Unfilters every row of `raw` (each its filter type byte, then the row) in place, kB bytes a
+// pixel. False for an unknown filter type.
+template <int kB>
+bool UnfilterImage(std::uint8_t* raw, std::size_t width, std::size_t height) {
     const std::size_t stride = width * kB + 1;
     const std::vector<std::uint8_t> zeros(width * kB + kPadding, 0);
     for (std::size_t y = 0; y < height; ++y) {
         std::uint8_t* row = raw + y * stride + 1;
         const std::uint8_t* prev = y == 0 ? zeros.data() : row - stride;
         if (!Unfilter<kB>(row[-1], row, prev, width)) return false;
-        for (std::size_t x = 0; x < width; ++x, row += kB) {
-            for (int k = 0; k < kChannels; ++k) {
-                if constexpr (kSampleBytes == 2) {
-                    *out++ = static_cast<std::uint16_t>((row[2 * k] << 8) | row[2 * k + 1]);
-                } else {
-                    *out++ = row[k];
-                }
-            }
-        }
     }
     return true;
 }
@@ -262,7 +261,7 @@ bool DecodeDirect(const PngDecoder::Reader& reader, const PngHeader& header, Png
     std::unique_ptr<libdeflate_decompressor, DeflateDecompressor> inflater(
         libdeflate_alloc_decompressor());
     if (!inflater) return false;
-    const auto raw = std::make_unique_for_overwrite<std::uint8_t[]>(raw_bytes + kPadding);
+    auto raw = std::make_unique_for_overwrite<std::uint8_t[]>(raw_bytes + kPadding);
     std::memset(raw.get() + raw_bytes, 0, kPadding);
     std::size_t in_used = 0, out_size = 0;
     if (libdeflate_zlib_decompress_ex(inflater.get(), stream, stream_bytes, raw.get(), raw_bytes,
@@ -271,41 +270,37 @@ bool DecodeDirect(const PngDecoder::Reader& reader, const PngHeader& header, Png
         return false;
     }
 
-    const int channels = samples == 2 || samples == 4 ? samples - 1 : samples;
-    std::vector<std::uint16_t> decoded(width * height * static_cast<std::size_t>(channels));
+    const std::size_t pixel_bytes = static_cast<std::size_t>(samples * sample_bytes);
     bool unfiltered = false;
-    switch (samples * 10 + sample_bytes) {
-        case 11:
-            unfiltered = UnfilterImage<1, 1>(raw.get(), width, height, decoded.data());
+    switch (pixel_bytes) {
+        case 1:
+            unfiltered = UnfilterImage<1>(raw.get(), width, height);
             break;
-        case 12:
-            unfiltered = UnfilterImage<1, 2>(raw.get(), width, height, decoded.data());
+        case 2:
+            unfiltered = UnfilterImage<2>(raw.get(), width, height);
             break;
-        case 21:
-            unfiltered = UnfilterImage<2, 1>(raw.get(), width, height, decoded.data());
+        case 3:
+            unfiltered = UnfilterImage<3>(raw.get(), width, height);
             break;
-        case 22:
-            unfiltered = UnfilterImage<2, 2>(raw.get(), width, height, decoded.data());
+        case 4:
+            unfiltered = UnfilterImage<4>(raw.get(), width, height);
             break;
-        case 31:
-            unfiltered = UnfilterImage<3, 1>(raw.get(), width, height, decoded.data());
+        case 6:
+            unfiltered = UnfilterImage<6>(raw.get(), width, height);
             break;
-        case 32:
-            unfiltered = UnfilterImage<3, 2>(raw.get(), width, height, decoded.data());
-            break;
-        case 41:
-            unfiltered = UnfilterImage<4, 1>(raw.get(), width, height, decoded.data());
-            break;
-        case 42:
-            unfiltered = UnfilterImage<4, 2>(raw.get(), width, height, decoded.data());
+        case 8:
+            unfiltered = UnfilterImage<8>(raw.get(), width, height);
             break;
         default:
             break;
     }
     if (!unfiltered) return false;
-    out.channels = channels;
+    out.channels = samples == 2 || samples == 4 ? samples - 1 : samples;
     out.bit_depth = header.bit_depth;
-    out.samples = std::move(decoded);
+    out.offset = 1;
+    out.stride = width * pixel_bytes + 1;
+    out.pixel_bytes = pixel_bytes;
+    out.data = std::move(raw);
     return true;
 }
 
@@ -404,19 +399,13 @@ PngPixels PngDecoder::Decode() {
         throw FormatError(name_ + ": PNG: unsupported layout (" + header_.Describe() + ")");
     }
     const std::size_t height = static_cast<std::size_t>(out.height);
-    out.samples.resize(row_samples * height);
+    out.offset = 0;
+    out.stride = row_bytes;
+    out.pixel_bytes = static_cast<std::size_t>(out.channels * out.bit_depth / 8);
+    out.data = std::make_unique<std::uint8_t[]>(row_bytes * height + kPadding);
     std::vector<png_bytep> rows(height);
-    if (out.bit_depth == 16) {  // straight into the samples (host order, png_set_swap)
-        for (std::size_t y = 0; y < height; ++y) {
-            rows[y] = reinterpret_cast<png_bytep>(out.samples.data() + y * row_samples);
-        }
-        if (!ReadRows(reader_.get(), rows.data())) Fail();
-        return out;
-    }
-    std::vector<std::uint8_t> bytes(row_bytes * height);
-    for (std::size_t y = 0; y < height; ++y) rows[y] = bytes.data() + y * row_bytes;
+    for (std::size_t y = 0; y < height; ++y) rows[y] = out.data.get() + y * row_bytes;
     if (!ReadRows(reader_.get(), rows.data())) Fail();
-    for (std::size_t i = 0; i < bytes.size(); ++i) out.samples[i] = bytes[i];
     return out;
 }
 

@@ -42,16 +42,31 @@ struct PngHeader {
     std::string Describe() const;  // e.g. "8-bit RGB", "16-bit grey", "4-bit palette"
 };
 
-// Decoded samples, row-major, `channels` per pixel: 1 for grey images, 3 (R, G, B) for colour
-// and palette images; alpha is dropped. 8-bit and smaller images give values 0..255 (samples
-// of 1, 2 and 4 bits are scaled up to 8 bits as PNG defines), 16-bit images 0..65535.
-// Dim: (height * width * channels).
+// Decoded samples as the file holds them: row y starts at data + offset + y * stride, pixel x
+// of it pixel_bytes further on each; its `channels` samples (1 grey, 3 R, G, B for colour and
+// palette images) come first, bit_depth / 8 bytes each, 16-bit ones big-endian; alpha, when
+// the pixel has one, comes after them and is not a channel. 8-bit and smaller images give
+// values 0..255 (samples of 1, 2 and 4 bits are scaled up to 8 bits as PNG defines), 16-bit
+// images 0..65535. The buffer has 8 bytes of slack after the last row.
 struct PngPixels {
     int width = 0;
     int height = 0;
     int channels = 0;
     int bit_depth = 0;  // 8 or 16
-    std::vector<std::uint16_t> samples;
+    std::size_t offset = 0;
+    std::size_t stride = 0;
+    std::size_t pixel_bytes = 0;
+    std::unique_ptr<std::uint8_t[]> data;
+
+    const std::uint8_t* Row(int y) const {
+        return data.get() + offset + static_cast<std::size_t>(y) * stride;
+    }
+    // Sample k of pixel x in row `row` (from Row()).
+    std::uint16_t Sample(const std::uint8_t* row, int x, int k) const {
+        const std::uint8_t* at = row + static_cast<std::size_t>(x) * pixel_bytes;
+        if (bit_depth == 16) return static_cast<std::uint16_t>((at[2 * k] << 8) | at[2 * k + 1]);
+        return at[k];
+    }
 };
 
 class PngDecoder {

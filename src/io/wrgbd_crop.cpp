@@ -206,65 +206,79 @@ PointCloud ParseWrgbdCrop(const WrgbdCropBytes& bytes, const WrgbdCropParams& pa
         if (mask_png) m = mask_png->Decode();
     }
 
-    // The pixels kept: a valid depth, inside the mask.
-    struct Kept {
-        std::int32_t pixel;
-        std::int32_t u, v;
-    };
+    // The pixels kept: a valid depth, inside the mask (one flag per crop pixel).
     const int width = d.width;
     const int height = d.height;
-    const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    std::vector<Kept> kept;
-    kept.reserve(pixels);
-    std::size_t valid = 0;
-    const std::size_t mch = mask_png ? static_cast<std::size_t>(m.channels) : 0;
-    for (int v = 0, i = 0; v < height; ++v) {
-        for (int u = 0; u < width; ++u, ++i) {
-            const std::size_t p = static_cast<std::size_t>(i);
-            if (d.samples[p] == 0) continue;
-            ++valid;
-            if (mask_png) {
-                bool inside = false;
-                for (std::size_t k = 0; k < mch; ++k)
-                    inside = inside || m.samples[p * mch + k] != 0;
-                if (!inside) continue;
-            }
-            kept.push_back({i, u, v});
+    const std::size_t w = static_cast<std::size_t>(width);
+    const std::size_t pixels = w * static_cast<std::size_t>(height);
+    // The depth crop's samples in host order, row-major.
+    std::vector<std::uint16_t> depths(pixels);
+    for (int v = 0; v < height; ++v) {
+        const std::uint8_t* from = d.Row(v);
+        std::uint16_t* to = depths.data() + static_cast<std::size_t>(v) * w;
+        for (std::size_t u = 0; u < w; ++u) {
+            to[u] = static_cast<std::uint16_t>((from[2 * u] << 8) | from[2 * u + 1]);
         }
+    }
+    std::vector<std::uint8_t> keep(pixels);
+    std::size_t valid = 0;
+    for (std::size_t p = 0; p < pixels; ++p) {
+        keep[p] = depths[p] != 0 ? 1 : 0;
+        valid += keep[p];
     }
     if (valid == 0) {
         throw FormatError(depth_name + ": no valid depth pixel (every depth is 0)");
     }
-    if (kept.empty()) {
+    std::size_t n = valid;
+    if (mask_png) {
+        // Inside: any byte of the pixel's grey or colour samples is non-zero (alpha aside).
+        const std::size_t sample_bytes = static_cast<std::size_t>(m.channels * m.bit_depth / 8);
+        n = 0;
+        for (int v = 0; v < height; ++v) {
+            const std::uint8_t* from = m.Row(v);
+            std::uint8_t* flags = keep.data() + static_cast<std::size_t>(v) * w;
+            for (std::size_t u = 0; u < w; ++u) {
+                const std::uint8_t* pixel = from + u * m.pixel_bytes;
+                bool inside = false;
+                for (std::size_t k = 0; k < sample_bytes; ++k) inside = inside || pixel[k] != 0;
+                flags[u] = flags[u] != 0 && inside ? 1 : 0;
+                n += flags[u];
+            }
+        }
+    }
+    if (n == 0) {
         throw FormatError(names.mask.string() + ": no pixel with a valid depth inside the mask");
     }
 
     const float units = params.depth_units_per_metre;
-    const auto depth_of = [&](const Kept& k) {
-        return static_cast<float>(d.samples[static_cast<std::size_t>(k.pixel)]) / units;
-    };
     if (params.depth_band > 0.0f) {
         std::vector<float> central;
-        for (const Kept& k : kept) {
-            if (4 * k.u >= width && 4 * k.u < 3 * width && 4 * k.v >= height &&
-                4 * k.v < 3 * height) {
-                central.push_back(static_cast<float>(d.samples[static_cast<std::size_t>(k.pixel)]));
+        for (int v = 0; v < height; ++v) {
+            if (4 * v < height || 4 * v >= 3 * height) continue;
+            for (int u = 0; u < width; ++u) {
+                const std::size_t p = static_cast<std::size_t>(v) * w + static_cast<std::size_t>(u);
+                if (keep[p] != 0 && 4 * u >= width && 4 * u < 3 * width) {
+                    central.push_back(static_cast<float>(depths[p]));
+                }
             }
         }
         if (central.empty()) {
-            for (const Kept& k : kept) {
-                central.push_back(static_cast<float>(d.samples[static_cast<std::size_t>(k.pixel)]));
+            for (std::size_t p = 0; p < pixels; ++p) {
+                if (keep[p] != 0) central.push_back(static_cast<float>(depths[p]));
             }
         }
         const float centre = LowerMedian(central) / units;
-        std::erase_if(kept, [&](const Kept& k) {
-            return std::abs(depth_of(k) - centre) > params.depth_band;
-        });
+        n = 0;
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const float z = static_cast<float>(depths[p]) / units;
+            if (keep[p] != 0 && std::abs(z - centre) > params.depth_band) keep[p] = 0;
+            n += keep[p];
+        }
     }
 
-    // X = (U - cx) Z / fx as ((U - cx) / fx) Z, the factors once per column and row.
-    std::vector<float> column(static_cast<std::size_t>(width)),
-        row(static_cast<std::size_t>(height));
+    // X = (U - cx) Z / fx as ((U - cx) / fx) Z, the factors once per column and row; Z for a
+    // whole row at a time (vectorised: the same correctly rounded division for every pixel).
+    std::vector<float> column(w), row(static_cast<std::size_t>(height)), z_row(w);
     for (int u = 0; u < width; ++u) {
         column[static_cast<std::size_t>(u)] =
             (static_cast<float>(corner.x + u) - params.cx) / params.fx;
@@ -273,33 +287,51 @@ PointCloud ParseWrgbdCrop(const WrgbdCropBytes& bytes, const WrgbdCropParams& pa
         row[static_cast<std::size_t>(v)] =
             (static_cast<float>(corner.y + v) - params.cy) / params.fy;
     }
-    const std::size_t n = kept.size();
     PointCloud cloud;
     cloud.points.resize(n);
     cloud.colours.resize(n);
     cloud.image_coords.resize(n);
-    const std::size_t cch = static_cast<std::size_t>(c.channels);
-    const std::size_t green = cch == 3 ? 1 : 0, blue = cch == 3 ? 2 : 0;
-    const int shift = c.bit_depth == 16 ? 8 : 0;  // 16-bit colour keeps its high byte
+    const bool organized = height > 1;
+    if (organized) cloud.pixel.resize(n);
+    // Colour: the first byte of each sample (a 16-bit one's high byte); grey crops: grey points.
+    const std::size_t sample_bytes = static_cast<std::size_t>(c.bit_depth / 8);
+    const std::size_t green = c.channels == 3 ? sample_bytes : 0;
+    const std::size_t blue = c.channels == 3 ? 2 * sample_bytes : 0;
     const bool pcd_frame = params.frame == CropFrame::kWrgbdPcd;
-    for (std::size_t j = 0; j < n; ++j) {
-        const Kept& k = kept[j];
-        const std::size_t p = static_cast<std::size_t>(k.pixel);
-        const float z = depth_of(k);
-        const float x = column[static_cast<std::size_t>(k.u)] * z;
-        const float y = row[static_cast<std::size_t>(k.v)] * z;
-        cloud.points[j] = pcd_frame ? Eigen::Vector3f(x, z, -y) : Eigen::Vector3f(x, y, z);
-        const std::uint16_t* rgb = &c.samples[p * cch];  // grey colour crops: grey points
-        cloud.colours[j] = {static_cast<std::uint8_t>(rgb[0] >> shift),
-                            static_cast<std::uint8_t>(rgb[green] >> shift),
-                            static_cast<std::uint8_t>(rgb[blue] >> shift)};
-        cloud.image_coords[j] = Eigen::Vector2i(corner.x + k.u, corner.y + k.v);
+    // Raw pointers: stores through the colours' bytes could alias a vector's own pointers and
+    // would make the compiler reload them for every point.
+    Eigen::Vector3f* points = cloud.points.data();
+    std::array<std::uint8_t, 3>* point_colours = cloud.colours.data();
+    Eigen::Vector2i* coords = cloud.image_coords.data();
+    std::int32_t* pixel_of = organized ? cloud.pixel.data() : nullptr;
+    const std::uint8_t* flags = keep.data();
+    const float* z_of = z_row.data();
+    const float* x_factor = column.data();
+    const std::size_t colour_pixel_bytes = c.pixel_bytes;
+    std::size_t j = 0;
+    for (int v = 0; v < height; ++v) {
+        const std::size_t first = static_cast<std::size_t>(v) * w;
+        for (std::size_t u = 0; u < w; ++u) {
+            z_row[u] = static_cast<float>(depths[first + u]) / units;
+        }
+        const float row_factor = row[static_cast<std::size_t>(v)];
+        const std::uint8_t* colours = c.Row(v);
+        for (std::size_t u = 0; u < w; ++u) {
+            if (flags[first + u] == 0) continue;
+            const float z = z_of[u];
+            const float x = x_factor[u] * z;
+            const float y = row_factor * z;
+            points[j] = pcd_frame ? Eigen::Vector3f(x, z, -y) : Eigen::Vector3f(x, y, z);
+            const std::uint8_t* rgb = colours + u * colour_pixel_bytes;
+            point_colours[j] = {rgb[0], rgb[green], rgb[blue]};
+            coords[j] = Eigen::Vector2i(corner.x + static_cast<int>(u), corner.y + v);
+            if (pixel_of != nullptr) pixel_of[j] = static_cast<std::int32_t>(first + u);
+            ++j;
+        }
     }
-    if (height > 1) {
+    if (organized) {
         cloud.width = width;
         cloud.height = height;
-        cloud.pixel.resize(n);
-        for (std::size_t j = 0; j < n; ++j) cloud.pixel[j] = kept[j].pixel;
     } else {
         cloud.width = static_cast<int>(n);
         cloud.height = 1;
