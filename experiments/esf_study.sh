@@ -33,11 +33,17 @@ configs=(
   "esf1|$shape_methods|--esf-weight 1"
   "esf1_colour02hsv844|$shape_methods|--esf-weight 1 ${colour[*]}"
   "colour02hsv844|$shape_methods,esf|${colour[*]}"
+  # ESF's own sampling seed (a feature parameter, 1 unless set) varied with the seed: the rows
+  # above keep ESF seed 1 at every seed. {seed} stands for the seed.
+  "recommended-esfseed||--preset recommended --esf-seed {seed}"
+  "esf1-esfsamples5000-esfseed|bow|--esf-weight 1 --esf-samples 5000 --esf-seed {seed}"
+  "esf-esfseed|esf|--esf-seed {seed}"
 )
 
 for config in "${configs[@]}"; do
   for seed in "${seeds[@]}"; do
     IFS='|' read -r name methods options <<<"$config"
+    options="${options//\{seed\}/$seed}"
     if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then continue; fi
     [ -z "${METHODS:-}" ] || [ -z "$methods" ] || methods="$METHODS"
     file="$out/crossval_instance_esfstudy_${name}_${methods//,/-}_seed${seed}.json"
