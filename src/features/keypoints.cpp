@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 namespace oe3d::features {
 namespace {
@@ -34,15 +37,36 @@ std::vector<std::uint32_t> VoxelKeypoints(std::span<const Eigen::Vector3f> point
         std::uint32_t point;
     };
     std::vector<Entry> entries(points.size());
+    std::int64_t widest = 0;
     for (std::size_t i = 0; i < points.size(); ++i) {
         const auto& p = points[i];
         entries[i] = {{CellOf(p.z(), inverse) - min_cell[2], CellOf(p.y(), inverse) - min_cell[1],
                        CellOf(p.x(), inverse) - min_cell[0]},
                       static_cast<std::uint32_t>(i)};
+        widest = std::max({widest, entries[i].key[0], entries[i].key[1], entries[i].key[2]});
     }
-    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-        return a.key != b.key ? a.key < b.key : a.point < b.point;
-    });
+    // Relative cells are >= 0; below 2^21 each, (z, y, x) packed into one 64-bit number sorts
+    // as the triple does, the point index breaking ties as below. Else the triples are sorted.
+    constexpr std::int64_t kPackedCells = std::int64_t{1} << 21;
+    if (widest < kPackedCells) {
+        // Dim: (points) (z << 42 | y << 21 | x, point index).
+        std::vector<std::pair<std::uint64_t, std::uint32_t>> packed(entries.size());
+        for (std::size_t i = 0; i < entries.size(); ++i) {
+            const Cell& key = entries[i].key;
+            packed[i] = {(static_cast<std::uint64_t>(key[0]) << 42) |
+                             (static_cast<std::uint64_t>(key[1]) << 21) |
+                             static_cast<std::uint64_t>(key[2]),
+                         entries[i].point};
+        }
+        std::sort(packed.begin(), packed.end());
+        std::vector<Entry> sorted(entries.size());
+        for (std::size_t i = 0; i < entries.size(); ++i) sorted[i] = entries[packed[i].second];
+        entries.swap(sorted);
+    } else {
+        std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+            return a.key != b.key ? a.key < b.key : a.point < b.point;
+        });
+    }
 
     for (std::size_t first = 0; first < entries.size();) {
         std::size_t last = first + 1;

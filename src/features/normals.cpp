@@ -52,15 +52,30 @@ Eigen::Vector3d SymmetricRoots(const Eigen::Matrix3d& m) {
 Eigen::Vector3f PlaneNormal(std::span<const Eigen::Vector3f> points,
                             std::span<const std::uint32_t> neighbours) {
     if (neighbours.size() < 3) return Eigen::Vector3f::Constant(kNaN);
-    // Covariance of the neighbours, shifted by the first one for accuracy.
+    // Covariance of the neighbours, shifted by the first one for accuracy. The sums of d and
+    // of d d^T in neighbour order, the 6 distinct products only (d_i d_j == d_j d_i exactly).
     const Eigen::Vector3d shift = points[neighbours[0]].cast<double>();
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d products = Eigen::Matrix3d::Zero();
+    const double shift_x = shift.x(), shift_y = shift.y(), shift_z = shift.z();
+    double sx = 0.0, sy = 0.0, sz = 0.0;
+    double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
     for (const std::uint32_t n : neighbours) {
-        const Eigen::Vector3d d = points[n].cast<double>() - shift;
-        sum += d;
-        products.noalias() += d * d.transpose();
+        const Eigen::Vector3f& p = points[n];
+        const double dx = static_cast<double>(p.x()) - shift_x;
+        const double dy = static_cast<double>(p.y()) - shift_y;
+        const double dz = static_cast<double>(p.z()) - shift_z;
+        sx += dx;
+        sy += dy;
+        sz += dz;
+        xx += dx * dx;
+        xy += dx * dy;
+        xz += dx * dz;
+        yy += dy * dy;
+        yz += dy * dz;
+        zz += dz * dz;
     }
+    const Eigen::Vector3d sum(sx, sy, sz);
+    Eigen::Matrix3d products;
+    products << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     const double count = static_cast<double>(neighbours.size());
     const Eigen::Vector3d mean = sum / count;
     const Eigen::Matrix3d covariance = products / count - mean * mean.transpose();
