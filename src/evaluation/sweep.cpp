@@ -8,6 +8,7 @@
 
 #include "oe3d/core/error.h"
 #include "oe3d/core/parallel.h"
+#include "oe3d/dictionary/kmeans.h"
 #include "oe3d/evaluation/feature_cache.h"
 #include "oe3d/evaluation/json_files.h"
 
@@ -134,6 +135,9 @@ SweepStats RunSweep(const Grid& grid, const std::filesystem::path& out_dir, Shar
         }
     }
     ProgressCounter counter(progress, "configuration", todo.size());
+    // Configurations with the same features and protocol share their folds' shared
+    // dictionaries (same V) and category dictionaries (same V^c): remembered, bit for bit.
+    const dictionary::KMeansMemoScope memo(kSweepKMeansMemoBytes);
     std::mutex failures_mutex;
     ParallelForDynamic(todo.size(), jobs, [&](std::size_t i) {
         const auto config = GridConfig(grid, todo[i]);

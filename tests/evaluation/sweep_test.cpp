@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstring>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <stdexcept>
 
 #include "oe3d/core/error.h"
+#include "oe3d/core/random.h"
+#include "oe3d/dictionary/kmeans.h"
 #include "oe3d/evaluation/json_files.h"
 #include "test_data.h"
 
@@ -61,6 +65,79 @@ TEST(Sweep, BadGridsAreFormatErrors) {
     EXPECT_THROW(ParseGrid(R"({"grid": {"k": [1]}, "fixed": {"k": 2}})", "g"), FormatError);
     EXPECT_THROW(ParseGrid(R"({"grid": {"k": [[1]]}})", "g"), FormatError);
     EXPECT_THROW(ParseGrid(R"({"grid": {"k": [1]}, "extra": 1})", "g"), FormatError);
+}
+
+TEST(Sweep, RemembersKMeansResultsBitForBitWhileItRuns) {
+    // Configurations that differ only in topics share their k-means (here k = specific_words
+    // / 10 over one matrix): the second of each pair is the remembered result, equal bit for
+    // bit to a fresh computation; after the sweep the memo is off again.
+    Rng rng(5);
+    FeatureMatrix data(400, 12);
+    for (Eigen::Index i = 0; i < data.rows(); ++i) {
+        for (Eigen::Index j = 0; j < data.cols(); ++j) {
+            data(i, j) = static_cast<float>(rng.Uniform()) + static_cast<float>(i % 7);
+        }
+    }
+    auto params_of = [](const json& config) {
+        dictionary::KMeansParams params;
+        params.clusters = config["specific_words"].get<int>() / 10;
+        params.seed = 3;
+        return params;
+    };
+    const auto grid = ParseGrid(R"({"fixed": {"method": "hybrid"},
+        "grid": {"topics": [70, 80], "specific_words": [50, 70]}})",
+                                "grid.json");
+    ASSERT_EQ(dictionary::GetKMeansMemoStats().capacity, 0u);
+    std::map<std::string, dictionary::KMeansResult> fresh;
+    for (std::size_t k = 0; k < grid.size(); ++k) {
+        const auto config = GridConfig(grid, k);
+        fresh[config.dump()] = dictionary::KMeans(data, params_of(config));
+    }
+    const auto before = dictionary::GetKMeansMemoStats();
+    EXPECT_EQ(before.entries, 0u);
+    std::mutex mutex;
+    std::map<std::string, dictionary::KMeansResult> swept;
+    oe3d::testing::TempDir dir;
+    RunSweep(grid, dir.path(), Shard{}, 1, [&](const json& config) {
+        EXPECT_GT(dictionary::GetKMeansMemoStats().capacity, 0u);
+        auto result = dictionary::KMeans(data, params_of(config));
+        std::lock_guard lock(mutex);
+        swept[config.dump()] = std::move(result);
+        return json{{"accuracy", {{"mean", 0.5}}}};
+    });
+    const auto after = dictionary::GetKMeansMemoStats();
+    EXPECT_EQ(after.hits - before.hits, 2u);  // the second configuration of each k
+    EXPECT_EQ(after.misses - before.misses, 2u);
+    EXPECT_EQ(after.capacity, 0u);
+    EXPECT_EQ(after.entries, 0u);  // forgotten with the sweep
+    ASSERT_EQ(swept.size(), fresh.size());
+    for (const auto& [config, expected] : fresh) {
+        const auto& got = swept.at(config);
+        ASSERT_EQ(got.centres.rows(), expected.centres.rows()) << config;
+        EXPECT_EQ(std::memcmp(got.centres.data(), expected.centres.data(),
+                              sizeof(float) * static_cast<std::size_t>(expected.centres.size())),
+                  0)
+            << config;
+        EXPECT_EQ(got.assignment, expected.assignment) << config;
+        EXPECT_EQ(got.iterations, expected.iterations) << config;
+        EXPECT_EQ(std::memcmp(&got.objective, &expected.objective, sizeof(double)), 0) << config;
+    }
+    // The memo keys on every input that decides the result: another seed is another entry.
+    {
+        const dictionary::KMeansMemoScope memo(1 << 20);
+        auto params = params_of(GridConfig(grid, 0));
+        dictionary::KMeans(data, params);
+        params.threads = 2;  // threads do not change the result: a hit
+        dictionary::KMeans(data, params);
+        params.seed = 4;
+        const auto other = dictionary::KMeans(data, params);
+        const auto stats = dictionary::GetKMeansMemoStats();
+        EXPECT_EQ(stats.entries, 2u);
+        EXPECT_EQ(stats.hits - after.hits, 1u);
+        dictionary::SetKMeansMemo(0);
+        const auto again = dictionary::KMeans(data, params);
+        EXPECT_EQ(other.assignment, again.assignment);
+    }
 }
 
 TEST(Sweep, ShardsPartitionTheGrid) {

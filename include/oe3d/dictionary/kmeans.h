@@ -10,9 +10,11 @@
 // Empty clusters are reseeded deterministically: each empty cluster (in index order) takes the
 // point farthest from its current centre (ties: lowest row), which leaves its old cluster.
 //
-// Threading: free functions without shared state; safe to call from many threads at once.
+// Threading: free functions, safe to call from many threads at once (the optional memo below is
+// the only shared state, under a mutex).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -47,6 +49,33 @@ struct KMeansResult {
 // Throws InvalidArgument for bad params, InvalidInput when data has fewer rows than clusters
 // (callers ask min(k, n)) or a non-finite value.
 KMeansResult KMeans(const FeatureMatrix& data, const KMeansParams& params);
+
+// Memoisation of KMeans within the process, off unless asked for: KMeans is a pure function
+// of the data, params.clusters, max_iterations, tolerance and seed (not of threads), so a call
+// whose inputs equal a remembered call's returns that call's result, bit for bit the result it
+// would compute. Inputs are recognised by two 64-bit hashes of the data's bytes and its shape
+// plus those parameters (not cryptographic: an accidental collision of all of them is the one
+// way to a wrong answer). Used by the sweeps, whose configurations share shared dictionaries
+// (same features, folds, V, seed) and category dictionaries (same features, folds, V^c, seed):
+// docs/evaluation.md. Thread-safe; least recently used results leave first.
+struct KMeansMemoStats {
+    std::size_t hits = 0, misses = 0;  // lookups since the start of the process
+    std::size_t entries = 0, bytes = 0, capacity = 0;
+};
+// At most `bytes` of results are kept (0 = off: nothing kept, no hashing; the default).
+void SetKMeansMemo(std::size_t bytes);
+KMeansMemoStats GetKMeansMemoStats();
+// The memo on with at least `bytes` while the object lives; the previous capacity after.
+class KMeansMemoScope {
+  public:
+    explicit KMeansMemoScope(std::size_t bytes);
+    ~KMeansMemoScope();
+    KMeansMemoScope(const KMeansMemoScope&) = delete;
+    KMeansMemoScope& operator=(const KMeansMemoScope&) = delete;
+
+  private:
+    std::size_t previous_;
+};
 
 // Lloyd iterations from the given initial centres (Dim: (k, d), k <= n); params.clusters and
 // params.seed are ignored (k = rows of `initial`). Used to re-cluster a category-specific

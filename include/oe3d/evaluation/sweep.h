@@ -73,6 +73,11 @@ struct SweepStats {
     std::vector<SweepFailure> failures;  // in grid order
 };
 
+// k-means results RunSweep remembers while it runs (dictionary::KMeansMemoScope): about one
+// feature setting's folds x V shared dictionaries and folds x categories x V^c category
+// dictionaries of restaurant20 at the paper's sizes (60 KB each).
+inline constexpr std::size_t kSweepKMeansMemoBytes = std::size_t{160} << 20;
+
 // Runs every configuration of `shard` not yet in `out_dir`, `jobs` at a time (0 = every core),
 // writing DIR/<hash>.json = {"config", "hash", "index", "result"}. A configuration whose
 // `evaluate` throws (any std::exception) is recorded in DIR/<hash>.failed.json and listed in
