@@ -19,9 +19,6 @@ namespace {
 
 // Rows per block of the assignment step: the block's (rows x k) product stays in cache.
 constexpr Eigen::Index kBlockRows = 512;
-// A Lloyd iteration compares a row with at most this many centres one by one (exactly); a row
-// with more candidates is searched with the product kernel instead.
-constexpr int kMaxExact = 12;
 
 [[noreturn]] void Bad(const std::string& field, const std::string& problem) {
     throw InvalidArgument("k-means parameter " + field + ": " + problem);
@@ -46,37 +43,6 @@ double ExactDistance(const float* a, const float* b, Eigen::Index d) {
     }
     return ((partial[0] + partial[1]) + (partial[2] + partial[3])) +
            ((partial[4] + partial[5]) + (partial[6] + partial[7]));
-}
-
-// ExactDistance of four pairs (a[r], b[r]) at once: the same operations per pair, so the same
-// bits, with four independent chains of additions instead of one.
-typedef double Doubles8 __attribute__((vector_size(64)));
-typedef float Floats8 __attribute__((vector_size(32)));
-
-void ExactDistances4(const float* const* a, const float* const* b, Eigen::Index d, double* out) {
-    constexpr int kLanes = 8;
-    constexpr int kPairs = 4;
-    Doubles8 partial[kPairs] = {};
-    Eigen::Index i = 0;
-    for (; i + kLanes <= d; i += kLanes) {
-        for (int r = 0; r < kPairs; ++r) {
-            Floats8 x, y;
-            std::memcpy(&x, a[r] + i, sizeof(x));
-            std::memcpy(&y, b[r] + i, sizeof(y));
-            const Doubles8 diff =
-                __builtin_convertvector(x, Doubles8) - __builtin_convertvector(y, Doubles8);
-            partial[r] += diff * diff;
-        }
-    }
-    for (int r = 0; r < kPairs; ++r) {
-        double p[kLanes];
-        std::memcpy(p, &partial[r], sizeof(p));
-        for (Eigen::Index t = i, l = 0; t < d; ++t, ++l) {
-            const double diff = static_cast<double>(a[r][t]) - static_cast<double>(b[r][t]);
-            p[l] += diff * diff;
-        }
-        out[r] = ((p[0] + p[1]) + (p[2] + p[3])) + ((p[4] + p[5]) + (p[6] + p[7]));
-    }
 }
 
 void CheckShapes(const FeatureMatrix& words, const FeatureMatrix& features) {
@@ -173,153 +139,103 @@ void Products(const PackedWords& words, const float* const* x, Eigen::Index rows
     }
 }
 
-// The largest float not above v (v >= 0 and finite).
-// Branch-free, so that loops of it vectorise.
-inline float FloatBelow(double v) {
-    const float f = static_cast<float>(v);
-    std::uint32_t bits;
-    std::memcpy(&bits, &f, sizeof(bits));
-    bits -= static_cast<std::uint32_t>(static_cast<double>(f) > v);  // f > v >= 0: f > 0
-    float below;
-    std::memcpy(&below, &bits, sizeof(bits));
-    return below;
-}
-
-// The words packed once, with what every assignment against them needs.
-struct PreparedWords {
-    PackedWords packed;
-    float max_word_norm = 0.0f;
-    double bound_factor = 0.0;
-};
-
-PreparedWords Prepare(const FeatureMatrix& words) {
-    PreparedWords prepared;
-    prepared.packed = Pack(words);
-    for (Eigen::Index j = 0; j < words.rows(); ++j) {
-        prepared.max_word_norm =
-            std::max(prepared.max_word_norm,
-                     prepared.packed.norms[static_cast<std::size_t>(j / kLane)][j % kLane]);
-    }
-    // Forward error of a float dot product of length d, and of the norms, is below
-    // (d + 2) u (|x|^2 + |c|^2) with u = 2^-24; 4 (d + 4) u leaves a wide margin.
-    prepared.bound_factor = 4.0 * static_cast<double>(words.cols() + 4) * 0x1.0p-24;
-    return prepared;
-}
-
-// For the rows rows[0 .. count) of `features` (row indices; rows == nullptr: rows first ..
-// first + count): the nearest word and the exact squared distance to it, written at the row's
-// index: nearest[i], distance[i], and when `second` is given second[i], a lower bound of the
-// squared distance from row i to every word other than its nearest (+infinity with one word).
+// For every row of `features`: the nearest word and the exact squared distance to it.
 // Fast path: ||c||^2 - 2 x.c (+ ||x||^2) from float dot products; every word whose approximate
 // distance lies within twice the rounding bound of the smallest is then compared exactly, so
 // the answer is the brute-force one (ties: lowest index). The bound holds for any order of the
-// float sums, so the products come from a kernel of our own. `scratch` is reused between calls.
-void AssignRows(const PreparedWords& prepared, const FeatureMatrix& words,
-                const FeatureMatrix& features, const Eigen::Index* rows, Eigen::Index first,
-                Eigen::Index count, int* nearest, double* distance, double* second,
-                std::vector<Lane>& scratch, float* bounds = nullptr,
-                const double* offsets = nullptr) {
-    const PackedWords& packed = prepared.packed;
-    const Eigen::Index k = words.rows();
-    const Eigen::Index d = features.cols();
-    const Eigen::Index stride = packed.chunks * kLane;
-    const Lane* norm_lanes = packed.norms.data();
-    scratch.resize(static_cast<std::size_t>(kKernelRows * packed.chunks));
-    float* products = reinterpret_cast<float*>(scratch.data());
-    auto row_of = [&](Eigen::Index r) { return rows != nullptr ? rows[r] : first + r; };
-    for (Eigen::Index r0 = 0; r0 < count; r0 += kKernelRows) {
-        const Eigen::Index block = std::min(kKernelRows, count - r0);
-        const float* x[kKernelRows];
-        for (Eigen::Index r = 0; r < kKernelRows; ++r) {
-            x[r] = features.row(row_of(r0 + std::min(r, block - 1))).data();
-        }
-        Products(packed, x, block, products, stride);
-        for (Eigen::Index r = 0; r < block; ++r) {
-            const auto row = static_cast<std::size_t>(row_of(r0 + r));
-            Lane* approx = reinterpret_cast<Lane*>(products + r * stride);
-            // approx_j = |c_j|^2 - 2 x.c_j (padding words: +infinity), and its minimum.
-            Lane low = norm_lanes[0] - 2.0f * approx[0];
-            approx[0] = low;
-            for (Eigen::Index c = 1; c < packed.chunks; ++c) {
-                approx[c] = norm_lanes[c] - 2.0f * approx[c];
-                low = approx[c] < low ? approx[c] : low;
-            }
-            float best = low[0];
-            for (int l = 1; l < kLane; ++l) best = std::min(best, low[l]);
-            const double row_norm =
-                static_cast<double>(features.row(static_cast<Eigen::Index>(row)).squaredNorm());
-            const double margin = 2.0 * prepared.bound_factor * (row_norm + prepared.max_word_norm);
-            if (bounds != nullptr) {
-                // Each approximate distance is within margin / 2 of the true one: bounds[row *
-                // k + j] = a lower bound of the distance to word j, plus offsets[j].
-                float* out = bounds + row * static_cast<std::size_t>(k);
-                const float* a = reinterpret_cast<const float*>(approx);
-                for (Eigen::Index j = 0; j < k; ++j) {
-                    out[j] = FloatBelow(
-                        std::sqrt(std::max(0.0, row_norm + static_cast<double>(a[j]) - margin)) +
-                        (offsets != nullptr ? offsets[j] : 0.0));
-                }
-            }
-            // Candidates: every word within the margin of the smallest (the threshold
-            // rounded up to a float, so no word the double test keeps is left out).
-            const float threshold =
-                std::nextafter(static_cast<float>(static_cast<double>(best) + margin),
-                               std::numeric_limits<float>::infinity());
-            double best_exact = std::numeric_limits<double>::infinity();
-            Eigen::Index winner = 0;
-            for (Eigen::Index c = 0; c < packed.chunks; ++c) {
-                const auto keep = approx[c] <= threshold;
-                bool any = false;
-                for (int l = 0; l < kLane; ++l) any |= keep[l] != 0;
-                if (!any) continue;
-                for (int l = 0; l < kLane; ++l) {
-                    const Eigen::Index j = c * kLane + l;
-                    if (keep[l] == 0 || j >= k) continue;
-                    const double exact = ExactDistance(x[r], words.row(j).data(), d);
-                    if (exact < best_exact) {  // ascending j: ties keep the lowest index
-                        best_exact = exact;
-                        winner = j;
-                    }
-                }
-            }
-            nearest[row] = static_cast<int>(winner);
-            distance[row] = best_exact;
-            if (second != nullptr) {
-                // Each approximate distance is within margin / 2 of the true one. The
-                // smallest over the other words (padding words are +infinity).
-                approx[winner / kLane][winner % kLane] = std::numeric_limits<float>::infinity();
-                Lane others = approx[0];
-                for (Eigen::Index c = 1; c < packed.chunks; ++c) {
-                    others = approx[c] < others ? approx[c] : others;
-                }
-                float runner_up = others[0];
-                for (int l = 1; l < kLane; ++l) runner_up = std::min(runner_up, others[l]);
-                second[row] = row_norm + static_cast<double>(runner_up) - margin;
-            }
-        }
-    }
-}
-
-// Every row of `features`: AssignRows over all rows, in blocks on `threads` threads.
+// float sums, so the products come from a kernel of our own (words packed once per call).
+//
+// When `second` is given, second[i] is a lower bound of the squared distance from row i to
+// every word other than its nearest (+infinity with one word).
 void Assign(const FeatureMatrix& words, const FeatureMatrix& features, int threads,
             std::vector<int>& nearest, std::vector<double>& distance,
-            std::vector<double>* second = nullptr, float* bounds = nullptr) {
+            std::vector<double>* second = nullptr) {
     CheckShapes(words, features);
     const Eigen::Index n = features.rows();
+    const Eigen::Index k = words.rows();
+    const Eigen::Index d = features.cols();
     nearest.assign(static_cast<std::size_t>(n), 0);
     distance.assign(static_cast<std::size_t>(n), 0.0);
     if (second != nullptr) {
         second->assign(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
     }
     if (n == 0) return;
-    const PreparedWords prepared = Prepare(words);
+    const PackedWords packed = Pack(words);
+    float max_word_norm = 0.0f;
+    for (Eigen::Index j = 0; j < k; ++j) {
+        max_word_norm =
+            std::max(max_word_norm, packed.norms[static_cast<std::size_t>(j / kLane)][j % kLane]);
+    }
+    // Forward error of a float dot product of length d, and of the norms, is below
+    // (d + 2) u (|x|^2 + |c|^2) with u = 2^-24; 4 (d + 4) u leaves a wide margin.
+    const double bound_factor = 4.0 * static_cast<double>(d + 4) * 0x1.0p-24;
+    const Eigen::Index stride = packed.chunks * kLane;
     const Eigen::Index blocks = (n + kBlockRows - 1) / kBlockRows;
+    const Lane* norm_lanes = packed.norms.data();
     ParallelFor(static_cast<std::size_t>(blocks), threads, [&](std::size_t b) {
         const Eigen::Index begin = static_cast<Eigen::Index>(b) * kBlockRows;
         const Eigen::Index end = std::min(n, begin + kBlockRows);
-        std::vector<Lane> scratch;
-        AssignRows(prepared, words, features, nullptr, begin, end - begin, nearest.data(),
-                   distance.data(), second != nullptr ? second->data() : nullptr, scratch, bounds);
+        std::vector<Lane> scratch(static_cast<std::size_t>(kKernelRows * packed.chunks));
+        float* products = reinterpret_cast<float*>(scratch.data());
+        for (Eigen::Index r0 = begin; r0 < end; r0 += kKernelRows) {
+            const Eigen::Index rows = std::min(kKernelRows, end - r0);
+            const float* x[kKernelRows];
+            for (Eigen::Index r = 0; r < kKernelRows; ++r) {
+                x[r] = features.row(r0 + std::min(r, rows - 1)).data();
+            }
+            Products(packed, x, rows, products, stride);
+            for (Eigen::Index r = 0; r < rows; ++r) {
+                const auto row = static_cast<std::size_t>(r0 + r);
+                Lane* approx = reinterpret_cast<Lane*>(products + r * stride);
+                // approx_j = |c_j|^2 - 2 x.c_j (padding words: +infinity), and its minimum.
+                Lane low = norm_lanes[0] - 2.0f * approx[0];
+                approx[0] = low;
+                for (Eigen::Index c = 1; c < packed.chunks; ++c) {
+                    approx[c] = norm_lanes[c] - 2.0f * approx[c];
+                    low = approx[c] < low ? approx[c] : low;
+                }
+                float best = low[0];
+                for (int l = 1; l < kLane; ++l) best = std::min(best, low[l]);
+                const double row_norm = static_cast<double>(features.row(r0 + r).squaredNorm());
+                const double margin = 2.0 * bound_factor * (row_norm + max_word_norm);
+                // Candidates: every word within the margin of the smallest (the threshold
+                // rounded up to a float, so no word the double test keeps is left out).
+                const float threshold =
+                    std::nextafter(static_cast<float>(static_cast<double>(best) + margin),
+                                   std::numeric_limits<float>::infinity());
+                double best_exact = std::numeric_limits<double>::infinity();
+                Eigen::Index winner = 0;
+                for (Eigen::Index c = 0; c < packed.chunks; ++c) {
+                    const auto keep = approx[c] <= threshold;
+                    bool any = false;
+                    for (int l = 0; l < kLane; ++l) any |= keep[l] != 0;
+                    if (!any) continue;
+                    for (int l = 0; l < kLane; ++l) {
+                        const Eigen::Index j = c * kLane + l;
+                        if (keep[l] == 0 || j >= k) continue;
+                        const double exact = ExactDistance(x[r], words.row(j).data(), d);
+                        if (exact < best_exact) {  // ascending j: ties keep the lowest index
+                            best_exact = exact;
+                            winner = j;
+                        }
+                    }
+                }
+                nearest[row] = static_cast<int>(winner);
+                distance[row] = best_exact;
+                if (second != nullptr) {
+                    // Each approximate distance is within margin / 2 of the true one. The
+                    // smallest over the other words (padding words are +infinity).
+                    approx[winner / kLane][winner % kLane] = std::numeric_limits<float>::infinity();
+                    Lane others = approx[0];
+                    for (Eigen::Index c = 1; c < packed.chunks; ++c) {
+                        others = approx[c] < others ? approx[c] : others;
+                    }
+                    float runner_up = others[0];
+                    for (int l = 1; l < kLane; ++l) runner_up = std::min(runner_up, others[l]);
+                    (*second)[row] = row_norm + static_cast<double>(runner_up) - margin;
+                }
+            }
+        }
     });
 }
 
@@ -456,14 +372,6 @@ FeatureMatrix KMeansPlusPlus(const FeatureMatrix& data, const FeatureMatrix& exi
 namespace {
 
 // Lloyd's iterations on data already checked (CheckData) with valid params.
-//
-// Each iteration reads the data once, in blocks of kBlockRows rows: per row the exact distance
-// to its own centre (when that centre moved), Hamerly's bound test, the nearest-word search of
-// the block's rows that fail it (AssignRows), then, in row order, the row's share of the next
-// update (double sums and sizes per cluster) and of the objective. Sums in row order from
-// zero, as a separate pass over each cluster's rows would take them, so the centres and the
-// objective are the same bits as with separate passes; the assignment is the exact nearest
-// centre (ties: lowest index) whatever the bounds decide to search.
 KMeansResult CheckedLloyd(const FeatureMatrix& data, FeatureMatrix initial,
                           const KMeansParams& params) {
     const Eigen::Index n = data.rows();
@@ -478,17 +386,8 @@ KMeansResult CheckedLloyd(const FeatureMatrix& data, FeatureMatrix initial,
     KMeansResult result;
     result.centres = std::move(initial);
     std::vector<double> distance, second;
-    // Elkan's (2003) bounds, kept in a frame that needs no update when centres move:
-    // cumulative[j] is how far centre j moved in all the updates so far, and bounds[i * k + j]
-    // (a float rounded down) minus cumulative[j] is a lower bound of the distance (not
-    // squared) from row i to centre j now (the triangle inequality: a centre that moved by m
-    // came at most m nearer). A bound is stored as the distance bound plus cumulative[j] of
-    // its time.
-    std::vector<float> bounds(static_cast<std::size_t>(n * k));
-    std::vector<double> cumulative(static_cast<std::size_t>(k), 0.0);
-    std::vector<double> moves(static_cast<std::size_t>(k));
-    Assign(result.centres, data, params.threads, result.assignment, distance, &second,
-           bounds.data());
+    Assign(result.centres, data, params.threads, result.assignment, distance, &second);
+    result.objective = Sum(distance);
     // lower[i]: a lower bound of the distance (not squared) from row i to every centre but its
     // own (Hamerly 2010). A row whose exact distance to its own centre is below it keeps its
     // centre without a search; the result is the full search's.
@@ -497,52 +396,42 @@ KMeansResult CheckedLloyd(const FeatureMatrix& data, FeatureMatrix initial,
         lower[i] = std::sqrt(std::max(0.0, second[static_cast<std::size_t>(i)]));
     }
 
-    // sums.row(j) / sizes[j]: the double sum (in row order) and number of the rows assigned to
-    // centre j; objective: the sum of distance in row order. Both for the current assignment.
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> sums =
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(k, d);
-    std::vector<std::int64_t> sizes(static_cast<std::size_t>(k), 0);
-    double objective = 0.0;
-    std::vector<int> previous = result.assignment;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> sums(k, d);
+    std::vector<std::int64_t> sizes(static_cast<std::size_t>(k));
+    std::vector<int> previous;
+    std::vector<char> taken(static_cast<std::size_t>(n));
+    std::vector<Eigen::Index> search;
+    std::vector<int> sub_nearest;
+    std::vector<double> sub_distance, sub_second;
     // is_mean[j]: centre j is the mean of its rows as they are now (no row joined or left it
     // since that mean was taken), so the update would give it the same bits: it is skipped.
-    std::vector<char> is_mean(static_cast<std::size_t>(k), 0), unchanged(k);
-    std::size_t changed = 0;
-    auto accumulate = [&](Eigen::Index begin, Eigen::Index end) {
-        for (Eigen::Index i = begin; i < end; ++i) {
-            const auto row = static_cast<std::size_t>(i);
-            const int j = result.assignment[row];
-            sums.row(j) += data.row(i).cast<double>();
-            ++sizes[static_cast<std::size_t>(j)];
-            objective += distance[row];
-            if (previous[row] != j) {
-                is_mean[static_cast<std::size_t>(previous[row])] = 0;
-                is_mean[static_cast<std::size_t>(j)] = 0;
-                ++changed;
-            }
-        }
-    };
-    accumulate(0, n);
-    result.objective = objective;
-
-    const Eigen::Index blocks = (n + kBlockRows - 1) / kBlockRows;
-    const bool one_thread = ResolveThreads(params.threads) == 1 || blocks == 1;
-    std::vector<char> taken(static_cast<std::size_t>(n));
+    std::vector<char> is_mean(static_cast<std::size_t>(k), 0), recompute(k), unchanged(k);
     for (int iteration = 0; iteration < params.max_iterations; ++iteration) {
         // Update: each centre is the mean of its rows (double sums, in row order).
         const FeatureMatrix old_centres = result.centres;
-        std::fill(taken.begin(), taken.end(), 0);
+        std::fill(sizes.begin(), sizes.end(), 0);
+        for (const int j : result.assignment) ++sizes[static_cast<std::size_t>(j)];
+        bool any = false;
         for (Eigen::Index j = 0; j < k; ++j) {
             const auto jj = static_cast<std::size_t>(j);
-            const auto size = sizes[jj];
+            recompute[jj] = !is_mean[jj] && sizes[jj] > 0;
+            if (recompute[jj]) sums.row(j).setZero();
+            any = any || recompute[jj];
+        }
+        for (Eigen::Index i = 0; any && i < n; ++i) {
+            const auto j = result.assignment[static_cast<std::size_t>(i)];
+            if (recompute[static_cast<std::size_t>(j)]) sums.row(j) += data.row(i).cast<double>();
+        }
+        std::fill(taken.begin(), taken.end(), 0);
+        for (Eigen::Index j = 0; j < k; ++j) {
+            const auto size = sizes[static_cast<std::size_t>(j)];
+            is_mean[static_cast<std::size_t>(j)] = size > 0;
             if (size > 0) {
-                if (!is_mean[jj]) {
+                if (recompute[static_cast<std::size_t>(j)]) {
                     result.centres.row(j) = (sums.row(j) / static_cast<double>(size)).cast<float>();
                 }
-                is_mean[jj] = 1;
                 continue;
             }
-            is_mean[jj] = 0;
             // Empty cluster: the row farthest from its centre becomes this centre.
             Eigen::Index far = -1;
             for (Eigen::Index i = 0; i < n; ++i) {
@@ -565,7 +454,6 @@ KMeansResult CheckedLloyd(const FeatureMatrix& data, FeatureMatrix initial,
                             sizeof(float) * static_cast<std::size_t>(d)) == 0;
             const double move = std::sqrt(
                 ExactDistance(old_centres.row(j).data(), result.centres.row(j).data(), d));
-            moves[static_cast<std::size_t>(j)] = move;
             if (move > max_move) {
                 second_move = max_move;
                 max_move = move;
@@ -574,139 +462,52 @@ KMeansResult CheckedLloyd(const FeatureMatrix& data, FeatureMatrix initial,
                 second_move = move;
             }
         }
-        for (Eigen::Index j = 0; j < k; ++j) cumulative[j] += moves[static_cast<std::size_t>(j)];
-        const double* now = cumulative.data();
         previous = result.assignment;
-        const PreparedWords prepared = Prepare(result.centres);
-        // Elkan's test for row i, whose distance to its own centre the bounds did not settle:
-        // the centres its bounds do not rule out are compared exactly, or, when there are more
-        // than kMaxExact of them, false is returned and the row is searched with every centre.
-        // Ruled out = a lower bound above the best exact distance so far (with a relative
-        // slack of 1e-9 for rounding): such a centre is farther than the winner, never tied.
-        auto refine = [&](Eigen::Index i, std::vector<double>& bound) {
+        search.clear();
+        for (Eigen::Index i = 0; i < n; ++i) {
             const auto row = static_cast<std::size_t>(i);
             const int own_centre = result.assignment[row];
-            float* stored = bounds.data() + row * static_cast<std::size_t>(k);
-            const double u = std::sqrt(distance[row]);
-            // bound[j]: the lower bound of the distance to centre j less the slack.
-            int candidates = 0;
-            for (Eigen::Index j = 0; j < k; ++j) {
-                const double b = static_cast<double>(stored[j]);
-                bound[j] = (b - now[j]) - 1e-9 * (b + now[j] + u);
-                candidates += static_cast<int>(bound[j] <= u);
-            }
-            candidates -= static_cast<int>(bound[own_centre] <= u);
-            if (candidates > kMaxExact) return false;
-            int best = own_centre;
-            double best_d2 = distance[row];
-            double best_distance = u;
-            const float* x = data.row(i).data();
-            bound[own_centre] = u;
-            stored[own_centre] = FloatBelow(u + now[own_centre]);
-            for (Eigen::Index j = 0; j < k && candidates > 0; ++j) {
-                if (j == own_centre || !(bound[j] <= u)) continue;
-                --candidates;
-                if (!(bound[j] <= best_distance)) continue;
-                const double exact = ExactDistance(x, result.centres.row(j).data(), d);
-                bound[j] = std::sqrt(exact);
-                stored[j] = FloatBelow(bound[j] + now[j]);
-                if (exact < best_d2 || (exact == best_d2 && j < best)) {
-                    best = static_cast<int>(j);
-                    best_d2 = exact;
-                    best_distance = bound[j];
-                }
-            }
-            result.assignment[row] = best;
-            distance[row] = best_d2;
-            bound[best] = std::numeric_limits<double>::infinity();
-            // The smallest of the others, in eight lanes (a vector minimum).
-            constexpr int kMinLanes = 8;
-            double partial[kMinLanes];
-            for (int l = 0; l < kMinLanes; ++l)
-                partial[l] = std::numeric_limits<double>::infinity();
-            Eigen::Index j = 0;
-            for (; j + kMinLanes <= k; j += kMinLanes) {
-                for (int l = 0; l < kMinLanes; ++l) partial[l] = std::min(partial[l], bound[j + l]);
-            }
-            for (int l = 0; j < k; ++j, ++l) partial[l] = std::min(partial[l], bound[j]);
-            double others = partial[0];
-            for (int l = 1; l < kMinLanes; ++l) others = std::min(others, partial[l]);
-            lower[row] = std::max(0.0, others);
-            return true;
-        };
-        auto assign_block = [&](std::size_t b, std::vector<Eigen::Index>& search,
-                                std::vector<Lane>& scratch, std::vector<double>& decayed) {
-            const Eigen::Index begin = static_cast<Eigen::Index>(b) * kBlockRows;
-            const Eigen::Index end = std::min(n, begin + kBlockRows);
-            search.clear();
+            lower[row] -= own_centre == max_mover ? second_move : max_move;
             // distance[row] is the exact distance to own_centre as it was: the same bits when
-            // that centre did not move; else recomputed, four rows at a time.
-            Eigen::Index pending[4];
-            int waiting = 0;
-            auto flush = [&] {
-                if (waiting == 0) return;
-                const float* x[4];
-                const float* c[4];
-                for (int r = 0; r < 4; ++r) {
-                    const Eigen::Index i = pending[std::min(r, waiting - 1)];
-                    x[r] = data.row(i).data();
-                    c[r] =
-                        result.centres.row(result.assignment[static_cast<std::size_t>(i)]).data();
-                }
-                double own[4];
-                ExactDistances4(x, c, d, own);
-                for (int r = 0; r < waiting; ++r)
-                    distance[static_cast<std::size_t>(pending[r])] = own[r];
-                waiting = 0;
-            };
-            for (Eigen::Index i = begin; i < end; ++i) {
-                const auto row = static_cast<std::size_t>(i);
-                const int own_centre = result.assignment[row];
-                lower[row] -= own_centre == max_mover ? second_move : max_move;
-                if (unchanged[static_cast<std::size_t>(own_centre)]) continue;
-                pending[waiting++] = i;
-                if (waiting == 4) flush();
-            }
-            flush();
-            for (Eigen::Index i = begin; i < end; ++i) {
-                const auto row = static_cast<std::size_t>(i);
-                if (std::sqrt(distance[row]) < lower[row] * (1.0 - 1e-9)) continue;
-                if (!refine(i, decayed)) search.push_back(i);
-            }
-            if (search.empty()) return;
-            AssignRows(prepared, result.centres, data, search.data(), 0,
-                       static_cast<Eigen::Index>(search.size()), result.assignment.data(),
-                       distance.data(), second.data(), scratch, bounds.data(), now);
-            for (const Eigen::Index i : search) {
-                const auto row = static_cast<std::size_t>(i);
-                lower[row] = std::sqrt(std::max(0.0, second[row]));
-            }
-        };
-        sums.setZero();
-        std::fill(sizes.begin(), sizes.end(), 0);
-        objective = 0.0;
-        changed = 0;
-        if (one_thread) {
-            std::vector<Eigen::Index> search;
-            std::vector<Lane> scratch;
-            std::vector<double> decayed(static_cast<std::size_t>(k));
-            for (Eigen::Index b = 0; b < blocks; ++b) {
-                assign_block(static_cast<std::size_t>(b), search, scratch, decayed);
-                accumulate(b * kBlockRows, std::min(n, (b + 1) * kBlockRows));
-            }
-        } else {
-            ParallelFor(static_cast<std::size_t>(blocks), params.threads, [&](std::size_t b) {
-                std::vector<Eigen::Index> search;
-                std::vector<Lane> scratch;
-                std::vector<double> decayed(static_cast<std::size_t>(k));
-                assign_block(b, search, scratch, decayed);
-            });
-            accumulate(0, n);
+            // that centre did not move.
+            const double own =
+                unchanged[static_cast<std::size_t>(own_centre)]
+                    ? distance[row]
+                    : ExactDistance(data.row(i).data(), result.centres.row(own_centre).data(), d);
+            distance[row] = own;
+            if (!(std::sqrt(own) < lower[row] * (1.0 - 1e-9))) search.push_back(i);
         }
+        if (2 * search.size() > static_cast<std::size_t>(n)) {
+            // Most rows need a search: search all in place (same answers, no copy).
+            Assign(result.centres, data, params.threads, result.assignment, distance, &second);
+            for (Eigen::Index i = 0; i < n; ++i) {
+                lower[i] = std::sqrt(std::max(0.0, second[static_cast<std::size_t>(i)]));
+            }
+        } else if (!search.empty()) {
+            FeatureMatrix rows(static_cast<Eigen::Index>(search.size()), d);
+            for (std::size_t r = 0; r < search.size(); ++r) {
+                rows.row(static_cast<Eigen::Index>(r)) = data.row(search[r]);
+            }
+            Assign(result.centres, rows, params.threads, sub_nearest, sub_distance, &sub_second);
+            for (std::size_t r = 0; r < search.size(); ++r) {
+                const auto row = static_cast<std::size_t>(search[r]);
+                result.assignment[row] = sub_nearest[r];
+                distance[row] = sub_distance[r];
+                lower[row] = std::sqrt(std::max(0.0, sub_second[r]));
+            }
+        }
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const auto row = static_cast<std::size_t>(i);
+            if (previous[row] != result.assignment[row]) {
+                is_mean[static_cast<std::size_t>(previous[row])] = 0;
+                is_mean[static_cast<std::size_t>(result.assignment[row])] = 0;
+            }
+        }
+        const double objective = Sum(distance);
         const double improvement = result.objective - objective;
         result.objective = objective;
         result.iterations = iteration + 1;
-        if (changed == 0) break;
+        if (previous == result.assignment) break;
         if (improvement <= params.tolerance * std::max(objective, 0.0) && improvement >= 0.0) {
             break;
         }

@@ -66,64 +66,26 @@ Lda::Lda(const LdaParams& params) : params_(params), rng_(params.seed) {
     scratch_.assign(padded, 0.0f);
 }
 
-void Lda::Rejuvenate(std::int64_t earlier) {
-    // R tokens drawn uniformly among the first `earlier` (with replacement), each re-sampled in
-    // turn. The draws come first, in the order one token at a time would make them (the token,
-    // then its uniform), so the stream is the same; knowing the tokens ahead lets the loop fetch
-    // the count rows of tokens a few steps ahead while it samples the current one.
-    const auto count = static_cast<std::size_t>(params_.rejuvenation_tokens);
-    rejuvenation_tokens_.resize(count);
-    rejuvenation_documents_.resize(count);
-    rejuvenation_uniforms_.resize(count);
-    for (std::size_t r = 0; r < count; ++r) {
-        rejuvenation_tokens_[r] =
-            static_cast<std::int64_t>(rng_.Below(static_cast<std::uint64_t>(earlier)));
-        rejuvenation_uniforms_[r] = rng_.Uniform();
-    }
-    for (std::size_t r = 0; r < count; ++r) {
-        const auto it =
-            std::upper_bound(documents_.begin(), documents_.end(), rejuvenation_tokens_[r],
-                             [](std::int64_t t, const Document& doc) { return t < doc.begin; });
-        rejuvenation_documents_[r] = static_cast<std::size_t>(it - documents_.begin()) - 1;
-    }
+void Lda::SampleToken(std::int64_t token, std::size_t document) {
+    const auto t = static_cast<std::size_t>(token);
     const auto padded = static_cast<std::size_t>(padded_topics_);
-    constexpr std::size_t kAhead = 6;  // tokens fetched ahead
-    constexpr std::size_t kLine = 16;  // counts per 64-byte cache line
-    auto fetch = [&](std::size_t r) {
-        const auto t = static_cast<std::size_t>(rejuvenation_tokens_[r]);
-        const std::int32_t* doc = doc_topic_.data() + rejuvenation_documents_[r] * padded;
-        const std::int32_t* word =
-            word_topic_.data() + static_cast<std::size_t>(token_words_[t]) * padded;
-        for (std::size_t i = 0; i < padded; i += kLine) {
-            __builtin_prefetch(doc + i, 1);
-            __builtin_prefetch(word + i, 1);
-        }
-    };
-    for (std::size_t r = 0; r < std::min(count, kAhead); ++r) {
-        __builtin_prefetch(token_words_.data() + rejuvenation_tokens_[r]);
+    std::int32_t* doc = doc_topic_.data() + document * padded;
+    std::int32_t* word = word_topic_.data() + static_cast<std::size_t>(token_words_[t]) * padded;
+    const int old = token_topics_[t];
+    if (old >= 0) {
+        --doc[old];
+        --word[old];
+        --topic_[old];
+        inv_topic_[old] = Inverse(topic_[old], v_beta_);
     }
-    for (std::size_t r = 0; r < count; ++r) {
-        if (r + kAhead < count) fetch(r + kAhead);
-        const auto t = static_cast<std::size_t>(rejuvenation_tokens_[r]);
-        std::int32_t* doc = doc_topic_.data() + rejuvenation_documents_[r] * padded;
-        std::int32_t* word =
-            word_topic_.data() + static_cast<std::size_t>(token_words_[t]) * padded;
-        const int old = token_topics_[t];
-        if (old >= 0) {
-            --doc[old];
-            --word[old];
-            --topic_[old];
-            inv_topic_[old] = Inverse(topic_[old], v_beta_);
-        }
-        const int k =
-            internal::SampleTopic(doc, word, inv_topic_.data(), padded_topics_, params_.topics,
-                                  alpha_, beta_, rejuvenation_uniforms_[r], scratch_.data());
-        token_topics_[t] = k;
-        ++doc[k];
-        ++word[k];
-        ++topic_[k];
-        inv_topic_[k] = Inverse(topic_[k], v_beta_);
-    }
+    const int k =
+        internal::SampleTopic(doc, word, inv_topic_.data(), padded_topics_, params_.topics, alpha_,
+                              beta_, rng_.Uniform(), scratch_.data());
+    token_topics_[t] = k;
+    ++doc[k];
+    ++word[k];
+    ++topic_[k];
+    inv_topic_[k] = Inverse(topic_[k], v_beta_);
 }
 
 void Lda::SweepDocument(std::size_t document, int passes) {
@@ -159,7 +121,16 @@ DocumentId Lda::AddDocument(std::span<const int> words) {
     // Sequential initialisation (each token drawn given every token before it), then G sweeps.
     SweepDocument(document, 1 + params_.gibbs_iterations);
     // Rejuvenation: a bounded uniform sample of earlier tokens is re-sampled.
-    if (begin > 0) Rejuvenate(begin);
+    if (begin > 0) {
+        for (int r = 0; r < params_.rejuvenation_tokens; ++r) {
+            const auto token =
+                static_cast<std::int64_t>(rng_.Below(static_cast<std::uint64_t>(begin)));
+            const auto it =
+                std::upper_bound(documents_.begin(), documents_.end(), token,
+                                 [](std::int64_t t, const Document& doc) { return t < doc.begin; });
+            SampleToken(token, static_cast<std::size_t>(it - documents_.begin()) - 1);
+        }
+    }
     return id;
 }
 

@@ -116,8 +116,7 @@ class Lda {
     std::size_t IndexOf(DocumentId id) const;  // InvalidArgument when unknown
     void RecomputeCounts();
     void GrowInverseTable();
-    // The rejuvenation pass of AddDocument over the first `earlier` tokens.
-    void Rejuvenate(std::int64_t earlier);
+    void SampleToken(std::int64_t token, std::size_t document);
     // `passes` sweeps over one document's tokens (a token with topic -1 is initialised).
     void SweepDocument(std::size_t document, int passes);
 
@@ -136,10 +135,6 @@ class Lda {
     std::vector<float> inv_topic_;      // 1 / (n[k] + V beta), 0 in padding. Dim: (padded_topics_)
     std::vector<float> inverse_table_;  // 1 / (c + V beta) for c = 0 .. tokens. Dim: (tokens + 1)
     std::vector<float> scratch_;        // the sampler's cumulative sums. Dim: (padded_topics_)
-    // Rejuvenate's draws (scratch kept between calls). Dim: (rejuvenation_tokens)
-    std::vector<std::int64_t> rejuvenation_tokens_;
-    std::vector<std::size_t> rejuvenation_documents_;
-    std::vector<double> rejuvenation_uniforms_;
     Rng rng_;
 };
 
