@@ -69,8 +69,12 @@ FeatureMatrix ByteReader::GetMatrix() {
 }
 
 Vector ByteReader::GetVector() {
-    const auto values = GetArray<float>();
-    return Eigen::Map<const Vector>(values.data(), static_cast<Eigen::Index>(values.size()));
+    const auto n = Get<std::uint64_t>();
+    if (n > (bytes_.size() - offset_) / sizeof(float)) Fail("array length past the end");
+    Vector vector(static_cast<Eigen::Index>(n));
+    if (n > 0) std::memcpy(vector.data(), bytes_.data() + offset_, n * sizeof(float));
+    offset_ += static_cast<std::size_t>(n) * sizeof(float);
+    return vector;
 }
 
 std::vector<std::uint8_t> ByteReader::GetBlob() { return GetArray<std::uint8_t>(); }

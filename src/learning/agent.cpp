@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <numeric>
@@ -174,7 +175,13 @@ struct Agent::State {
     std::unique_ptr<representation::Method> method;
     std::vector<std::string> names;            // index = the method's category index
     std::vector<std::vector<Vector>> colours;  // colours[c][i], empty when the view had none
-    std::vector<std::vector<Vector>> esfs;     // esfs[c][i], empty unless UsesEsf()
+    // With the colour channel off nothing reads the colour histograms but Save (and the colour
+    // scale that the ESF channel records beside its own): each category's are then kept as
+    // Save writes them (PutVector encodings in order, checked when read) in raw_colours[c],
+    // colours[c] stays empty, and a memory open decodes none of them (2.9 MB at 10,000
+    // instances).
+    std::vector<SharedBytes> raw_colours;
+    std::vector<std::vector<Vector>> esfs;  // esfs[c][i], empty unless UsesEsf()
     mutable std::shared_mutex lock;
 
     // Learned from the stored instances; recomputed when instances change (dirty).
@@ -200,6 +207,15 @@ struct Agent::State {
     bool UsesEsf() const { return params.esf_weight > 0.0; }
     bool UsesChannels() const { return UsesColour() || UsesEsf(); }
     bool NeedsScales() const { return UsesChannels() || params.unknown_threshold > 0.0; }
+
+    // Category c's colour histograms from raw_colours (the colour channel off).
+    std::vector<Vector> DecodeColours(int c) const {
+        ByteReader in(raw_colours[c].span(), "colour histograms");
+        std::vector<Vector> decoded(static_cast<std::size_t>(method->NumInstances(c)));
+        for (auto& colour : decoded) colour = in.GetVector();
+        in.ExpectEnd();
+        return decoded;
+    }
 
     void RequireFeatures(const char* change) const {
         if (!method->HasFeatures()) {
@@ -285,6 +301,14 @@ struct Agent::State {
             }
             for (std::size_t r = 0; r < rows[c].size(); ++r) flat.emplace_back(c, int(r));
         }
+        // The colour scale is recorded with any channel on; with the colour channel off its
+        // histograms are decoded for it here.
+        const bool colour_scale = UsesChannels();
+        std::vector<std::vector<Vector>> decoded;
+        if (colour_scale && !UsesColour()) {
+            for (int c = 0; c < categories; ++c) decoded.push_back(DecodeColours(c));
+        }
+        const auto& colour_of = UsesColour() ? colours : decoded;
         // distance[f][j] = shape distance from row flat[f] to instance j of its category.
         std::vector<std::vector<double>> distance(flat.size());
         ParallelForDynamic(flat.size(), params.method.threads, [&](std::size_t f) {
@@ -309,8 +333,10 @@ struct Agent::State {
             for (std::size_t j = 0; j < distance[f].size(); ++j) {
                 if (static_cast<int>(j) == i) continue;
                 if (std::isfinite(distance[f][j])) shape_pairs.push_back(distance[f][j]);
-                if (const auto chi2 = ChannelDistance(colours[c][i], colours[c][j])) {
-                    colour_pairs.push_back(*chi2);
+                if (colour_scale) {
+                    if (const auto chi2 = ChannelDistance(colour_of[c][i], colour_of[c][j])) {
+                        colour_pairs.push_back(*chi2);
+                    }
                 }
                 if (UsesEsf()) {
                     if (const auto chi2 = ChannelDistance(esfs[c][i], esfs[c][j])) {
@@ -335,7 +361,9 @@ struct Agent::State {
             const int i = rows[c][r];
             std::vector<std::vector<double>> one(categories);
             one[c] = distance[f];
-            const auto combined = Combined(std::move(one), colours[c][i], esfs[c][i], fresh);
+            static const Vector kNone;
+            const auto combined =
+                Combined(std::move(one), UsesColour() ? colours[c][i] : kNone, esfs[c][i], fresh);
             double best = std::numeric_limits<double>::infinity();
             for (std::size_t j = 0; j < combined[c].size(); ++j) {
                 if (static_cast<int>(j) != i) best = std::min(best, combined[c][j]);
@@ -365,10 +393,17 @@ struct Agent::State {
         method->AddInstances(category, views);
         if (category == static_cast<int>(colours.size())) {
             colours.emplace_back();
+            raw_colours.emplace_back();
             esfs.emplace_back();
         }
         for (const auto& view : views) {
-            colours[category].push_back(view.colour);
+            if (UsesColour()) {
+                colours[category].push_back(view.colour);
+            } else {
+                ByteWriter encoded;
+                encoded.PutVector(view.colour);
+                raw_colours[category].Append(encoded.bytes());
+            }
             esfs[category].push_back(UsesEsf() ? view.esf : Vector());
         }
         dirty = true;
@@ -473,6 +508,7 @@ void Agent::Forget(const std::string& category) {
     state_->method->RemoveCategory(index);
     state_->names.erase(state_->names.begin() + index);
     state_->colours.erase(state_->colours.begin() + index);
+    state_->raw_colours.erase(state_->raw_colours.begin() + index);
     state_->esfs.erase(state_->esfs.begin() + index);
     state_->dirty = true;
 }
@@ -545,8 +581,14 @@ void Agent::Save(ByteWriter& out) const {
     out.Put<std::uint64_t>(state_->names.size());
     for (std::size_t c = 0; c < state_->names.size(); ++c) {
         out.PutString(state_->names[c]);
-        out.Put<std::uint64_t>(state_->colours[c].size());
-        for (const auto& colour : state_->colours[c]) out.PutVector(colour);
+        if (state_->UsesColour()) {
+            out.Put<std::uint64_t>(state_->colours[c].size());
+            for (const auto& colour : state_->colours[c]) out.PutVector(colour);
+        } else {
+            out.Put<std::uint64_t>(
+                static_cast<std::uint64_t>(state_->method->NumInstances(static_cast<int>(c))));
+            out.PutBytes(state_->raw_colours[c].span());
+        }
         if (esf) {
             for (const auto& histogram : state_->esfs[c]) out.PutVector(histogram);
         }
@@ -602,7 +644,28 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
             }
             return channel_of;
         };
-        state->colours.push_back(histograms("colour"));
+        if (state->UsesColour()) {
+            state->colours.push_back(histograms("colour"));
+            state->raw_colours.emplace_back();
+        } else {
+            // Checked as histograms() checks them, kept as they are (State::raw_colours).
+            const std::size_t start = in.offset();
+            std::vector<float> bins;
+            for (std::uint64_t i = 0; i < count; ++i) {
+                const auto n = in.Get<std::uint64_t>();
+                if (n > (in.size() - in.offset()) / sizeof(float)) {
+                    in.Fail("array length past the end");
+                }
+                const auto bytes = in.Take(static_cast<std::size_t>(n) * sizeof(float));
+                bins.resize(static_cast<std::size_t>(n));
+                if (n > 0) std::memcpy(bins.data(), bytes.data(), bytes.size());
+                if (!representation::BinsInUnitRange(bins)) {
+                    in.Fail("a colour histogram has a bin outside [0, 1]");
+                }
+            }
+            state->colours.emplace_back();
+            state->raw_colours.push_back(in.KeepSince(start));
+        }
         // Version 1 (before the ESF channel): no ESF histograms.
         state->esfs.push_back(version >= 2 ? histograms("ESF") : std::vector<Vector>(count));
     }

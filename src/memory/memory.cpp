@@ -87,6 +87,14 @@ struct Memory::State {
     learning::AgentParams params;
     std::optional<learning::Agent> agent;
     std::int64_t loaded_generation = -1;
+    // The sizes of the state and caches contents last read or written: a change reserves them
+    // for its new contents (no reallocation while the megabytes are written).
+    std::size_t state_bytes = 0;
+    std::size_t caches_bytes = 0;
+    // The state and caches contents of loaded_generation as the file holds them (empty when not
+    // known): a change hands them to the store, which reuses the chunks of what did not change.
+    SharedBytes state_content{};
+    SharedBytes caches_content{};
 
     std::string Name() const { return store.path().string(); }
 
@@ -104,14 +112,24 @@ struct Memory::State {
         }
         agent.reset();
         loaded_generation = -1;
+        state_content = SharedBytes();
+        caches_content = SharedBytes();
         const auto categories = store.Categories();
         std::vector<int> counts;
         for (const auto& category : categories) counts.push_back(category.instances);
-        const auto state_blob = store.State();
+        // Shared with the agent, which keeps views of the parts it decodes only when needed
+        // (SharedBytes: the colour histograms with the channel off, the shared words).
+        const auto state_blob = std::make_shared<const detail::Content>(store.State());
+        state_bytes = state_blob->size();
         std::optional<learning::Agent> loaded;
-        if (const auto caches_blob = store.Caches(generation)) {
-            ByteReader in(state_blob, Name() + ": agent state");
-            ByteReader caches(*caches_blob, Name() + ": agent caches");
+        std::shared_ptr<const detail::Content> caches_kept;
+        if (auto caches_read = store.Caches(generation)) {
+            const auto caches_blob =
+                std::make_shared<const detail::Content>(std::move(*caches_read));
+            caches_kept = caches_blob;
+            caches_bytes = caches_blob->size();
+            ByteReader in(*state_blob, Name() + ": agent state", state_blob);
+            ByteReader caches(*caches_blob, Name() + ": agent caches", caches_blob);
             loaded = learning::Agent::LoadWithoutFeatures(in, caches, counts);
             if (loaded) {
                 in.ExpectEnd();
@@ -120,7 +138,7 @@ struct Memory::State {
             }
         }
         if (!loaded) {  // race, or a version 1 file: the agent recomputes from the spin images
-            ByteReader in(state_blob, Name() + ": agent state");
+            ByteReader in(*state_blob, Name() + ": agent state", state_blob);
             loaded.emplace(learning::Agent::Load(in, ReadViews(categories)));
             in.ExpectEnd();
         }
@@ -137,6 +155,8 @@ struct Memory::State {
         }
         agent.emplace(std::move(*loaded));
         loaded_generation = generation;
+        state_content = SharedBytes(*state_blob, state_blob);
+        if (caches_kept) caches_content = SharedBytes(*caches_kept, caches_kept);
         return true;
     }
 
@@ -176,7 +196,7 @@ struct Memory::State {
 
     // Records the agent's category order in the table (new categories get rows).
     void SyncCategories() {
-        const auto rows = store.Categories();
+        const auto rows = store.Categories(/*with_counts=*/false);
         std::unordered_map<std::string, const detail::StoredCategory*> by_name;
         for (const auto& row : rows) by_name[row.name] = &row;
         const auto names = agent->Categories();
@@ -214,19 +234,32 @@ struct Memory::State {
             store.UpgradeSchema();
             change();
             ByteWriter out;
+            out.Reserve(state_bytes + state_bytes / 8 + 4096);
             agent->Save(out);
-            store.SetState(out.bytes());
+            store.SetState(out.bytes(), state_content.span());
+            state_bytes = out.size();
             ByteWriter caches;
+            caches.Reserve(caches_bytes + caches_bytes / 8 + 4096);
             agent->SaveCaches(caches);
+            caches_bytes = caches.size();
             const std::int64_t generation = store.BumpGeneration();
-            store.SetCaches(generation, caches.bytes());
+            // The caches row's previous content is that of loaded_generation only (a version 1
+            // or 2 file's caches, or stale ones, are not what the chunks hold: no reuse).
+            store.SetCaches(generation, caches.bytes(), caches_content.span());
             store.Commit();
             loaded_generation = generation;
+            auto written_state = std::make_shared<const std::vector<std::uint8_t>>(out.Release());
+            state_content = SharedBytes(*written_state, written_state);
+            auto written_caches =
+                std::make_shared<const std::vector<std::uint8_t>>(caches.Release());
+            caches_content = SharedBytes(*written_caches, written_caches);
         } catch (...) {
             store.Rollback();
             // The agent may hold the change that was not committed: read it again next time.
             agent.reset();
             loaded_generation = -1;
+            state_content = SharedBytes();
+            caches_content = SharedBytes();
             throw;
         }
     }

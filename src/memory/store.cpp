@@ -123,15 +123,70 @@ Manifest DecodeManifest(std::span<const std::uint8_t> bytes, const std::string& 
 
 // Stores `content` as chunks, reusing those already stored with the same bytes (found by hash
 // and length; a stored chunk is never updated in place: SQLite would rewrite its whole row).
-// Returns the new manifest.
-Manifest WriteChunks(Database& db, std::span<const std::uint8_t> content) {
+// With `previous` (the content that the manifest `old` holds): the chunks of `old` that lie
+// wholly within the bytes the two contents share at their start, or at their end, are taken
+// as they are, without hashing them again (a teach changes a part in the middle: bow, one
+// category's); only the rest is chunked. Returns the new manifest.
+Manifest WriteChunks(Database& db, std::span<const std::uint8_t> content,
+                     const Manifest* old = nullptr, std::span<const std::uint8_t> previous = {}) {
     Manifest manifest;
     manifest.length = content.size();
+    std::vector<std::int64_t> head;  // old chunks reused at the start, in order
+    std::vector<std::int64_t> tail;  // and at the end, in order
+    std::size_t head_bytes = 0;
+    std::size_t tail_bytes = 0;
+    if (old != nullptr && !old->chunks.empty() && old->length == previous.size()) {
+        const std::size_t shorter = std::min(content.size(), previous.size());
+        std::size_t prefix = 0;
+        while (prefix < shorter) {
+            const std::size_t step = std::min<std::size_t>(4096, shorter - prefix);
+            if (std::memcmp(content.data() + prefix, previous.data() + prefix, step) != 0) {
+                while (content[prefix] == previous[prefix]) ++prefix;
+                break;
+            }
+            prefix += step;
+        }
+        std::size_t suffix = 0;
+        const std::size_t most = shorter - prefix;
+        while (suffix < most) {
+            const std::size_t step = std::min<std::size_t>(4096, most - suffix);
+            if (std::memcmp(content.data() + content.size() - suffix - step,
+                            previous.data() + previous.size() - suffix - step, step) != 0) {
+                while (content[content.size() - 1 - suffix] ==
+                       previous[previous.size() - 1 - suffix]) {
+                    ++suffix;
+                }
+                break;
+            }
+            suffix += step;
+        }
+        std::vector<std::size_t> lengths;
+        auto length_of = db.Prepare("SELECT length FROM chunks WHERE id = ?");
+        for (const std::int64_t id : old->chunks) {
+            length_of.Reset();
+            length_of.Bind(1, id);
+            lengths.push_back(length_of.Step() ? static_cast<std::size_t>(length_of.Int(0))
+                                               : previous.size() + 1);  // never reused
+        }
+        std::size_t k = 0;
+        while (k < lengths.size() && head_bytes + lengths[k] <= prefix) {
+            head.push_back(old->chunks[k]);
+            head_bytes += lengths[k++];
+        }
+        std::size_t j = lengths.size();
+        while (j > k && tail_bytes + lengths[j - 1] <= suffix &&
+               head_bytes + tail_bytes + lengths[j - 1] <= content.size()) {
+            tail_bytes += lengths[--j];
+            tail.insert(tail.begin(), old->chunks[j]);
+        }
+    }
+    manifest.chunks = head;
     auto find = db.Prepare("SELECT id FROM chunks WHERE hash = ? AND length = ?");
     auto add = db.Prepare("INSERT INTO chunks(hash, length, refs, bytes) VALUES(?, ?, 1, ?)");
+    const auto middle = content.subspan(head_bytes, content.size() - head_bytes - tail_bytes);
     std::size_t start = 0;
-    for (const std::size_t end : ChunkEnds(content)) {
-        const auto chunk = content.subspan(start, end - start);
+    for (const std::size_t end : ChunkEnds(middle)) {
+        const auto chunk = middle.subspan(start, end - start);
         start = end;
         const auto hash = static_cast<std::int64_t>(Checksum(chunk) * 0xff51afd7ed558ccdull);
         const auto length = static_cast<std::int64_t>(chunk.size());
@@ -145,6 +200,7 @@ Manifest WriteChunks(Database& db, std::span<const std::uint8_t> content) {
             manifest.chunks.push_back(db.LastInsertId());
         }
     }
+    manifest.chunks.insert(manifest.chunks.end(), tail.begin(), tail.end());
     return manifest;
 }
 
@@ -163,9 +219,8 @@ void ReleaseChunks(Database& db, const Manifest& old, std::initializer_list<cons
     }
 }
 
-std::vector<std::uint8_t> ReadChunks(Database& db, const Manifest& manifest,
-                                     const std::string& what) {
-    std::vector<std::uint8_t> content(manifest.length);
+Content ReadChunks(Database& db, const Manifest& manifest, const std::string& what) {
+    Content content(manifest.length);
     auto lengths = db.Prepare("SELECT length FROM chunks WHERE id = ?");
     std::size_t at = 0;
     for (const std::int64_t id : manifest.chunks) {
@@ -204,13 +259,15 @@ void Configure(Database& db, bool writable) {
         db.Exec("PRAGMA journal_mode=DELETE");
         db.Exec("PRAGMA synchronous=FULL");
     } else {
-        // Readers map the file instead of copying every page into SQLite's page cache: a
-        // recognition reads ~1.3 MB of state and caches, and each freshly touched page of memory
-        // costs (measured: ~16 us per 4 KiB page fault on the development VM). SQLite remaps at
-        // each read transaction, so other oe3d processes' commits and rollbacks are safe; only
-        // a file cut short by something else while mapped would fault.
-        db.Exec("PRAGMA mmap_size=1073741824");
     }
+    // Reads map the file instead of copying every page into SQLite's page cache: a recognition
+    // reads ~1.3 MB of state and caches at 200 instances (10 MB at 10,000), and each freshly
+    // touched page of memory costs (measured: ~16 us per 4 KiB page fault on the development
+    // VM). SQLite remaps at each read transaction, so other oe3d processes' commits and
+    // rollbacks are safe; only a file cut short by something else while mapped would fault.
+    // A writer maps too (SQLite still writes with write(2), so commits and their fsyncs are
+    // what they were; the map only serves the pages it reads).
+    db.Exec("PRAGMA mmap_size=1073741824");
 }
 
 void FsyncDirectory(const std::filesystem::path& dir) {
@@ -477,11 +534,13 @@ Fields Store::Params() {
     return fields;
 }
 
-std::vector<StoredCategory> Store::Categories() {
+std::vector<StoredCategory> Store::Categories(bool with_counts) {
     std::vector<StoredCategory> categories;
     auto query = db_.Prepare(
-        "SELECT c.id, c.name, c.position, (SELECT count(*) FROM instances i WHERE "
-        "i.category_id = c.id) FROM categories c ORDER BY c.position, c.id");
+        with_counts ? "SELECT c.id, c.name, c.position, (SELECT count(*) FROM instances i WHERE "
+                      "i.category_id = c.id) FROM categories c ORDER BY c.position, c.id"
+                    : "SELECT c.id, c.name, c.position, 0 FROM categories c "
+                      "ORDER BY c.position, c.id");
     while (query.Step()) {
         categories.push_back({query.Int(0), query.Text(1), static_cast<int>(query.Int(2)),
                               static_cast<int>(query.Int(3))});
@@ -490,10 +549,13 @@ std::vector<StoredCategory> Store::Categories() {
 }
 
 std::optional<StoredCategory> Store::FindCategory(const std::string& name) {
-    for (auto& category : Categories()) {
-        if (category.name == name) return category;
-    }
-    return std::nullopt;
+    auto query = db_.Prepare(
+        "SELECT c.id, c.name, c.position, (SELECT count(*) FROM instances i WHERE "
+        "i.category_id = c.id) FROM categories c WHERE c.name = ?");
+    query.Bind(1, name);
+    if (!query.Step()) return std::nullopt;
+    return StoredCategory{query.Int(0), query.Text(1), static_cast<int>(query.Int(2)),
+                          static_cast<int>(query.Int(3))};
 }
 
 std::vector<StoredInstance> Store::Instances(std::int64_t category_id) {
@@ -539,11 +601,13 @@ std::vector<std::uint8_t> Store::FeaturesPrefix(std::int64_t instance_id, int by
     return db_.ReadBlob("instances", "features", instance_id, bytes);
 }
 
-std::vector<std::uint8_t> Store::CheckedBlob(const char* table, std::int64_t checksum,
-                                             const std::string& what) {
-    auto blob = db_.ReadBlob(table, "blob", 1);
+Content Store::CheckedBlob(const char* table, std::int64_t checksum, const std::string& what) {
+    const auto row = db_.ReadBlob(table, "blob", 1);
+    Content blob;
     if (SchemaVersion() >= 3) {
-        blob = ReadChunks(db_, DecodeManifest(blob, path().string() + ": " + what), what);
+        blob = ReadChunks(db_, DecodeManifest(row, path().string() + ": " + what), what);
+    } else {
+        blob.assign(row.begin(), row.end());
     }
     if (static_cast<std::int64_t>(Checksum(blob)) != checksum) {
         throw FormatError(path().string() + ": corrupted memory file: " + what +
@@ -552,7 +616,7 @@ std::vector<std::uint8_t> Store::CheckedBlob(const char* table, std::int64_t che
     return blob;
 }
 
-std::vector<std::uint8_t> Store::State() {
+Content Store::State() {
     auto query = db_.Prepare("SELECT checksum FROM state WHERE id = 1");
     if (!query.Step()) {
         throw FormatError(path().string() + ": corrupted memory file: no agent state");
@@ -560,7 +624,7 @@ std::vector<std::uint8_t> Store::State() {
     return CheckedBlob("state", query.Int(0), "agent state");
 }
 
-std::optional<std::vector<std::uint8_t>> Store::Caches(std::int64_t generation) {
+std::optional<Content> Store::Caches(std::int64_t generation) {
     if (SchemaVersion() < 2) return std::nullopt;
     auto query = db_.Prepare("SELECT generation, checksum FROM caches WHERE id = 1");
     if (!query.Step() || query.Int(0) != generation) return std::nullopt;
@@ -605,10 +669,10 @@ std::int64_t Store::InstanceCount() {
     return query.Step() ? query.Int(0) : 0;
 }
 
-void Store::SetState(std::span<const std::uint8_t> blob) {
+void Store::SetState(std::span<const std::uint8_t> blob, std::span<const std::uint8_t> previous) {
     if (SchemaVersion() < 3) throw std::logic_error("memory: SetState before UpgradeSchema");
     const Manifest old = StoredManifest("state");
-    const Manifest fresh = WriteChunks(db_, blob);
+    const Manifest fresh = WriteChunks(db_, blob, &old, previous);
     db_.Prepare("UPDATE state SET blob = ?, checksum = ? WHERE id = 1")
         .Bind(1, EncodeManifest(fresh))
         .Bind(2, static_cast<std::int64_t>(Checksum(blob)))
@@ -617,10 +681,11 @@ void Store::SetState(std::span<const std::uint8_t> blob) {
     ReleaseChunks(db_, old, {&fresh, &other});
 }
 
-void Store::SetCaches(std::int64_t generation, std::span<const std::uint8_t> blob) {
+void Store::SetCaches(std::int64_t generation, std::span<const std::uint8_t> blob,
+                      std::span<const std::uint8_t> previous) {
     if (SchemaVersion() < 3) throw std::logic_error("memory: SetCaches before UpgradeSchema");
     const Manifest old = StoredManifest("caches");
-    const Manifest fresh = WriteChunks(db_, blob);
+    const Manifest fresh = WriteChunks(db_, blob, &old, previous);
     db_.Prepare("INSERT OR REPLACE INTO caches(id, generation, blob, checksum) VALUES(1, ?, ?, ?)")
         .Bind(1, generation)
         .Bind(2, EncodeManifest(fresh))

@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -56,6 +57,26 @@ struct Manifest {
     std::vector<std::int64_t> chunks;
 };
 
+// A blob read into memory that is not zeroed first (a state or caches content of megabytes:
+// zeroing it would touch every page twice).
+template <typename T>
+struct DefaultInit : std::allocator<T> {
+    template <typename U>
+    struct rebind {
+        using other = DefaultInit<U>;
+    };
+    using std::allocator<T>::allocator;
+    template <typename U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <typename U, typename... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+using Content = std::vector<std::uint8_t, DefaultInit<std::uint8_t>>;
+
 // 64-bit checksum of a blob (word-wise multiply-xorshift; not cryptographic).
 std::uint64_t Checksum(std::span<const std::uint8_t> bytes);
 
@@ -87,7 +108,8 @@ class Store {
     std::string Meta(const std::string& key);
     void SetMeta(const std::string& key, const std::string& value);
     Fields Params();
-    std::vector<StoredCategory> Categories();  // by position
+    // By position; `with_counts` false leaves instances 0 (no count of the instance rows).
+    std::vector<StoredCategory> Categories(bool with_counts = true);
     std::optional<StoredCategory> FindCategory(const std::string& name);
     std::vector<StoredInstance> Instances(std::int64_t category_id);  // by ordinal
     // Calls visit(instance id, features blob) for each instance of the category by ordinal, the
@@ -97,17 +119,21 @@ class Store {
         const std::function<void(std::int64_t, std::span<const std::uint8_t>)>& visit);
     // Up to `bytes` first bytes of an instance's features blob, without reading the rest.
     std::vector<std::uint8_t> FeaturesPrefix(std::int64_t instance_id, int bytes);
-    std::vector<std::uint8_t> State();
+    Content State();
     // The caches blob if it was written for `generation` (none in a version 1 file).
-    std::optional<std::vector<std::uint8_t>> Caches(std::int64_t generation);
+    std::optional<Content> Caches(std::int64_t generation);
     int SchemaVersion();
     std::int64_t StateBytes();
     std::int64_t CachesBytes();
     std::int64_t InstanceBytes();
     std::int64_t InstanceCount();
 
-    void SetState(std::span<const std::uint8_t> blob);
-    void SetCaches(std::int64_t generation, std::span<const std::uint8_t> blob);
+    // `previous`: the content the row holds now, if the caller has it (else empty): the chunks
+    // of the parts the new content leaves as they were are reused without hashing them. It
+    // must be exactly the stored content (a wrong one fails the next read's checksum).
+    void SetState(std::span<const std::uint8_t> blob, std::span<const std::uint8_t> previous = {});
+    void SetCaches(std::int64_t generation, std::span<const std::uint8_t> blob,
+                   std::span<const std::uint8_t> previous = {});
     // Inside a write transaction: brings an older file to kSchemaVersion (adds the caches
     // table). A no-op on a current file.
     void UpgradeSchema();
@@ -127,8 +153,7 @@ class Store {
     Store(Database db, bool writable) : db_(std::move(db)), writable_(writable) {}
     // Row 1's blob of `table` (state, caches), checked against `checksum` (FormatError naming
     // `what` when it fails).
-    std::vector<std::uint8_t> CheckedBlob(const char* table, std::int64_t checksum,
-                                          const std::string& what);
+    Content CheckedBlob(const char* table, std::int64_t checksum, const std::string& what);
     // Schema version 3: the content length of `table`'s manifest; else its blob's length.
     std::int64_t ContentBytes(const char* table);
     // Schema version 3: the manifest in `table`'s row (empty when there is no row).

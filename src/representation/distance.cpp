@@ -1,5 +1,6 @@
 #include "oe3d/representation/distance.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <string>
@@ -9,21 +10,36 @@
 namespace oe3d::representation {
 
 bool BinsInUnitRange(std::span<const float> bins) {
-    for (const float bin : bins) {
-        if (!(bin >= 0.0f && bin <= 1.0f + 1e-4f)) return false;
+    // Blocks without an early exit inside, so that the compiler vectorises the test (a memory
+    // open checks every stored histogram: 900,000 bins at 10,000 bow instances).
+    constexpr std::size_t kBlock = 256;
+    for (std::size_t i = 0; i < bins.size(); i += kBlock) {
+        const std::size_t end = std::min(bins.size(), i + kBlock);
+        int bad = 0;
+        for (std::size_t j = i; j < end; ++j) {
+            bad |= static_cast<int>(!(bins[j] >= 0.0f && bins[j] <= 1.0f + 1e-4f));
+        }
+        if (bad != 0) return false;
     }
     return true;
 }
 
 double ChiSquared(std::span<const float> p, std::span<const float> q) {
     assert(p.size() == q.size());
+    // The float terms of a block are computed vectorised (the same IEEE operations as one at a
+    // time), then added in double in their order: bit for bit the sequential sum. A bin with
+    // p + q = 0 adds +0, which leaves the (never -0) sum as it is.
+    constexpr std::size_t kBlock = 64;
+    float terms[kBlock];
     double sum = 0.0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-        const float s = p[i] + q[i];
-        if (s != 0.0f) {
-            const float d = p[i] - q[i];
-            sum += static_cast<double>(d * d / s);
+    for (std::size_t i = 0; i < p.size(); i += kBlock) {
+        const std::size_t m = std::min(kBlock, p.size() - i);
+        for (std::size_t j = 0; j < m; ++j) {
+            const float s = p[i + j] + q[i + j];
+            const float d = p[i + j] - q[i + j];
+            terms[j] = s != 0.0f ? d * d / s : 0.0f;
         }
+        for (std::size_t j = 0; j < m; ++j) sum += static_cast<double>(terms[j]);
     }
     return 0.5 * sum;
 }

@@ -20,6 +20,7 @@ class Generic final : public WordMethod {
         return params().topic_assignment == TopicAssignment::kNearestTopicVector;
     }
     bool StoredIsDescription() const override { return true; }
+    bool RecognizesWithoutTopicModel() const override { return true; }
     Vector Represent(int category, int instance) const override {
         return topics_.Histogram(instances()[category][instance].spin_images,
                                  words_of_[category][instance], params());

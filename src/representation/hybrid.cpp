@@ -49,6 +49,7 @@ class Hybrid final : public WordMethod {
     }
     bool SpecificReadsSpinImages() const override { return true; }
     bool StoredIsDescription() const override { return true; }
+    bool RecognizesWithoutTopicModel() const override { return true; }
     double StoredDistance(int category, int i, int j) const override {
         thread_local std::vector<float> a;
         thread_local std::vector<float> b;
@@ -153,14 +154,16 @@ class Hybrid final : public WordMethod {
     }
     void ClearModels() override { dictionaries_.clear(); }
 
+    // The generic half's models: the shared LDA exists unless bow_shared_half (it may still be
+    // encoded when the caches are saved or loaded: RecognizesWithoutTopicModel).
     void RefreshSharedModels() const override {
-        if (shared_lda_) topics_.Refresh(*shared_lda_, words_);
+        if (!params().bow_shared_half) topics_.Refresh(*shared_lda_, words_);
     }
     void SaveModels(ModelCaches& caches) const override {
-        if (shared_lda_) topics_.Save(caches);
+        if (!params().bow_shared_half) topics_.Save(caches);
     }
     void LoadModels(const ByteReader& in, ModelCaches caches, std::size_t) override {
-        if (shared_lda_) topics_.Load(in, caches, params(), bins_);
+        if (!params().bow_shared_half) topics_.Load(in, caches, params(), bins_);
     }
 
     std::vector<dictionary::IncrementalKMeans> dictionaries_;  // per category

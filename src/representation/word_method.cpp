@@ -1,5 +1,6 @@
 #include "word_method.h"
 
+#include <cstring>
 #include <string>
 
 #include "methods.h"
@@ -67,18 +68,22 @@ void WordMethod::CompareCategory(int category, const Vector& shared,
 void WordMethod::Learn(int category, std::span<const features::ViewFeatures> views) {
     if (words_.rows() == 0) throw InvalidInput("method " + params().method + ": no dictionary");
     CheckSpinImages(name(), views, bins_);
+    EnsureTopicModel();
     std::vector<std::vector<int>> words(views.size());
     for (std::size_t v = 0; v < views.size(); ++v) {
         words[v] = WordsOf(words_, views[v].spin_images, params().threads);
     }
     if (category == NumCategories()) {
         words_of_.emplace_back();
+        words_raw_.push_back(0);
+        raw_words_.emplace_back();
         documents_.emplace_back();
         stored_.AddCategory();
         streams_.push_back(categories_created_ + 1);
         NewCategoryModel(streams_.back());
         ++categories_created_;
     }
+    DecodeWords(category);
     // Category models first: they read the category's earlier views.
     LearnCategoryModel(category, views);
     for (std::size_t v = 0; v < views.size(); ++v) {
@@ -90,8 +95,11 @@ void WordMethod::Learn(int category, std::span<const features::ViewFeatures> vie
 }
 
 void WordMethod::Unlearn(int category) {
+    EnsureTopicModel();
     if (shared_lda_) shared_lda_->RemoveDocuments(documents_[category]);
     words_of_.erase(words_of_.begin() + category);
+    words_raw_.erase(words_raw_.begin() + category);
+    raw_words_.erase(raw_words_.begin() + category);
     documents_.erase(documents_.begin() + category);
     streams_.erase(streams_.begin() + category);
     stored_.EraseCategory(category);
@@ -100,6 +108,7 @@ void WordMethod::Unlearn(int category) {
 }
 
 void WordMethod::Relearn() {
+    EnsureTopicModel();
     if (shared_lda_) {
         shared_lda_->Sweep(params().gibbs_iterations);
         stored_.all_dirty = true;
@@ -136,11 +145,16 @@ void WordMethod::SaveState(ByteWriter& out) const {
         out.PutArray<std::int64_t>(documents_[c]);
         SaveCategoryModel(out, static_cast<int>(c));
     }
-    out.Put<std::uint8_t>(shared_lda_ ? 1 : 0);
-    if (shared_lda_) shared_lda_->Save(out);
+    if (lda_raw_) {
+        out.Put<std::uint8_t>(1);
+        out.PutBytes(raw_lda_.span());  // unchanged since it was read
+    } else {
+        out.Put<std::uint8_t>(shared_lda_ ? 1 : 0);
+        if (shared_lda_) shared_lda_->Save(out);
+    }
 }
 
-void WordMethod::ReadState(ByteReader& in, std::span<const int> counts) {
+void WordMethod::ReadState(ByteReader& in, std::span<const int> counts, bool lazy_topics) {
     in.ExpectHeader("OEHM", kVersion);
     if (in.GetString() != params().method) in.Fail("saved for another method");
     bins_ = in.Get<std::int32_t>();
@@ -156,6 +170,8 @@ void WordMethod::ReadState(ByteReader& in, std::span<const int> counts) {
                 std::to_string(counts.size()));
     }
     words_of_.clear();
+    words_raw_.clear();
+    raw_words_.clear();
     documents_.clear();
     streams_.clear();
     ClearModels();
@@ -168,8 +184,21 @@ void WordMethod::ReadState(ByteReader& in, std::span<const int> counts) {
         LoadCategoryModel(in, static_cast<int>(c));
     }
     shared_lda_.reset();
-    if (in.Get<std::uint8_t>() != 0) shared_lda_.emplace(topics::Lda::Load(in));
-    if (shared_topics_ != shared_lda_.has_value()) in.Fail("topic model missing");
+    lda_raw_ = false;
+    raw_lda_ = SharedBytes();
+    const bool has_lda = in.Get<std::uint8_t>() != 0;
+    if (shared_topics_ != has_lda) in.Fail("topic model missing");
+    if (has_lda && lazy_topics && RecognizesWithoutTopicModel()) {
+        // The LDA is the last part of the state (SaveState, the end of Agent::Save): kept
+        // encoded, decoded and checked by the first change (EnsureTopicModel).
+        const std::size_t start = in.offset();
+        (void)in.Take(in.size() - start);
+        raw_lda_ = in.KeepSince(start);
+        lda_raw_ = true;
+        lda_what_ = in.what();
+        return;
+    }
+    if (has_lda) shared_lda_.emplace(topics::Lda::Load(in));
     if (shared_lda_) {
         for (const auto& documents : documents_) {
             CheckTopicModel(in, *shared_lda_, params(), documents);
@@ -181,8 +210,10 @@ void WordMethod::LoadState(ByteReader& in) {
     const auto& views = instances();
     std::vector<int> counts;
     for (const auto& category : views) counts.push_back(static_cast<int>(category.size()));
-    ReadState(in, counts);
+    ReadState(in, counts, /*lazy_topics=*/false);
     words_of_.assign(views.size(), {});
+    words_raw_.assign(views.size(), 0);
+    raw_words_.assign(views.size(), {});
     for (std::size_t c = 0; c < views.size(); ++c) {
         for (const auto& view : views[c]) {
             const FeatureMatrix& spins = view.spin_images;
@@ -200,8 +231,13 @@ void WordMethod::SaveDerived(ByteWriter& out) const {
     out.Header("OEHC", kCacheVersion);
     out.Put<std::uint64_t>(words_of_.size());
     for (std::size_t c = 0; c < words_of_.size(); ++c) {
-        out.Put<std::uint64_t>(words_of_[c].size());
-        for (const auto& words : words_of_[c]) out.PutArray<std::int32_t>(words);
+        if (words_raw_[c] != 0) {
+            out.Put<std::uint64_t>(instances()[c].size());
+            out.PutBytes(raw_words_[c].span());
+        } else {
+            out.Put<std::uint64_t>(words_of_[c].size());
+            for (const auto& words : words_of_[c]) out.PutArray<std::int32_t>(words);
+        }
         PutList(out, stored_.whole[c]);
         PutList(out, stored_.specific[c]);
     }
@@ -215,16 +251,30 @@ void WordMethod::ReadCaches(ByteReader& in, std::span<const int> counts) {
     if (in.Get<std::uint64_t>() != counts.size()) in.Fail("caches of other categories");
     const std::size_t categories = counts.size();
     words_of_.assign(categories, {});
+    words_raw_.assign(categories, 1);
+    raw_words_.assign(categories, {});
     stored_.Reset(categories);
+    std::vector<std::int32_t> words;
     for (std::size_t c = 0; c < categories; ++c) {
         const auto count = static_cast<std::size_t>(counts[c]);
         if (in.Get<std::uint64_t>() != count) in.Fail("caches of other instances");
+        // Checked here as GetArray and the range check would, kept encoded (DecodeWords).
+        const std::size_t start = in.offset();
         for (std::size_t i = 0; i < count; ++i) {
-            words_of_[c].push_back(in.GetArray<std::int32_t>());
-            for (const int word : words_of_[c].back()) {
-                if (word < 0 || word >= params().shared_words) in.Fail("word out of range");
+            const auto n = in.Get<std::uint64_t>();
+            if (n > (in.size() - in.offset()) / sizeof(std::int32_t)) {
+                in.Fail("array length past the end");
             }
+            const auto bytes = in.Take(static_cast<std::size_t>(n) * sizeof(std::int32_t));
+            words.resize(static_cast<std::size_t>(n));
+            if (n > 0) std::memcpy(words.data(), bytes.data(), bytes.size());
+            int bad = 0;
+            for (const std::int32_t word : words) {
+                bad |= static_cast<int>(word < 0 || word >= params().shared_words);
+            }
+            if (bad != 0) in.Fail("word out of range");
         }
+        raw_words_[c] = in.KeepSince(start);
         stored_.whole[c] = GetList<Vector>(in);
         stored_.specific[c] = GetList<Vector>(in);
         if (stored_.whole[c].size() != count ||
@@ -252,7 +302,7 @@ void WordMethod::ReadCaches(ByteReader& in, std::span<const int> counts) {
 }
 
 bool WordMethod::LoadDerived(ByteReader& state, ByteReader& caches, std::span<const int> counts) {
-    ReadState(state, counts);
+    ReadState(state, counts, /*lazy_topics=*/true);
     ReadCaches(caches, counts);
     return true;
 }
@@ -286,10 +336,36 @@ void WordMethod::StoredPairDistances(int category, std::span<const std::pair<int
     }
 }
 
+void WordMethod::EnsureTopicModel() const {
+    if (!lda_raw_) return;
+    ByteReader in(raw_lda_.span(), lda_what_);
+    topics::Lda lda = topics::Lda::Load(in);
+    in.ExpectEnd();
+    for (const auto& documents : documents_) CheckTopicModel(in, lda, params(), documents);
+    shared_lda_.emplace(std::move(lda));
+    lda_raw_ = false;
+    raw_lda_ = SharedBytes();
+}
+
+void WordMethod::DecodeWords(int category) const {
+    if (words_raw_[category] == 0) return;
+    ByteReader in(raw_words_[category].span(), "method " + params().method + ": cached words");
+    auto& words = words_of_[category];
+    words.clear();
+    words.reserve(instances()[category].size());
+    for (std::size_t i = 0; i < instances()[category].size(); ++i) {
+        words.push_back(in.GetArray<std::int32_t>());
+    }
+    in.ExpectEnd();
+    words_raw_[category] = 0;
+    raw_words_[category] = SharedBytes();
+}
+
 void WordMethod::Refresh() const {
     std::lock_guard guard(cache_mutex_);
     const int categories = NumCategories();
     if (stored_.all_dirty) {
+        EnsureTopicModel();
         RefreshSharedModels();
         std::fill(stored_.whole_dirty.begin(), stored_.whole_dirty.end(), 1);
         stored_.all_dirty = false;
@@ -311,6 +387,7 @@ void WordMethod::Refresh() const {
                                       " must be recomputed from features it was restored without");
         }
         const std::size_t count = instances()[c].size();
+        if (whole_dirty) DecodeWords(c);
         if (whole_dirty) stored_.whole[c].resize(count);
         if (specific_dirty) stored_.specific[c].resize(count);
         for (int i = 0; i < static_cast<int>(count); ++i) work.emplace_back(c, i);

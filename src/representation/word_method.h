@@ -16,6 +16,7 @@
 #include <mutex>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "oe3d/representation/method.h"
@@ -82,6 +83,10 @@ class WordMethod : public Method {
     // d(i -> j) within `category` from the stored representations (fresh); the default compares
     // the whole representations with params().distance, as CompareCategory does.
     virtual double StoredDistance(int category, int i, int j) const;
+    // True when recognition from clean caches never reads the shared LDA (generic, hybrid: the
+    // topic vectors and most probable topics are cached): restored from the caches, the model
+    // then stays encoded (raw_lda_) until a change needs it (EnsureTopicModel).
+    virtual bool RecognizesWithoutTopicModel() const { return false; }
 
     // --- Shared with the method files.
     std::span<const features::ViewFeatures> Earlier(int category) const;
@@ -89,11 +94,15 @@ class WordMethod : public Method {
 
     int bins_ = 0;
     FeatureMatrix words_;  // Dim: (V, bins); the shared dictionary (k-means of the pool)
-    // words_of_[c][i] Dim: (keypoints): each stored spin image's nearest shared word.
-    std::vector<std::vector<std::vector<int>>> words_of_;
+    // words_of_[c][i] Dim: (keypoints): each stored spin image's nearest shared word. Restored
+    // from the caches, a category's words stay encoded (DecodeWords) until something reads them:
+    // recognition from clean caches never does (3.2 MB of words at 10,000 bow instances).
+    // Represent may read words_of_[c]: Refresh decodes every category it recomputes first.
+    mutable std::vector<std::vector<std::vector<int>>> words_of_;
     std::vector<std::vector<topics::DocumentId>> documents_;  // -1 without a topic model
     std::vector<std::int64_t> streams_;  // per category: its creation number, seeds its models
-    std::optional<topics::Lda> shared_lda_;
+    // Encoded while lda_raw_ (RecognizesWithoutTopicModel): EnsureTopicModel before using it.
+    mutable std::optional<topics::Lda> shared_lda_;
     // Lazily recomputed under cache_mutex_ (Refresh).
     mutable StoredRepresentations stored_;
 
@@ -112,12 +121,28 @@ class WordMethod : public Method {
     void StoredPairDistances(int category, std::span<const std::pair<int, int>> pairs,
                              std::span<double> out) const final;
 
-    // Reads SaveState's bytes for categories of counts[c] instances (not the words).
-    void ReadState(ByteReader& in, std::span<const int> counts);
+    // Reads SaveState's bytes for categories of counts[c] instances (not the words); with
+    // `lazy_topics` (and RecognizesWithoutTopicModel) the shared LDA is kept encoded.
+    void ReadState(ByteReader& in, std::span<const int> counts, bool lazy_topics);
+    // Decodes and checks the shared LDA if it is still encoded (exclusive access, or under
+    // cache_mutex_).
+    void EnsureTopicModel() const;
     // Reads SaveDerived's bytes: every cache clean.
     void ReadCaches(ByteReader& in, std::span<const int> counts);
     // Recomputes every dirty stored representation (thread-safe for concurrent const callers).
     void Refresh() const;
+    // Decodes category c's words from raw_words_ if they are still encoded (exclusive access, or
+    // under cache_mutex_).
+    void DecodeWords(int category) const;
+
+    // Per category: 1 while words_of_[c] is empty and raw_words_[c] holds the words as SaveDerived
+    // writes them (one PutArray<int32> per instance, checked when read).
+    mutable std::vector<char> words_raw_;
+    mutable std::vector<SharedBytes> raw_words_;
+    // The shared LDA as SaveState wrote it (Lda::Save: the rest of the state), while lda_raw_.
+    mutable bool lda_raw_ = false;
+    mutable SharedBytes raw_lda_;
+    std::string lda_what_;  // names the state in a decoding error
 
     const bool shared_topics_;
     std::int64_t categories_created_ = 0;  // seeds each new category's models

@@ -417,6 +417,87 @@ TEST_F(AgentTest, LoadWithoutFeaturesRecognizesExactlyAndNeedsSpinImagesToChange
     }
 }
 
+// A memory open keeps what recognition does not read (each category's colour histograms with
+// the colour channel off, the methods' shared words) as it was saved and writes it back
+// verbatim: saving a restored agent gives the bytes it was restored from, and after the same
+// teach the bytes the original agent saves, channels on or off.
+TEST_F(AgentTest, RestoredAgentSavesExactlyTheBytesOfTheOriginal) {
+    auto coloured = [](std::vector<FeatureMatrix> spins, int category) {
+        std::vector<features::ViewFeatures> views;
+        for (std::size_t i = 0; i < spins.size(); ++i) {
+            Vector colour(8);
+            for (int b = 0; b < 8; ++b) {
+                colour[b] =
+                    1.0f + static_cast<float>((category * 5 + static_cast<int>(i) * 3 + b) % 7);
+            }
+            views.push_back(ToView(std::move(spins[i]), colour / colour.sum()));
+        }
+        return views;
+    };
+    struct Setting {
+        double colour_weight;
+        double esf_weight;
+        double unknown_threshold;
+    };
+    for (const auto& method : representation::MethodNames()) {
+        if (method == "race") continue;  // restored from its spin images, not its caches
+        for (const Setting setting : {Setting{0.0, 0.0, 0.0}, Setting{0.1, 0.0, 0.0},
+                                      Setting{0.0, 0.2, 0.0}, Setting{0.0, 0.0, 50.0}}) {
+            SCOPED_TRACE(method + " colour " + std::to_string(setting.colour_weight) + " esf " +
+                         std::to_string(setting.esf_weight) + " unknown " +
+                         std::to_string(setting.unknown_threshold));
+            auto params = SmallParams(method);
+            params.colour_weight = setting.colour_weight;
+            params.esf_weight = setting.esf_weight;
+            params.unknown_threshold = setting.unknown_threshold;
+            Agent agent(params, pool_);
+            SyntheticCategories views(3, 4, 29);
+            const char* names[] = {"mug", "bowl", "plate"};
+            for (int c = 0; c < 3; ++c) {
+                agent.Teach(names[c], coloured(views.Views(c, 3, kRows), c));
+            }
+            ByteWriter state;
+            agent.Save(state);
+            ByteWriter caches;
+            agent.SaveCaches(caches);
+            ByteReader state_in(state.bytes(), "state");
+            ByteReader caches_in(caches.bytes(), "caches");
+            auto light = Agent::LoadWithoutFeatures(state_in, caches_in, std::vector{3, 3, 3});
+            ASSERT_TRUE(light.has_value());
+            ByteWriter state_again;
+            light->Save(state_again);
+            ByteWriter caches_again;
+            light->SaveCaches(caches_again);
+            EXPECT_EQ(state_again.bytes(), state.bytes());
+            EXPECT_EQ(caches_again.bytes(), caches.bytes());
+
+            // The same teach on both (the restored one given the features it needs).
+            const auto more = coloured(views.Views(1, 2, kRows), 1);
+            for (const int c : light->FeaturesNeededToTeach("bowl")) {
+                std::vector<features::ViewFeatures> stored;
+                for (int i = 0; i < agent.InstanceCount(names[c]); ++i) {
+                    stored.push_back(agent.method().Instance(c, i));
+                }
+                light->AttachFeatures(c, std::move(stored));
+            }
+            agent.Teach("bowl", more);
+            light->Teach("bowl", more);
+            ByteWriter state_a;
+            agent.Save(state_a);
+            ByteWriter state_b;
+            light->Save(state_b);
+            EXPECT_EQ(state_b.bytes(), state_a.bytes());
+            ByteWriter caches_a;
+            agent.SaveCaches(caches_a);
+            ByteWriter caches_b;
+            light->SaveCaches(caches_b);
+            EXPECT_EQ(caches_b.bytes(), caches_a.bytes());
+            const auto target = coloured({data_.View(2, kRows)}, 2).front();
+            EXPECT_EQ(light->Recognize(target).distance, agent.Recognize(target).distance);
+        }
+    }
+}
+
 TEST_F(AgentTest, ConcurrentReadersAgree) {
     Agent agent = Taught(SmallParams("hybrid"));
     agent.Teach("mug", ToViews(data_.Views(0, 2, kRows)));  // leaves representations dirty

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstring>
 #include <fstream>
@@ -10,8 +11,10 @@
 #include <thread>
 #include <tuple>
 
+#include "../../src/memory/store.h"
 #include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
+#include "oe3d/core/random.h"
 #include "synthetic_views.h"
 #include "test_data.h"
 
@@ -277,6 +280,66 @@ TEST(Memory, SpinImagesAreCheckedBeforeAnythingUsesThem) {
 // the shared dictionary never changes): a corrupted instance of another category is not read
 // (and the memory then answers as one that was taught the same without the corruption), while
 // what needs every instance still refuses it.
+// The chunk ids of `table`'s manifest (schema 3).
+std::vector<std::int64_t> ManifestChunks(const std::filesystem::path& path, const char* table) {
+    sqlite3* db = nullptr;
+    EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+    sqlite3_stmt* stmt = nullptr;
+    const std::string select = std::string("SELECT blob FROM ") + table + " WHERE id = 1";
+    EXPECT_EQ(sqlite3_prepare_v2(db, select.c_str(), -1, &stmt, nullptr), SQLITE_OK);
+    EXPECT_EQ(sqlite3_step(stmt), SQLITE_ROW);
+    const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt, 0));
+    const std::vector<std::uint8_t> bytes(data, data + sqlite3_column_bytes(stmt, 0));
+    sqlite3_finalize(stmt);
+    sqlite3_close(db);
+    ByteReader manifest(bytes, "manifest");
+    manifest.ExpectHeader("OEMF", 1);
+    (void)manifest.Get<std::uint64_t>();
+    return manifest.GetArray<std::int64_t>();
+}
+
+// A change hands the store the contents it read (or last wrote), and the chunks of what it left
+// as it was are reused without being hashed again (StoreTest below counts them); whether the
+// memory was just opened or taught before in the same process, what it stores (each content
+// checked whole on reading) is exactly what an agent taught the same views in memory saves.
+TEST(Memory, AChangeReusesTheChunksOfWhatItLeftAsItWas) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "bow.oe3d";
+    const auto params = SmallParams("bow");
+    const auto pool = SyntheticPool(3, 3);
+    learning::Agent twin(params, pool);
+    {
+        Memory memory = Memory::Create(path, params, pool, "synthetic");
+        for (int c = 0; c < 40; ++c) {
+            std::vector<features::ViewFeatures> views;
+            for (int v = 0; v < 10; ++v) views.push_back(SyntheticView(c % 3, 10 * c + v, 80));
+            memory.Teach("category" + std::to_string(c), views);
+            twin.Teach("category" + std::to_string(c), views);
+        }
+    }
+    const std::vector more{SyntheticView(1, 9001, 80)};
+    {
+        Memory memory = Memory::Open(path, Mode::kWrite);
+        memory.Teach("category17", more);  // just opened: the contents it read
+        memory.Teach("category23", more);  // the contents it wrote
+        memory.Teach("category40", more);  // a new category at the end
+    }
+    for (const char* name : {"category17", "category23", "category40"}) twin.Teach(name, more);
+    Memory reopened = Memory::Open(path, Mode::kRead);
+    for (int c = 0; c < 3; ++c) {
+        ExpectSameRecognition(reopened.Recognize(SyntheticView(c, 77, 80)),
+                              twin.Recognize(SyntheticView(c, 77, 80)));
+    }
+    const auto& agent = reopened.agent();
+    ByteWriter state_a, state_b, caches_a, caches_b;
+    agent.Save(state_a);
+    twin.Save(state_b);
+    agent.SaveCaches(caches_a);
+    twin.SaveCaches(caches_b);
+    EXPECT_EQ(state_a.bytes(), state_b.bytes());
+    EXPECT_EQ(caches_a.bytes(), caches_b.bytes());
+}
+
 TEST(Memory, ATeachReadsOnlyTheInstancesItNeeds) {
     oe3d::testing::TempDir dir;
     const auto path = dir / "bow.oe3d";
@@ -601,6 +664,66 @@ TEST(ViewEncoding, StoresTheEsfAndKeepsViewsWithoutOneInTheOldLayout) {
     const auto& back = reopened.agent().method().Instance(0, 0);
     EXPECT_EQ(back.esf.size(), 0);
     EXPECT_TRUE((back.spin_images.array() == view.spin_images.array()).all());
+}
+
+// The store reuses the chunks of the previous content that lie wholly within what the new one
+// shares with it at its start or its end (2 MB of seeded bytes, ~50 chunks): a change in the
+// middle, an insertion, an append and a content that shrinks each add at most the chunks
+// around the change, and reading gives the new content exactly; a previous content that is
+// not the stored one (other length) is not used.
+TEST(StoreTest, ReusesTheChunksOfTheUnchangedStartAndEnd) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "store.oe3d";
+    Rng rng(5);
+    std::vector<std::uint8_t> content(2 << 20);
+    for (auto& byte : content) byte = static_cast<std::uint8_t>(rng.Below(256));
+    const std::vector<std::uint8_t> caches(100, 7);
+    detail::Store::CreateFile(path, {{"method", "bow"}, {"generation", "0"}}, {}, content, caches);
+    auto store = detail::Store::Open(path, true, 1000);
+    const auto chunks = [&] { return ManifestChunks(path, "state"); };
+    ASSERT_GE(chunks().size(), 20u);
+    auto change = [&](std::vector<std::uint8_t> next, std::span<const std::uint8_t> previous,
+                      std::size_t most_added) {
+        const auto before = chunks();
+        store.BeginWrite();
+        store.SetState(next, previous);
+        store.Commit();
+        std::size_t added = 0;
+        for (const auto id : chunks()) {
+            added += std::find(before.begin(), before.end(), id) == before.end() ? 1 : 0;
+        }
+        EXPECT_LE(added, most_added);
+        store.BeginRead();
+        const auto read = store.State();
+        store.Commit();
+        EXPECT_TRUE(std::equal(read.begin(), read.end(), next.begin(), next.end()));
+        return next;
+    };
+    // The stored chunks' hashes made wrong behind the store's back: found by content they would
+    // all be written again, so the few added show that the unchanged ones were taken as they
+    // are (reading checks the whole content, not the hash column).
+    Exec(path, "UPDATE chunks SET hash = hash + 1");
+    auto next = content;
+    next[next.size() / 2] ^= 0xff;  // one byte in the middle
+    content = change(next, content, 2);
+    next = content;
+    next.insert(next.begin() + 700000, 333, 9);  // an insertion
+    content = change(next, content, 2);
+    next = content;
+    next.insert(next.end(), 5000, 1);  // an append
+    content = change(next, content, 2);
+    next = content;
+    next.erase(next.begin() + 100000, next.begin() + 400000);  // a cut
+    content = change(next, content, 2);
+    next = content;
+    next[10] ^= 1;  // the first chunk
+    content = change(next, content, 2);
+    const std::vector<std::uint8_t> other(content.size() + 1, 0);
+    next = content;
+    next[1500000] ^= 1;
+    content = change(next, other, chunks().size() + 1);  // not the stored content: no reuse
+    next = content;
+    content = change(next, content, 0);  // unchanged: every chunk reused
 }
 
 }  // namespace

@@ -23,6 +23,43 @@ std::vector<float> RandomHistogram(Rng& rng, int n) {
     return h;
 }
 
+// ChiSquared computes a block's float terms vectorised and adds them in double in order: bit
+// for bit the one-bin-at-a-time loop it replaced (every stored distance depends on it), for
+// every length around the block size and with empty bins; and BinsInUnitRange (checked in
+// blocks) finds a bad bin wherever it is.
+TEST(DistanceTest, ChiSquaredIsBitForBitTheSequentialLoopAndBinChecksFindEveryBadBin) {
+    Rng rng(11);
+    for (const int n : {1, 7, 63, 64, 65, 90, 127, 128, 129, 153, 300}) {
+        for (int trial = 0; trial < 20; ++trial) {
+            // Bins in [0, 1), a third of them empty (not normalised: an all-empty pair is fine).
+            auto bins = [&] {
+                std::vector<float> h(static_cast<std::size_t>(n));
+                for (auto& v : h)
+                    v = rng.Uniform() < 0.3 ? 0.0f : static_cast<float>(rng.Uniform());
+                return h;
+            };
+            const auto p = bins();
+            const auto q = bins();
+            double sum = 0.0;
+            for (int i = 0; i < n; ++i) {
+                const float s = p[i] + q[i];
+                if (s != 0.0f) {
+                    const float d = p[i] - q[i];
+                    sum += static_cast<double>(d * d / s);
+                }
+            }
+            EXPECT_EQ(ChiSquared(p, q), 0.5 * sum) << n;
+            EXPECT_TRUE(BinsInUnitRange(p));
+            auto bad = p;
+            const auto at = static_cast<std::size_t>(rng.Below(static_cast<std::uint64_t>(n)));
+            for (const float value : {-1e-3f, 1.01f, std::nanf(""), INFINITY}) {
+                bad[at] = value;
+                EXPECT_FALSE(BinsInUnitRange(bad)) << n << " " << at << " " << value;
+            }
+        }
+    }
+}
+
 TEST(DistanceTest, EachDistanceMatchesADirectLoop) {
     Rng rng(7);
     for (int trial = 0; trial < 50; ++trial) {

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -18,6 +19,53 @@
 #include "oe3d/core/types.h"
 
 namespace oe3d {
+
+// Bytes kept from a ByteReader for later (a part decoded only when something needs it, or
+// written back as it was): a view of the reader's bytes while their owner lives when the reader
+// has one, else a copy. Appending makes it a copy.
+class SharedBytes {
+  public:
+    SharedBytes() = default;
+    SharedBytes(std::span<const std::uint8_t> bytes, std::shared_ptr<const void> owner)
+        : owner_(std::move(owner)), view_(bytes) {
+        if (!owner_) {
+            copy_.assign(bytes.begin(), bytes.end());
+            view_ = copy_;
+        }
+    }
+    SharedBytes(const SharedBytes& other) { *this = other; }
+    SharedBytes& operator=(const SharedBytes& other) {
+        if (this == &other) return *this;
+        owner_ = other.owner_;
+        copy_ = other.copy_;
+        view_ = owner_ ? other.view_ : std::span<const std::uint8_t>(copy_);
+        return *this;
+    }
+    SharedBytes(SharedBytes&& other) noexcept { *this = std::move(other); }
+    SharedBytes& operator=(SharedBytes&& other) noexcept {
+        owner_ = std::move(other.owner_);
+        const bool copied = !owner_;
+        copy_ = std::move(other.copy_);
+        view_ = copied ? std::span<const std::uint8_t>(copy_) : other.view_;
+        other.view_ = {};
+        return *this;
+    }
+
+    std::span<const std::uint8_t> span() const { return view_; }
+    void Append(std::span<const std::uint8_t> bytes) {
+        if (owner_) {
+            copy_.assign(view_.begin(), view_.end());
+            owner_.reset();
+        }
+        copy_.insert(copy_.end(), bytes.begin(), bytes.end());
+        view_ = copy_;
+    }
+
+  private:
+    std::shared_ptr<const void> owner_;
+    std::vector<std::uint8_t> copy_;
+    std::span<const std::uint8_t> view_;
+};
 
 class ByteWriter {
   public:
@@ -40,6 +88,13 @@ class ByteWriter {
     void PutMatrix(const FeatureMatrix& matrix);
     void PutVector(const Vector& vector);
     void PutBlob(std::span<const std::uint8_t> blob);
+    // Appends bytes as they are (no length): a part copied verbatim from what a ByteReader took
+    // (ByteReader::Take), so that re-saving an unchanged part costs a copy, not its decoding.
+    void PutBytes(std::span<const std::uint8_t> bytes) {
+        bytes_.insert(bytes_.end(), bytes.begin(), bytes.end());
+    }
+    void Reserve(std::size_t bytes) { bytes_.reserve(bytes); }
+    std::size_t size() const { return bytes_.size(); }
 
     const std::vector<std::uint8_t>& bytes() const { return bytes_; }
     std::vector<std::uint8_t> Release() { return std::move(bytes_); }
@@ -52,6 +107,12 @@ class ByteReader {
   public:
     // `what` names the artefact in error messages (e.g. "memory kitchen.oe3d: method state").
     ByteReader(std::span<const std::uint8_t> bytes, std::string what);
+    // `owner` keeps `bytes` alive: what TakeShared returns then views them instead of copying.
+    ByteReader(std::span<const std::uint8_t> bytes, std::string what,
+               std::shared_ptr<const void> owner)
+        : ByteReader(bytes, std::move(what)) {
+        owner_ = std::move(owner);
+    }
 
     // Reads the tag and version; returns the version. Throws FormatError on another tag or a
     // version above `max_version`.
@@ -78,6 +139,29 @@ class ByteReader {
     FeatureMatrix GetMatrix();
     Vector GetVector();
     std::vector<std::uint8_t> GetBlob();
+    // The next n bytes as they are (FormatError past the end); valid while the bytes are.
+    std::span<const std::uint8_t> Take(std::size_t n) {
+        Need(n);
+        const auto taken = bytes_.subspan(offset_, n);
+        offset_ += n;
+        return taken;
+    }
+    // Skips what PutArray<T> wrote (checked like GetArray); returns the element count.
+    template <typename T>
+    requires std::is_arithmetic_v<T> std::uint64_t SkipArray() {
+        const auto n = Get<std::uint64_t>();
+        if (n > (bytes_.size() - offset_) / sizeof(T)) Fail("array length past the end");
+        offset_ += static_cast<std::size_t>(n) * sizeof(T);
+        return n;
+    }
+    // Bytes [start, offset()) of what was read, kept (SharedBytes).
+    SharedBytes KeepSince(std::size_t start) const {
+        return SharedBytes(bytes_.subspan(start, offset_ - start), owner_);
+    }
+    const std::string& what() const { return what_; }
+    std::size_t offset() const { return offset_; }
+    std::size_t size() const { return bytes_.size(); }
+    std::span<const std::uint8_t> bytes() const { return bytes_; }
 
     bool AtEnd() const { return offset_ == bytes_.size(); }
     // Throws unless every byte was read (catches trailing garbage).
@@ -90,6 +174,7 @@ class ByteReader {
     std::span<const std::uint8_t> bytes_;
     std::size_t offset_ = 0;
     std::string what_;
+    std::shared_ptr<const void> owner_;
 };
 
 }  // namespace oe3d
