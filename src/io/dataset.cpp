@@ -223,6 +223,11 @@ Dataset LoadViewList(const fs::path& list_file) {
     if (!fs::is_regular_file(list_file, error)) {
         throw IoError(list_file.string() + ": no such file");
     }
+    if (IsCloudFile(list_file)) {
+        throw InvalidInput(list_file.string() +
+                           ": a single view, not a view list (a text file of view paths, one "
+                           "per line) or a dataset folder");
+    }
     Dataset dataset;
     dataset.root = fs::absolute(list_file).lexically_normal().parent_path();
     const fs::path& root = dataset.root;

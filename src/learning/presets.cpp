@@ -11,6 +11,9 @@ std::span<const Preset> Presets() {
          "BoW + ESF + HSV colour, chosen on restaurant20 with objects held out: docs/results.md "
          "section 8",
          {{"method", "bow"},
+          // Implied by esf_weight > 0 (AgentParams::Extraction); stated so that a memory's and
+          // a result's parameters say what is extracted.
+          {"esf", "true"},
           {"esf_weight", "1"},
           {"esf_samples", "5000"},
           {"colour_weight", "0.2"},

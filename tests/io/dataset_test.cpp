@@ -173,6 +173,15 @@ TEST(ViewList, BadLists) {
         }
     };
     EXPECT_THROW(LoadViewList(dir / "absent.txt"), IoError);
+    // A view given where a list belongs (`--pool view.pcd`) is named as such, not parsed.
+    try {
+        LoadViewList(dir / "cup" / "cup_1.pcd");
+        ADD_FAILURE() << "no error for a view given as a list";
+    } catch (const InvalidInput& error) {
+        EXPECT_NE(std::string(error.what()).find("cup_1.pcd: a single view, not a view list"),
+                  std::string::npos)
+            << error.what();
+    }
     expect("# nothing\n\n", "lists no views");
     expect("cup/cup_2.pcd\n", "line 1: view cup/cup_2.pcd does not exist");
     expect("cup/cup_1.pcd\ncup/../cup/cup_1.pcd\n",

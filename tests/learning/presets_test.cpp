@@ -64,6 +64,9 @@ TEST(Presets, TheRecommendedConfigurationIsBowWithTheEsfAndColourChannels) {
     EXPECT_GT(params.colour_weight, 0.0);
     EXPECT_TRUE(params.ReadsEsf());
     EXPECT_TRUE(params.Extraction().esf);
+    // A memory made with the preset records that ESF is extracted.
+    EXPECT_TRUE(params.features.esf);
+    EXPECT_EQ(FieldMap(params).at("esf"), "true");
     // The paper's preset is the defaults.
     EXPECT_EQ(FieldMap(ApplyPreset("paper", AgentParams{})), FieldMap(AgentParams{}));
 }

@@ -48,7 +48,8 @@ Dataset LoadDataset(const std::filesystem::path& root);
 // component of its path relative to that folder, and instances follow the same rules as
 // LoadDataset (instances.tsv beside the list, else the second-level folder). Views keep the
 // order of the list. Errors: missing list (IoError), an empty list, a listed view that does
-// not exist or is not a file io::IsCloudFile accepts, a duplicate (InvalidInput).
+// not exist or is not a file io::IsCloudFile accepts, a duplicate, a list_file that is itself
+// a view (InvalidInput).
 Dataset LoadViewList(const std::filesystem::path& list_file);
 
 // The dataset without the views whose `relative` is in `drop` (the views that failed to load,
