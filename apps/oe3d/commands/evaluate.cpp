@@ -10,9 +10,11 @@
 #include "command.h"
 #include "eval_common.h"
 #include "oe3d/core/error.h"
+#include "oe3d/dictionary/kmeans.h"
 #include "oe3d/evaluation/cross_validation.h"
 #include "oe3d/evaluation/open_ended.h"
 #include "oe3d/evaluation/results_json.h"
+#include "oe3d/evaluation/sweep.h"
 
 namespace oe3d::cli {
 namespace {
@@ -123,6 +125,10 @@ int RunCrossval(const EvaluateOptions& o) {
         std::printf("%-10s %-8s %5s  %-15s %8s %8s\n", "method", "split", "folds", "accuracy",
                     "overall", "seconds");
     }
+    // Methods evaluated on the same folds and pools share their k-means runs where the data,
+    // words and seed agree (bit for bit: dictionary::KMeansMemoScope).
+    const dictionary::KMeansMemoScope memo(methods.size() > 1 ? evaluation::kSweepKMeansMemoBytes
+                                                              : 0);
     for (std::size_t m = 0; m < methods.size(); ++m) {
         cv.progress = ProgressLines("crossval " + methods[m]);
         const auto result = evaluation::CrossValidate(data.set, data.features, params[m], cv);
@@ -159,6 +165,8 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
         std::printf("%-10s %4s  %-17s %-13s %-13s %-13s %-13s %8s\n", "method", "runs", "QCI",
                     "ALC", "AIC", "GCA", "APA", "seconds");
     }
+    const dictionary::KMeansMemoScope memo(methods.size() > 1 ? evaluation::kSweepKMeansMemoBytes
+                                                              : 0);
     for (std::size_t m = 0; m < methods.size(); ++m) {
         protocol.progress = ProgressLines("open-ended " + methods[m]);
         const auto result = evaluation::RunOpenEnded(data.set, data.features, params[m], protocol);
