@@ -42,6 +42,23 @@ std::vector<features::ViewFeatures> ToViews(std::vector<FeatureMatrix> spins) {
     return views;
 }
 
+// Views with colour histograms that differ between views and categories (so that the saved
+// distance scales matter): bin b of view i of `category` is 1 + (category * step + 3 i + b) % mod,
+// normalised.
+std::vector<features::ViewFeatures> ColouredViews(std::vector<FeatureMatrix> spins, int category,
+                                                  int step, int mod) {
+    std::vector<features::ViewFeatures> views;
+    for (std::size_t i = 0; i < spins.size(); ++i) {
+        Vector colour(8);
+        for (int b = 0; b < 8; ++b) {
+            colour[b] =
+                1.0f + static_cast<float>((category * step + static_cast<int>(i) * 3 + b) % mod);
+        }
+        views.push_back(ToView(std::move(spins[i]), colour / colour.sum()));
+    }
+    return views;
+}
+
 class AgentTest : public ::testing::Test {
   protected:
     AgentTest() : data_(3, 4, 17), pool_(data_.Pool(6, kRows)) {}
@@ -299,18 +316,8 @@ TEST_F(AgentTest, SaveLoadRoundTripIsExact) {
 
 // The way a memory opens for recognition: state + caches, no spin images, nothing recomputed.
 TEST_F(AgentTest, LoadWithoutFeaturesRecognizesExactlyAndNeedsSpinImagesToChange) {
-    // Colour histograms that differ between views, so that the saved distance scales matter.
     auto coloured = [](std::vector<FeatureMatrix> spins, int category) {
-        std::vector<features::ViewFeatures> views;
-        for (std::size_t i = 0; i < spins.size(); ++i) {
-            Vector colour(8);
-            for (int b = 0; b < 8; ++b) {
-                colour[b] =
-                    1.0f + static_cast<float>((category * 7 + static_cast<int>(i) * 3 + b) % 5);
-            }
-            views.push_back(ToView(std::move(spins[i]), colour / colour.sum()));
-        }
-        return views;
+        return ColouredViews(std::move(spins), category, 7, 5);
     };
     for (const auto& method : representation::MethodNames()) {
         SCOPED_TRACE(method);
@@ -423,16 +430,7 @@ TEST_F(AgentTest, LoadWithoutFeaturesRecognizesExactlyAndNeedsSpinImagesToChange
 // teach the bytes the original agent saves, channels on or off.
 TEST_F(AgentTest, RestoredAgentSavesExactlyTheBytesOfTheOriginal) {
     auto coloured = [](std::vector<FeatureMatrix> spins, int category) {
-        std::vector<features::ViewFeatures> views;
-        for (std::size_t i = 0; i < spins.size(); ++i) {
-            Vector colour(8);
-            for (int b = 0; b < 8; ++b) {
-                colour[b] =
-                    1.0f + static_cast<float>((category * 5 + static_cast<int>(i) * 3 + b) % 7);
-            }
-            views.push_back(ToView(std::move(spins[i]), colour / colour.sum()));
-        }
-        return views;
+        return ColouredViews(std::move(spins), category, 5, 7);
     };
     struct Setting {
         double colour_weight;
