@@ -411,7 +411,8 @@ views of the library's own arrays (no copy).
 keypoints: (K, 3) float32 keypoint positions; spin_images: (K, bins) float32, row i the spin
 image at keypoint i (bins = (image_width + 1) * (2 * image_width + 1)); colour: (72,) float32
 HSV histogram or None when the view has no colour; esf: (640,) float32 ESF histogram or None
-unless the esf parameter was on.
+unless the esf parameter was on; radius: the size channel's radius in metres (the farthest
+point from the centroid).
 )doc")
         .def_property_readonly(
             "keypoints",
@@ -439,6 +440,9 @@ unless the esf parameter was on.
                 return VectorView(self, self.cast<const features::ViewFeatures&>().esf);
             },
             "(640,) float32 ESF histogram summing to 1, or None unless esf was on.")
+        .def_readonly("radius", &features::ViewFeatures::radius,
+                      "The farthest point's distance from the view's centroid, metres (the size "
+                      "channel, size_weight); 0 for features stored before it was measured.")
         .def(
             "__len__", [](const features::ViewFeatures& view) { return view.spin_images.rows(); },
             "The number of keypoints.")

@@ -131,9 +131,10 @@ std::optional<features::ViewFeatures> FeatureCache::Load(const std::string& cont
         features.keypoints = in.GetMatrix();
         features.spin_images = in.GetMatrix();
         features.colour = in.GetVector();
-        // ESF (issue 12) follows when the view has one; entries written before it end here.
-        if (!in.AtEnd()) features.esf = in.GetVector();
+        features.esf = in.GetVector();  // empty unless the key has ESF on
+        features.radius = in.Get<float>();
         in.ExpectEnd();
+        if (!(features.radius >= 0.0f) || !std::isfinite(features.radius)) return std::nullopt;
         if (features.keypoints.rows() != features.spin_images.rows()) return std::nullopt;
         // A key with ESF on must come with the bins (an entry without them is recomputed).
         const bool wants_esf = params_key_.find(";esf=") != std::string::npos;
@@ -153,7 +154,8 @@ void FeatureCache::Store(const std::string& content_hash,
     out.PutMatrix(features.keypoints);
     out.PutMatrix(features.spin_images);
     out.PutVector(features.colour);
-    if (features.esf.size() > 0) out.PutVector(features.esf);
+    out.PutVector(features.esf);
+    out.Put<float>(features.radius);
     WriteFileAtomically(EntryPath(content_hash), out.bytes());
 }
 

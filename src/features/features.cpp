@@ -1,5 +1,6 @@
 #include "oe3d/features/features.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -190,7 +191,19 @@ ViewFeatures ExtractFeatures(const io::PointCloud& cloud, const FeatureParams& p
     }
     features.colour = ColourHistogram(cloud, params.colour);
     if (params.esf) features.esf = Esf(cloud, EsfParams{params.esf_samples, 64, params.esf_seed});
+    features.radius = ViewRadius(points);
     return features;
+}
+
+float ViewRadius(std::span<const Eigen::Vector3f> points) {
+    if (points.empty()) return 0.0f;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& p : points) centroid += p.cast<double>();
+    centroid /= static_cast<double>(points.size());
+    double squared = 0.0;
+    for (const auto& p : points)
+        squared = std::max(squared, (p.cast<double>() - centroid).squaredNorm());
+    return static_cast<float>(std::sqrt(squared));
 }
 
 }  // namespace oe3d::features

@@ -18,18 +18,30 @@
 namespace oe3d::learning {
 namespace {
 
-// Version 2 adds each instance's ESF histogram; an agent without the ESF channel writes
-// version 1, the layout from before the channel existed.
-constexpr std::uint32_t kAgentVersion = 2;
-// SaveCaches. Version 2 adds the ESF channel's scale; an agent without the channel writes
-// version 1, byte for byte what it wrote before the channel existed.
-constexpr std::uint32_t kCachesVersion = 2;
+// Version 2 adds each instance's ESF histogram; version 3 (the size channel on) each instance's
+// radius after its category's ESF histograms, which it holds when the ESF channel is on. An
+// agent writes the oldest version that holds its state: without the ESF and size channels
+// version 1, the layout from before the channels existed.
+constexpr std::uint32_t kAgentVersion = 3;
+// SaveCaches. Version 2 adds the ESF channel's scale; version 3 (the size channel on) the size
+// scale after it, the ESF scale present when the ESF channel is on. Written in the oldest
+// version that holds them, as the state is.
+constexpr std::uint32_t kCachesVersion = 3;
+
+// The version of the state and caches of an agent with these channels.
+std::uint32_t ChannelVersion(bool esf, bool size) { return size ? 3 : esf ? 2 : 1; }
 
 // chi2 of two histograms of one channel; nullopt when either view lacks it (or they differ).
 std::optional<double> ChannelDistance(const Vector& a, const Vector& b) {
     if (a.size() == 0 || b.size() != a.size()) return std::nullopt;
     return representation::ChiSquared({a.data(), std::size_t(a.size())},
                                       {b.data(), std::size_t(b.size())});
+}
+
+// The size channel's |log a - log b|; nullopt when either view has no radius (0).
+std::optional<double> SizeDistance(float a, float b) {
+    if (!(a > 0.0f) || !(b > 0.0f)) return std::nullopt;
+    return std::abs(std::log(static_cast<double>(a)) - std::log(static_cast<double>(b)));
 }
 
 [[noreturn]] void Bad(std::string_view field, const std::string& problem) {
@@ -82,6 +94,9 @@ void AgentParams::Validate() const {
     if (!(esf_weight >= 0.0) || !std::isfinite(esf_weight)) {
         Bad("esf_weight", "must be a finite number >= 0");
     }
+    if (!(size_weight >= 0.0) || !std::isfinite(size_weight)) {
+        Bad("size_weight", "must be a finite number >= 0");
+    }
     if (!(unknown_threshold >= 0.0) || !std::isfinite(unknown_threshold)) {
         Bad("unknown_threshold", "must be a finite number >= 0 (0 = off)");
     }
@@ -96,6 +111,7 @@ std::vector<std::pair<std::string, std::string>> AgentParams::Fields() const {
     fields.emplace_back("colour_weight", NumberText(colour_weight));
     fields.emplace_back("unknown_threshold", NumberText(unknown_threshold));
     fields.emplace_back("esf_weight", NumberText(esf_weight));
+    fields.emplace_back("size_weight", NumberText(size_weight));
     return fields;
 }
 
@@ -109,6 +125,8 @@ void AgentParams::Set(std::string_view name, std::string_view value) {
         unknown_threshold = Number<double>(name, value);
     } else if (name == "esf_weight") {
         esf_weight = Number<double>(name, value);
+    } else if (name == "size_weight") {
+        size_weight = Number<double>(name, value);
     } else {
         method.Set(name, value);
         if (name == "threads") features.threads = method.threads;
@@ -182,6 +200,8 @@ struct Agent::State {
     // instances).
     std::vector<SharedBytes> raw_colours;
     std::vector<std::vector<Vector>> esfs;  // esfs[c][i], empty unless UsesEsf()
+    // radii[c][i] (ViewFeatures::radius; 0 for a view without one), empty unless UsesSize().
+    std::vector<std::vector<float>> radii;
     mutable std::shared_mutex lock;
 
     // Learned from the stored instances; recomputed when instances change (dirty).
@@ -189,6 +209,7 @@ struct Agent::State {
         double shape = 1.0;   // median within-category nearest-neighbour shape distance
         double colour = 1.0;  // the same for the colour histograms
         double esf = 1.0;     // the same for the ESF histograms
+        double size = 1.0;    // and the size channel's |log r_a - log r_b|
         // Dim: (categories); mean within-category nearest-neighbour combined distance, 0 when
         // the category has a single instance.
         std::vector<double> category_spread;
@@ -205,7 +226,9 @@ struct Agent::State {
 
     bool UsesColour() const { return params.colour_weight > 0.0; }
     bool UsesEsf() const { return params.esf_weight > 0.0; }
-    bool UsesChannels() const { return UsesColour() || UsesEsf(); }
+    bool UsesSize() const { return params.size_weight > 0.0; }
+    bool UsesChannels() const { return UsesColour() || UsesEsf() || UsesSize(); }
+    std::uint32_t Version() const { return ChannelVersion(UsesEsf(), UsesSize()); }
     bool NeedsScales() const { return UsesChannels() || params.unknown_threshold > 0.0; }
 
     // Category c's colour histograms from raw_colours (the colour channel off).
@@ -226,11 +249,12 @@ struct Agent::State {
         }
     }
 
-    // Distances from a target (its shape distances, colour and ESF) to every stored instance,
-    // combined as shape / s_shape + w_colour chi2(colour) / s_colour + w_esf chi2(esf) / s_esf
-    // when a channel is on; a channel is left out where either view lacks it.
+    // Distances from a target (its shape distances, colour, ESF and radius) to every stored
+    // instance, combined as shape / s_shape + w_colour chi2(colour) / s_colour + w_esf
+    // chi2(esf) / s_esf + w_size |log r - log r_i| / s_size when a channel is on; a channel is
+    // left out where either view lacks it.
     std::vector<std::vector<double>> Combined(std::vector<std::vector<double>> shape,
-                                              const Vector& colour, const Vector& esf,
+                                              const Vector& colour, const Vector& esf, float radius,
                                               const Scales& s) const {
         if (!UsesChannels()) return shape;
         for (std::size_t c = 0; c < shape.size(); ++c) {
@@ -244,6 +268,11 @@ struct Agent::State {
                 if (UsesEsf()) {
                     if (const auto chi2 = ChannelDistance(esf, esfs[c][i])) {
                         d += params.esf_weight * *chi2 / s.esf;
+                    }
+                }
+                if (UsesSize()) {
+                    if (const auto log_ratio = SizeDistance(radius, radii[c][i])) {
+                        d += params.size_weight * *log_ratio / s.size;
                     }
                 }
                 shape[c][i] = d;
@@ -327,6 +356,7 @@ struct Agent::State {
         std::vector<double> shape_pairs;
         std::vector<double> colour_pairs;
         std::vector<double> esf_pairs;
+        std::vector<double> size_pairs;
         for (std::size_t f = 0; f < flat.size(); ++f) {
             const auto [c, r] = flat[f];
             const int i = rows[c][r];
@@ -343,15 +373,22 @@ struct Agent::State {
                         esf_pairs.push_back(*chi2);
                     }
                 }
+                if (UsesSize()) {
+                    if (const auto log_ratio = SizeDistance(radii[c][i], radii[c][j])) {
+                        size_pairs.push_back(*log_ratio);
+                    }
+                }
             }
         }
         if (UsesChannels()) {
             const double s_shape = Median(std::move(shape_pairs));
             const double s_colour = Median(std::move(colour_pairs));
             const double s_esf = Median(std::move(esf_pairs));
+            const double s_size = Median(std::move(size_pairs));
             fresh.shape = s_shape > 0.0 ? s_shape : 1.0;
             fresh.colour = s_colour > 0.0 ? s_colour : 1.0;
             fresh.esf = s_esf > 0.0 ? s_esf : 1.0;
+            fresh.size = s_size > 0.0 ? s_size : 1.0;
         }
         // Category spreads under the combined distance.
         fresh.category_spread.assign(categories, 0.0);
@@ -362,8 +399,8 @@ struct Agent::State {
             std::vector<std::vector<double>> one(categories);
             one[c] = distance[f];
             static const Vector kNone;
-            const auto combined =
-                Combined(std::move(one), UsesColour() ? colours[c][i] : kNone, esfs[c][i], fresh);
+            const auto combined = Combined(std::move(one), UsesColour() ? colours[c][i] : kNone,
+                                           esfs[c][i], UsesSize() ? radii[c][i] : 0.0f, fresh);
             double best = std::numeric_limits<double>::infinity();
             for (std::size_t j = 0; j < combined[c].size(); ++j) {
                 if (static_cast<int>(j) != i) best = std::min(best, combined[c][j]);
@@ -395,6 +432,7 @@ struct Agent::State {
             colours.emplace_back();
             raw_colours.emplace_back();
             esfs.emplace_back();
+            radii.emplace_back();
         }
         for (const auto& view : views) {
             if (UsesColour()) {
@@ -405,6 +443,7 @@ struct Agent::State {
                 raw_colours[category].Append(encoded.bytes());
             }
             esfs[category].push_back(UsesEsf() ? view.esf : Vector());
+            if (UsesSize()) radii[category].push_back(view.radius);
         }
         dirty = true;
     }
@@ -469,7 +508,8 @@ Recognition Agent::Recognize(const features::ViewFeatures& view) const {
     if (s.names.empty()) return result;
     static const State::Scales kUnit;
     const State::Scales& scales = s.NeedsScales() ? s.CurrentScales() : kUnit;
-    const auto distances = s.Combined(s.method->Distances(view), view.colour, view.esf, scales);
+    const auto distances =
+        s.Combined(s.method->Distances(view), view.colour, view.esf, view.radius, scales);
     std::vector<double> ocd(distances.size());
     for (std::size_t c = 0; c < distances.size(); ++c) {
         ocd[c] = MeanOfLeast(distances[c], s.params.k);
@@ -510,6 +550,7 @@ void Agent::Forget(const std::string& category) {
     state_->colours.erase(state_->colours.begin() + index);
     state_->raw_colours.erase(state_->raw_colours.begin() + index);
     state_->esfs.erase(state_->esfs.begin() + index);
+    state_->radii.erase(state_->radii.begin() + index);
     state_->dirty = true;
 }
 
@@ -541,13 +582,15 @@ std::vector<double> Agent::CategorySpreads() const {
 DistanceScales Agent::Scales() const {
     std::shared_lock guard(state_->lock);
     const auto& scales = state_->CurrentScales();
-    return {scales.shape, scales.colour, scales.esf, scales.category_spread, scales.sampled};
+    return {scales.shape, scales.colour,          scales.esf,
+            scales.size,  scales.category_spread, scales.sampled};
 }
 
 DistanceScales Agent::ComputeScales(std::int64_t pair_budget) const {
     std::shared_lock guard(state_->lock);
     const auto scales = state_->ComputeScales(pair_budget);
-    return {scales.shape, scales.colour, scales.esf, scales.category_spread, scales.sampled};
+    return {scales.shape, scales.colour,          scales.esf,
+            scales.size,  scales.category_spread, scales.sampled};
 }
 
 int Agent::InstanceCount(const std::string& category) const {
@@ -571,7 +614,7 @@ const representation::Method& Agent::method() const { return *state_->method; }
 void Agent::Save(ByteWriter& out) const {
     std::shared_lock guard(state_->lock);
     const bool esf = state_->UsesEsf();
-    out.Header("OEAG", esf ? 2 : 1);
+    out.Header("OEAG", state_->Version());
     const auto fields = state_->params.Fields();
     out.Put<std::uint64_t>(fields.size());
     for (const auto& [name, value] : fields) {
@@ -592,6 +635,7 @@ void Agent::Save(ByteWriter& out) const {
         if (esf) {
             for (const auto& histogram : state_->esfs[c]) out.PutVector(histogram);
         }
+        if (state_->UsesSize()) out.PutArray<float>(state_->radii[c]);
     }
     state_->method->Save(out);
 }
@@ -619,7 +663,7 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
     }
     auto state = std::make_unique<State>();
     state->params = params;
-    if ((version >= 2) != state->UsesEsf()) in.Fail("a state of another ESF channel setting");
+    if (version != state->Version()) in.Fail("a state of another ESF or size channel setting");
     const auto categories = in.Get<std::uint64_t>();
     if (categories != counts.size()) {
         in.Fail("saved " + std::to_string(categories) + " categories, given views for " +
@@ -667,7 +711,15 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
             state->raw_colours.push_back(in.KeepSince(start));
         }
         // Version 1 (before the ESF channel): no ESF histograms.
-        state->esfs.push_back(version >= 2 ? histograms("ESF") : std::vector<Vector>(count));
+        state->esfs.push_back(state->UsesEsf() ? histograms("ESF") : std::vector<Vector>(count));
+        state->radii.emplace_back();
+        if (state->UsesSize()) {
+            state->radii.back() = in.GetArray<float>();
+            if (state->radii.back().size() != count) in.Fail("radii of other instances");
+            for (const float radius : state->radii.back()) {
+                if (!(radius >= 0.0f) || !std::isfinite(radius)) in.Fail("a negative radius");
+            }
+        }
     }
     state->method = representation::CreateEmptyMethod(params.method);
     return state;
@@ -683,7 +735,7 @@ Agent Agent::Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures
 
 void Agent::SaveCaches(ByteWriter& out) const {
     std::shared_lock guard(state_->lock);
-    out.Header("OEAC", state_->UsesEsf() ? 2 : 1);
+    out.Header("OEAC", state_->Version());
     const bool with_scales = state_->NeedsScales();
     out.Put<std::uint8_t>(with_scales ? 1 : 0);
     if (with_scales) {
@@ -691,6 +743,7 @@ void Agent::SaveCaches(ByteWriter& out) const {
         out.Put<double>(scales.shape);
         out.Put<double>(scales.colour);
         if (state_->UsesEsf()) out.Put<double>(scales.esf);
+        if (state_->UsesSize()) out.Put<double>(scales.size);
         out.PutArray<double>(scales.category_spread);
     }
     state_->method->SaveCaches(out);
@@ -700,13 +753,12 @@ std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in, ByteReader
                                                 std::span<const int> counts) {
     auto state = ReadState(state_in, counts);
     const std::uint32_t version = caches.ExpectHeader("OEAC", kCachesVersion);
-    if (version != (state->UsesEsf() ? 2u : 1u)) {
-        caches.Fail("caches of another ESF channel setting");
-    }
+    if (version != state->Version()) caches.Fail("caches of another ESF or size channel setting");
     if (caches.Get<std::uint8_t>() != 0) {
         state->scales.shape = caches.Get<double>();
         state->scales.colour = caches.Get<double>();
-        if (version >= 2) state->scales.esf = caches.Get<double>();
+        if (state->UsesEsf()) state->scales.esf = caches.Get<double>();
+        if (state->UsesSize()) state->scales.size = caches.Get<double>();
         state->scales.category_spread = caches.GetArray<double>();
         if (state->scales.category_spread.size() != counts.size()) {
             caches.Fail("distance scales of other categories");
@@ -714,7 +766,8 @@ std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in, ByteReader
         // What CurrentScales makes: positive scales, finite non-negative spreads.
         bool plausible = state->scales.shape > 0.0 && std::isfinite(state->scales.shape) &&
                          state->scales.colour > 0.0 && std::isfinite(state->scales.colour) &&
-                         state->scales.esf > 0.0 && std::isfinite(state->scales.esf);
+                         state->scales.esf > 0.0 && std::isfinite(state->scales.esf) &&
+                         state->scales.size > 0.0 && std::isfinite(state->scales.size);
         for (const double spread : state->scales.category_spread) {
             plausible = plausible && spread >= 0.0 && std::isfinite(spread);
         }

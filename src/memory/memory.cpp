@@ -1,6 +1,7 @@
 #include "oe3d/memory/memory.h"
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 #include <unordered_map>
@@ -14,17 +15,21 @@ namespace oe3d::memory {
 namespace {
 
 constexpr const char* kInstanceTag = "OEIV";
-// Version 1: keypoints, spin images, colour. Version 2 adds the ESF histogram; a view without
-// one is written as version 1, so its bytes are what they always were.
-constexpr std::uint32_t kInstanceVersion = 2;
+// Version 1: keypoints, spin images, colour. Version 2 adds the ESF histogram; version 3 the
+// radius (ViewFeatures::radius) after the ESF histogram, which may then be empty. A view is
+// written in the oldest version that holds it, so the bytes of a view without a radius are
+// what they always were.
+constexpr std::uint32_t kInstanceVersion = 3;
 
 std::vector<std::uint8_t> EncodeView(const features::ViewFeatures& view) {
     ByteWriter out;
-    out.Header(kInstanceTag, view.esf.size() > 0 ? 2 : 1);
+    const std::uint32_t version = view.radius > 0.0f ? 3 : view.esf.size() > 0 ? 2 : 1;
+    out.Header(kInstanceTag, version);
     out.PutMatrix(view.keypoints);
     out.PutMatrix(view.spin_images);
     out.PutVector(view.colour);
-    if (view.esf.size() > 0) out.PutVector(view.esf);
+    if (version >= 2) out.PutVector(view.esf);
+    if (version >= 3) out.Put<float>(view.radius);
     return out.Release();
 }
 
@@ -37,12 +42,16 @@ features::ViewFeatures DecodeView(std::span<const std::uint8_t> bytes, const std
     view.spin_images = in.GetMatrix();
     view.colour = in.GetVector();
     if (version >= 2) view.esf = in.GetVector();  // version 1: no ESF (empty)
+    if (version >= 3) {
+        view.radius = in.Get<float>();
+        if (!(view.radius > 0.0f) || !std::isfinite(view.radius)) in.Fail("a radius not > 0");
+    }
     in.ExpectEnd();
     if (view.spin_images.cols() != bins || view.spin_images.rows() == 0 ||
         (view.keypoints.rows() != 0 && view.keypoints.rows() != view.spin_images.rows())) {
         in.Fail("spin images of the wrong shape");
     }
-    if (version >= 2 && view.esf.size() == 0) in.Fail("a version 2 view without its ESF");
+    if (version == 2 && view.esf.size() == 0) in.Fail("a version 2 view without its ESF");
     return view;
 }
 

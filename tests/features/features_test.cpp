@@ -126,6 +126,23 @@ TEST(ExtractFeatures, EqualsTheFullPipelineWithEveryNormal) {
     }
 }
 
+// The radius (the size channel): the farthest point from the centroid, exact on a known cloud,
+// unmoved by a translation and scaled with the cloud; ExtractFeatures measures it.
+TEST(ViewRadius, IsTheFarthestPointFromTheCentroid) {
+    // A cross of 2 + 4 points: centroid at (0.1, 0, 0) + (1, 2, 3) offset, farthest at 0.3 m.
+    std::vector<Eigen::Vector3f> points = {{-0.2f, 0, 0},    {0.4f, 0, 0},    {0.1f, 0.1f, 0},
+                                           {0.1f, -0.1f, 0}, {0.1f, 0, 0.1f}, {0.1f, 0, -0.1f}};
+    for (auto& p : points) p += Eigen::Vector3f(1, 2, 3);
+    EXPECT_NEAR(ViewRadius(points), 0.3f, 1e-6f);
+    for (auto& p : points) p *= 2.0f;
+    EXPECT_NEAR(ViewRadius(points), 0.6f, 2e-6f);
+    EXPECT_EQ(ViewRadius({}), 0.0f);
+    const io::PointCloud cloud = SphereCloud(6000, 61);
+    const ViewFeatures features = ExtractFeatures(cloud, FeatureParams{});
+    EXPECT_EQ(features.radius, ViewRadius(cloud.points));
+    EXPECT_GT(features.radius, 0.0f);
+}
+
 TEST(ExtractFeatures, IndependentOfThreadCountOnARealView) {
     const auto path = OE3D_DATA_OR_SKIP("fixtures/objects/good_bottle.pcd");
     const io::PointCloud cloud = io::LoadCloud(path);

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <optional>
 #include <thread>
 
 #include "../representation/synthetic_data.h"
@@ -57,6 +59,32 @@ std::vector<features::ViewFeatures> ColouredViews(std::vector<FeatureMatrix> spi
         views.push_back(ToView(std::move(spins[i]), colour / colour.sum()));
     }
     return views;
+}
+
+// What a memory keeps of an agent: Save's state and SaveCaches'.
+struct SavedAgent {
+    std::vector<std::uint8_t> state;
+    std::vector<std::uint8_t> caches;
+};
+
+SavedAgent SaveForMemory(const Agent& agent) {
+    ByteWriter state;
+    agent.Save(state);
+    ByteWriter caches;
+    agent.SaveCaches(caches);
+    return {state.Release(), caches.Release()};
+}
+
+// Agent::LoadWithoutFeatures of `saved`, which must read both to their end.
+std::optional<Agent> RestoreWithoutFeatures(const SavedAgent& saved, std::vector<int> counts) {
+    ByteReader state(saved.state, "state");
+    ByteReader caches(saved.caches, "caches");
+    auto agent = Agent::LoadWithoutFeatures(state, caches, counts);
+    if (agent.has_value()) {
+        EXPECT_TRUE(state.AtEnd());
+        EXPECT_TRUE(caches.AtEnd());
+    }
+    return agent;
 }
 
 class AgentTest : public ::testing::Test {
@@ -329,22 +357,14 @@ TEST_F(AgentTest, LoadWithoutFeaturesRecognizesExactlyAndNeedsSpinImagesToChange
         SyntheticCategories views(3, 4, 23);
         const char* names[] = {"mug", "bowl", "plate"};
         for (int c = 0; c < 3; ++c) agent.Teach(names[c], coloured(views.Views(c, 3, kRows), c));
-        ByteWriter state;
-        agent.Save(state);
-        ByteWriter caches;
-        agent.SaveCaches(caches);
+        const SavedAgent saved = SaveForMemory(agent);
         const std::vector<int> counts = {3, 3, 3};
-
-        ByteReader state_in(state.bytes(), "state");
-        ByteReader caches_in(caches.bytes(), "caches");
-        auto light = Agent::LoadWithoutFeatures(state_in, caches_in, counts);
+        auto light = RestoreWithoutFeatures(saved, counts);
         if (method == "race") {
             EXPECT_FALSE(light.has_value());  // compares the spin images themselves
             continue;
         }
         ASSERT_TRUE(light.has_value());
-        EXPECT_TRUE(state_in.AtEnd());
-        EXPECT_TRUE(caches_in.AtEnd());
         EXPECT_FALSE(light->HasFeatures());
         EXPECT_EQ(light->Categories(), agent.Categories());
         auto expect_same = [&](Agent& a, Agent& b) {
@@ -412,15 +432,10 @@ TEST_F(AgentTest, LoadWithoutFeaturesRecognizesExactlyAndNeedsSpinImagesToChange
         expect_same(agent, *light);
 
         // Caches of other instances, or cut short, are a FormatError.
-        ByteReader again_state(state.bytes(), "state");
-        ByteReader again_caches(caches.bytes(), "caches");
-        EXPECT_THROW(Agent::LoadWithoutFeatures(again_state, again_caches, std::vector{3, 3, 2}),
-                     FormatError);
-        const std::vector<std::uint8_t> cut(caches.bytes().begin(),
-                                            caches.bytes().begin() + caches.bytes().size() / 2);
-        ByteReader cut_state(state.bytes(), "state");
-        ByteReader cut_caches(cut, "caches");
-        EXPECT_THROW(Agent::LoadWithoutFeatures(cut_state, cut_caches, counts), FormatError);
+        EXPECT_THROW(RestoreWithoutFeatures(saved, {3, 3, 2}), FormatError);
+        SavedAgent cut = saved;
+        cut.caches.resize(cut.caches.size() / 2);
+        EXPECT_THROW(RestoreWithoutFeatures(cut, counts), FormatError);
     }
 }
 
@@ -436,38 +451,34 @@ TEST_F(AgentTest, RestoredAgentSavesExactlyTheBytesOfTheOriginal) {
         double colour_weight;
         double esf_weight;
         double unknown_threshold;
+        double size_weight = 0.0;
     };
     for (const auto& method : representation::MethodNames()) {
         if (method == "race") continue;  // restored from its spin images, not its caches
-        for (const Setting setting : {Setting{0.0, 0.0, 0.0}, Setting{0.1, 0.0, 0.0},
-                                      Setting{0.0, 0.2, 0.0}, Setting{0.0, 0.0, 50.0}}) {
+        for (const Setting setting :
+             {Setting{0.0, 0.0, 0.0}, Setting{0.1, 0.0, 0.0}, Setting{0.0, 0.2, 0.0},
+              Setting{0.0, 0.0, 50.0}, Setting{0.0, 0.0, 0.0, 0.3}, Setting{0.1, 0.2, 0.0, 0.3}}) {
             SCOPED_TRACE(method + " colour " + std::to_string(setting.colour_weight) + " esf " +
                          std::to_string(setting.esf_weight) + " unknown " +
-                         std::to_string(setting.unknown_threshold));
+                         std::to_string(setting.unknown_threshold) + " size " +
+                         std::to_string(setting.size_weight));
             auto params = SmallParams(method);
             params.colour_weight = setting.colour_weight;
             params.esf_weight = setting.esf_weight;
             params.unknown_threshold = setting.unknown_threshold;
+            params.size_weight = setting.size_weight;
             Agent agent(params, pool_);
             SyntheticCategories views(3, 4, 29);
             const char* names[] = {"mug", "bowl", "plate"};
             for (int c = 0; c < 3; ++c) {
                 agent.Teach(names[c], coloured(views.Views(c, 3, kRows), c));
             }
-            ByteWriter state;
-            agent.Save(state);
-            ByteWriter caches;
-            agent.SaveCaches(caches);
-            ByteReader state_in(state.bytes(), "state");
-            ByteReader caches_in(caches.bytes(), "caches");
-            auto light = Agent::LoadWithoutFeatures(state_in, caches_in, std::vector{3, 3, 3});
+            const SavedAgent saved = SaveForMemory(agent);
+            auto light = RestoreWithoutFeatures(saved, {3, 3, 3});
             ASSERT_TRUE(light.has_value());
-            ByteWriter state_again;
-            light->Save(state_again);
-            ByteWriter caches_again;
-            light->SaveCaches(caches_again);
-            EXPECT_EQ(state_again.bytes(), state.bytes());
-            EXPECT_EQ(caches_again.bytes(), caches.bytes());
+            const SavedAgent again = SaveForMemory(*light);
+            EXPECT_EQ(again.state, saved.state);
+            EXPECT_EQ(again.caches, saved.caches);
 
             // The same teach on both (the restored one given the features it needs).
             const auto more = coloured(views.Views(1, 2, kRows), 1);
@@ -480,16 +491,10 @@ TEST_F(AgentTest, RestoredAgentSavesExactlyTheBytesOfTheOriginal) {
             }
             agent.Teach("bowl", more);
             light->Teach("bowl", more);
-            ByteWriter state_a;
-            agent.Save(state_a);
-            ByteWriter state_b;
-            light->Save(state_b);
-            EXPECT_EQ(state_b.bytes(), state_a.bytes());
-            ByteWriter caches_a;
-            agent.SaveCaches(caches_a);
-            ByteWriter caches_b;
-            light->SaveCaches(caches_b);
-            EXPECT_EQ(caches_b.bytes(), caches_a.bytes());
+            const SavedAgent a = SaveForMemory(agent);
+            const SavedAgent b = SaveForMemory(*light);
+            EXPECT_EQ(b.state, a.state);
+            EXPECT_EQ(b.caches, a.caches);
             const auto target = coloured({data_.View(2, kRows)}, 2).front();
             EXPECT_EQ(light->Recognize(target).distance, agent.Recognize(target).distance);
         }
@@ -610,9 +615,10 @@ TEST_F(AgentTest, EsfAndColourChannelsMatchADirectComputation) {
     }
 }
 
-// esf_weight 0 is the agent without the channel, bit for bit, colour channel included, whether
-// or not the views carry ESF histograms; the memory records esf_weight like every field.
-TEST_F(AgentTest, EsfWeightZeroIsBitIdenticalToNoEsf) {
+// esf_weight and size_weight 0 are the agent without those channels, bit for bit, colour
+// channel included, whether or not the views carry ESF histograms and radii; the memory
+// records both weights like every field.
+TEST_F(AgentTest, EsfAndSizeWeightZeroAreBitIdenticalToNoEsfAndNoRadius) {
     for (const auto& method : representation::MethodNames()) {
         if (method == "esf") continue;  // reads the ESF itself
         auto params = SmallParams(method);
@@ -629,13 +635,17 @@ TEST_F(AgentTest, EsfWeightZeroIsBitIdenticalToNoEsf) {
                 taught[i].colour = colour / colour.sum();
             }
             with.Teach(std::to_string(c), taught);
-            for (auto& view : taught) view.esf = Vector();
+            for (auto& view : taught) {
+                view.esf = Vector();
+                view.radius = 0.0f;
+            }
             without.Teach(std::to_string(c), taught);
         }
         for (int c = 0; c < 3; ++c) {
             auto target = ToView(data_.View(c, kRows), Vector::Constant(6, 1.0f / 6.0f));
             const auto x = with.Recognize(target);
             target.esf = Vector();
+            target.radius = 0.0f;
             const auto y = without.Recognize(target);
             ASSERT_EQ(x.ranking.size(), y.ranking.size());
             EXPECT_EQ(x.category, y.category) << method;
@@ -660,20 +670,91 @@ TEST_F(AgentTest, EsfWeightZeroIsBitIdenticalToNoEsf) {
     EXPECT_TRUE(params.Extraction().esf);
     params.esf_weight = -1.0;
     EXPECT_THROW(params.Validate(), InvalidArgument);
-    // A record written before esf_weight existed reads as 0: the channel off.
+    params.esf_weight = 0.0;
+    params.Set("size_weight", "0.5");
+    EXPECT_EQ(params.size_weight, 0.5);
+    params.Set("size_weight", "-1");
+    EXPECT_THROW(params.Validate(), InvalidArgument);
+    params.Set("size_weight", "inf");
+    EXPECT_THROW(params.Validate(), InvalidArgument);
+    // A record written before esf_weight or size_weight existed reads as 0: the channel off.
     EXPECT_EQ(AgentParams::RecordBase().esf_weight, 0.0);
+    EXPECT_EQ(AgentParams::RecordBase().size_weight, 0.0);
 }
 
-// The ESF channel survives Save/Load and LoadWithoutFeatures exactly.
-TEST_F(AgentTest, EsfChannelRoundTripsExactly) {
+// The size channel: d = shape / s_shape + w_size |log r - log r_i| / s_size, s_size the median
+// over ordered within-category pairs of both radii; a view without a radius (0) adds no term.
+TEST_F(AgentTest, SizeChannelMatchesADirectComputation) {
+    auto params = SmallParams("bow");
+    params.size_weight = 0.5;
+    Agent agent(params, pool_);
+    std::vector<std::vector<features::ViewFeatures>> stored(2);
+    for (int c = 0; c < 2; ++c) {
+        for (int i = 0; i < 4; ++i) {
+            stored[c].push_back(ToView(data_.View(c, kRows)));
+            stored[c].back().radius = i == 1 ? 0.0f : 0.04f + 0.03f * static_cast<float>(c + i * i);
+        }
+        agent.Teach(c == 0 ? "a" : "b", stored[c]);
+    }
+    const auto& method = agent.method();
+    auto log_ratio = [](float a, float b) {
+        return std::abs(std::log(static_cast<double>(a)) - std::log(static_cast<double>(b)));
+    };
+    std::vector<double> shape_pairs, size_pairs;
+    for (int c = 0; c < 2; ++c) {
+        for (int i = 0; i < 4; ++i) {
+            const auto d = method.Distances(method.Instance(c, i));
+            for (int j = 0; j < 4; ++j) {
+                if (j == i) continue;
+                shape_pairs.push_back(d[c][j]);
+                if (i != 1 && j != 1) {
+                    size_pairs.push_back(log_ratio(stored[c][i].radius, stored[c][j].radius));
+                }
+            }
+        }
+    }
+    auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        const std::size_t n = v.size();
+        return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    };
+    const double s_shape = median(shape_pairs);
+    const double s_size = median(size_pairs);
+    ASSERT_GT(s_size, 0.0);
+    EXPECT_DOUBLE_EQ(agent.Scales().size, s_size);
+    auto target = ToView(data_.View(0, kRows));
+    target.radius = 0.09f;
+    const auto result = agent.Recognize(target);
+    const auto d = method.Distances(target);
+    for (const auto& score : result.ranking) {
+        const int c = score.category == "a" ? 0 : 1;
+        double best = std::numeric_limits<double>::infinity();
+        for (int i = 0; i < 4; ++i) {
+            double value = d[c][i] / s_shape;
+            if (i != 1) value += 0.5 * log_ratio(target.radius, stored[c][i].radius) / s_size;
+            best = std::min(best, value);
+        }
+        EXPECT_NEAR(score.distance, best, 1e-12);
+    }
+    // A target without a radius is compared by shape alone.
+    target.radius = 0.0f;
+    const auto shape_only = agent.Recognize(target);
+    for (const auto& score : shape_only.ranking) {
+        const int c = score.category == "a" ? 0 : 1;
+        double best = std::numeric_limits<double>::infinity();
+        for (int i = 0; i < 4; ++i) best = std::min(best, d[c][i] / s_shape);
+        EXPECT_NEAR(score.distance, best, 1e-12);
+    }
+}
+
+// The ESF and size channels survive Save/Load and LoadWithoutFeatures exactly.
+TEST_F(AgentTest, EsfAndSizeChannelsRoundTripExactly) {
     auto params = SmallParams("hybrid");
     params.esf_weight = 0.4;
     params.colour_weight = 0.1;
+    params.size_weight = 0.3;
     Agent agent = Taught(params);
-    ByteWriter state;
-    agent.Save(state);
-    ByteWriter caches;
-    agent.SaveCaches(caches);
+    const SavedAgent saved = SaveForMemory(agent);
     std::vector<std::vector<features::ViewFeatures>> views(3);
     std::vector<int> counts;
     for (int c = 0; c < 3; ++c) {
@@ -682,12 +763,13 @@ TEST_F(AgentTest, EsfChannelRoundTripsExactly) {
         }
         counts.push_back(agent.method().NumInstances(c));
     }
-    ByteReader in(state.bytes(), "state");
+    ByteReader in(saved.state, "state");
     Agent loaded = Agent::Load(in, views);
-    ByteReader state_in(state.bytes(), "state");
-    ByteReader caches_in(caches.bytes(), "caches");
-    auto light = Agent::LoadWithoutFeatures(state_in, caches_in, counts);
+    EXPECT_TRUE(in.AtEnd());
+    auto light = RestoreWithoutFeatures(saved, counts);
     ASSERT_TRUE(light.has_value());
+    EXPECT_EQ(light->Scales().size, agent.Scales().size);
+    EXPECT_NE(agent.Scales().size, 1.0);  // learned from the stored radii
     for (int c = 0; c < 3; ++c) {
         const auto target = ToView(data_.View(c, kRows));
         const auto x = agent.Recognize(target);

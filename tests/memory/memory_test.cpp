@@ -666,6 +666,42 @@ TEST(ViewEncoding, StoresTheEsfAndKeepsViewsWithoutOneInTheOldLayout) {
     EXPECT_TRUE((back.spin_images.array() == view.spin_images.array()).all());
 }
 
+// A view's radius is stored with it (view encoding version 3, with or without an ESF
+// histogram); a memory with the size channel on answers after a reopen exactly as before it.
+TEST(ViewEncoding, StoresTheRadiusAndTheSizeChannelAnswersTheSameAfterAReopen) {
+    oe3d::testing::TempDir dir;
+    auto params = SmallParams("bow");
+    params.size_weight = 0.4;
+    const auto path = dir / "size.oe3d";
+    auto sized = [](int category, int view) {
+        auto features = SyntheticView(category, view);
+        features.radius =
+            0.05f + 0.02f * static_cast<float>(category) + 0.001f * static_cast<float>(view % 5);
+        if (view % 2 == 1) features.esf = Vector();  // version 3 without ESF
+        return features;
+    };
+    std::vector<double> before;
+    {
+        Memory memory = Memory::Create(path, params, SyntheticPool(3, 3), "synthetic");
+        for (int c = 0; c < 3; ++c) {
+            std::vector<features::ViewFeatures> views;
+            for (int v = 0; v < 4; ++v) views.push_back(sized(c, v));
+            memory.Teach("c" + std::to_string(c), views);
+        }
+        for (int q = 0; q < 3; ++q) before.push_back(memory.Recognize(sized(q, 20 + q)).distance);
+    }
+    Memory memory = Memory::Open(path, Mode::kWrite);
+    for (int q = 0; q < 3; ++q) EXPECT_EQ(memory.Recognize(sized(q, 20 + q)).distance, before[q]);
+    EXPECT_GT(memory.agent().Scales().size, 0.0);
+    EXPECT_NE(memory.agent().Scales().size, 1.0);
+    // Teaching reads the stored instances back: their radii and ESF came through the file.
+    memory.Teach("c0", std::vector{sized(0, 30)});
+    const auto& back = memory.agent().method().Instance(0, 1);
+    EXPECT_EQ(back.radius, sized(0, 1).radius);
+    EXPECT_EQ(back.esf.size(), 0);
+    EXPECT_EQ(memory.agent().method().Instance(0, 2).esf, sized(0, 2).esf);
+}
+
 // The store reuses the chunks of the previous content that lie wholly within what the new one
 // shares with it at its start or its end (2 MB of seeded bytes, ~50 chunks): a change in the
 // middle, an insertion, an append and a content that shrinks each add at most the chunks

@@ -88,6 +88,10 @@ def test_features_are_read_only_views_without_copies():
     assert spins.base is not None
     np.testing.assert_allclose(spins.sum(axis=1)[spins.sum(axis=1) > 0], 1.0, rtol=1e-5)
     assert features.colour is None and features.esf is None
+    points = box_points(2000)
+    centre = points.astype(np.float64).mean(axis=0)
+    radius = np.linalg.norm(points - centre, axis=1).max()
+    assert features.radius == pytest.approx(radius, rel=1e-5)  # the size channel's radius
     with pytest.raises(ValueError):
         spins[0, 0] = 1.0
     # The view keeps the features alive after the last reference to them is gone.

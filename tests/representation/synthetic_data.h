@@ -85,10 +85,19 @@ inline Vector SyntheticEsf(const FeatureMatrix& spin_images) {
     return esf / esf.sum();
 }
 
-// The features of a view that has spin images (Dim: (rows, bins)) and their SyntheticEsf.
+// A stand-in for a view's radius (ViewFeatures::radius), 5-15 cm, as category-dependent as
+// the spin images: 5 cm + 10 cm x the first bin of the mean spin image.
+inline float SyntheticRadius(const FeatureMatrix& spin_images) {
+    if (spin_images.rows() == 0 || spin_images.cols() == 0) return 0.1f;
+    return 0.05f + 0.1f * spin_images.col(0).mean();
+}
+
+// The features of a view that has spin images (Dim: (rows, bins)), their SyntheticEsf and
+// SyntheticRadius.
 inline features::ViewFeatures AsView(FeatureMatrix spin_images) {
     features::ViewFeatures view;
     view.esf = SyntheticEsf(spin_images);
+    view.radius = SyntheticRadius(spin_images);
     view.spin_images = std::move(spin_images);
     return view;
 }

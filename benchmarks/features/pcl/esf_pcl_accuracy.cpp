@@ -15,9 +15,12 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "oe3d/evaluation/dataset_views.h"
 #include "oe3d/evaluation/splits.h"
 #include "oe3d/features/esf.h"
+#include "oe3d/features/features.h"
 #include "oe3d/io/cloud_file.h"
 #include "oe3d/io/dataset.h"
 #include "oe3d/representation/distance.h"
@@ -27,18 +30,64 @@ namespace {
 
 using Histograms = std::vector<std::vector<float>>;
 
-// Per view, the size cue: log of the farthest point's distance from the centroid (metres).
-std::vector<double> LogSizes(const std::vector<oe3d::io::PointCloud>& clouds) {
-    std::vector<double> sizes;
+// Per view, the size cue, as log metres: "radius" the farthest point's distance from the
+// centroid (one value); "sd" and "range" the standard deviations and the extents of the points
+// along their three principal axes, largest first (three values). Compared by L1.
+std::vector<std::vector<double>> LogSizes(const std::vector<oe3d::io::PointCloud>& clouds,
+                                          const std::string& measure) {
+    std::vector<std::vector<double>> sizes;
     for (const auto& cloud : clouds) {
         Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
         for (const auto& p : cloud.points) centroid += p.cast<double>();
         centroid /= static_cast<double>(cloud.points.size());
-        double r = 0.0;
-        for (const auto& p : cloud.points) r = std::max(r, (p.cast<double>() - centroid).norm());
-        sizes.push_back(std::log(r));
+        if (measure == "keypoints") {
+            // The farthest keypoint from the keypoints' centroid (default feature parameters).
+            const auto view = oe3d::features::ExtractFeatures(cloud, {});
+            const Eigen::RowVector3f mid = view.keypoints.colwise().mean();
+            double r = 0.0;
+            for (Eigen::Index k = 0; k < view.keypoints.rows(); ++k)
+                r = std::max(r, double((view.keypoints.row(k) - mid).norm()));
+            sizes.push_back({std::log(r)});
+            continue;
+        }
+        if (measure == "radius") {
+            double r = 0.0;
+            for (const auto& p : cloud.points)
+                r = std::max(r, (p.cast<double>() - centroid).norm());
+            sizes.push_back({std::log(r)});
+            continue;
+        }
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        for (const auto& p : cloud.points) {
+            const Eigen::Vector3d d = p.cast<double>() - centroid;
+            cov += d * d.transpose();
+        }
+        cov /= static_cast<double>(cloud.points.size());
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(cov);
+        std::vector<double> out(3);
+        for (int a = 0; a < 3; ++a) {
+            const Eigen::Vector3d axis = eigen.eigenvectors().col(2 - a);
+            if (measure == "sd") {
+                out[a] = 0.5 * std::log(std::max(eigen.eigenvalues()(2 - a), 1e-12));
+            } else {
+                double lo = 1e300, hi = -1e300;
+                for (const auto& p : cloud.points) {
+                    const double t = (p.cast<double>() - centroid).dot(axis);
+                    lo = std::min(lo, t);
+                    hi = std::max(hi, t);
+                }
+                out[a] = std::log(std::max(hi - lo, 1e-6));
+            }
+        }
+        sizes.push_back(out);
     }
     return sizes;
+}
+
+double SizeDistance(const std::vector<double>& a, const std::vector<double>& b) {
+    double d = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) d += std::abs(a[i] - b[i]);
+    return d;
 }
 
 double Median(std::vector<double> values) {
@@ -52,7 +101,7 @@ double Median(std::vector<double> values) {
 // each scale the median over within-category pairs of the fold's training views.
 double Accuracy(const oe3d::evaluation::LabelledSet& set,
                 const std::vector<std::vector<std::size_t>>& folds, const Histograms& h,
-                const std::vector<double>& log_size, double size_weight, std::vector<int>& correct,
+                const std::vector<std::vector<double>>& log_size, double size_weight, std::vector<int>& correct,
                 std::vector<int>& total) {
     correct.assign(static_cast<std::size_t>(set.NumCategories()), 0);
     total.assign(static_cast<std::size_t>(set.NumCategories()), 0);
@@ -66,7 +115,7 @@ double Accuracy(const oe3d::evaluation::LabelledSet& set,
                 for (std::size_t b = a + 1; b < train.size(); ++b) {
                     if (set.category[train[a]] != set.category[train[b]]) continue;
                     hp.push_back(oe3d::representation::ChiSquared(h[train[a]], h[train[b]]));
-                    rp.push_back(std::abs(log_size[train[a]] - log_size[train[b]]));
+                    rp.push_back(SizeDistance(log_size[train[a]], log_size[train[b]]));
                 }
             }
             s_h = Median(std::move(hp));
@@ -77,7 +126,7 @@ double Accuracy(const oe3d::evaluation::LabelledSet& set,
             int label = -1;
             for (const std::size_t r : train) {
                 double d = oe3d::representation::ChiSquared(h[t], h[r]) / s_h;
-                if (size_weight > 0.0) d += size_weight * std::abs(log_size[t] - log_size[r]) / s_r;
+                if (size_weight > 0.0) d += size_weight * SizeDistance(log_size[t], log_size[r]) / s_r;
                 if (d < best) best = d, label = set.category[r];
             }
             const auto c = static_cast<std::size_t>(set.category[t]);
@@ -139,7 +188,7 @@ int Run(int argc, char** argv) {
     if (argc < 2) {
         std::fprintf(stderr,
                      "usage: %s DATASET [--folds N] [--seed S] [--ours 20000x1,...] [--no-pcl] "
-                     "[--size-weight W,W,...]\n",
+                     "[--size-weight W,W,...] [--size-measure radius|sd|range]\n",
                      argv[0]);
         return 2;
     }
@@ -148,6 +197,7 @@ int Run(int argc, char** argv) {
     std::uint64_t seed = 1;
     bool with_pcl = true;
     std::vector<double> size_weights = {0.0};
+    std::string size_measure = "radius";
     std::vector<Variant> variants = ParseVariants("20000x1");
     for (int i = 2; i < argc; ++i) {
         const std::string name = argv[i];
@@ -164,6 +214,8 @@ int Run(int argc, char** argv) {
                 size_weights.push_back(std::stod(list.substr(0, comma)));
                 list = comma < list.size() ? list.substr(comma + 1) : "";
             }
+        } else if (i + 1 < argc && name == "--size-measure") {
+            size_measure = argv[++i];
         } else if (i + 1 < argc && name == "--ours") {
             variants = ParseVariants(argv[++i]);
         } else {
@@ -188,7 +240,7 @@ int Run(int argc, char** argv) {
     std::vector<oe3d::io::PointCloud> clouds;
     for (std::size_t v = 0; v < set.size(); ++v)
         clouds.push_back(oe3d::io::LoadCloud(set.files[v]));
-    const std::vector<double> log_size = LogSizes(clouds);
+    const auto log_size = LogSizes(clouds, size_measure);
     for (std::size_t v = 0; v < set.size(); ++v) {
         const auto& cloud = clouds[v];
         for (std::size_t k = 0; k < variants.size(); ++k) {

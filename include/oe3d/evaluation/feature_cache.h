@@ -26,7 +26,7 @@
 
 namespace oe3d::evaluation {
 
-inline constexpr std::uint32_t kFeatureCacheVersion = 1;
+inline constexpr std::uint32_t kFeatureCacheVersion = 2;  // 2: ESF always, then the radius
 
 // $XDG_CACHE_HOME/oe3d/features, else $HOME/.cache/oe3d/features.
 std::filesystem::path DefaultCacheDir();

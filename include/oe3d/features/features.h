@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -82,7 +83,14 @@ struct ViewFeatures {
     Vector colour;
     // Dim: (kEsfBins) summing to 1 (esf.h); empty unless FeatureParams::esf was on.
     Vector esf;
+    // The size channel (issue 12; ESF and spin image histograms are blind to it): the largest
+    // distance from the centroid of the view's points to one of them, in metres; 0 for features
+    // stored before it was measured, which the channel then leaves out.
+    float radius = 0.0f;
 };
+
+// ViewFeatures::radius of a view's points (the centroid and distances summed in double).
+float ViewRadius(std::span<const Eigen::Vector3f> points);
 
 // Runs the whole pipeline on one view, in parallel with params.threads; the result does not
 // depend on the thread count. Throws InvalidArgument for invalid params (Validate) and

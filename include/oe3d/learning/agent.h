@@ -32,13 +32,15 @@ struct AgentParams {
     int k = 1;  // k of k-NN for the OCD (1 = the paper's nearest instance)
     // Channels beside the method's distance (issue 12). 0 = the method's distance alone (the
     // paper); else d = shape / s_shape + colour_weight chi2(colour) / s_colour + esf_weight
-    // chi2(esf) / s_esf, each scale the median of its channel's distances over every ordered
+    // chi2(esf) / s_esf + size_weight |log r - log r_i| / s_size (r: ViewFeatures::radius),
+    // each scale the median of its channel's distances over every ordered
     // pair of distinct stored instances of one category (up to 2^17 pairs in all; beyond, over a
     // seeded sample of each category's instances against the rest of their category, see
     // docs/memory.md); a channel a view lacks adds nothing.
     double colour_weight = 0.0;
     double unknown_threshold = 0.0;  // 0 = off; else answer unknown above this normalised OCD
     double esf_weight = 0.0;         // the ESF channel (ViewFeatures::esf)
+    double size_weight = 0.0;        // the size channel (ViewFeatures::radius)
 
     void Validate() const;
     // True when the method (esf) or the ESF channel reads ViewFeatures::esf.
@@ -90,6 +92,7 @@ struct DistanceScales {
     double shape = 1.0;   // median within-category shape distance (1 when no channel is on)
     double colour = 1.0;  // the same for the colour histograms
     double esf = 1.0;     // and the ESF histograms
+    double size = 1.0;    // and the size channel's |log r_a - log r_b|
     std::vector<double> category_spread;  // Agent::CategorySpreads
     bool sampled = false;  // estimated from a sample of the pairs (more than 2^17 of them)
 };
