@@ -20,35 +20,37 @@ def load(path):
 def main(out, seed):
     outer = {}
     for path in glob.glob(os.path.join(out, f"outer_seed{seed}_esf*_colour*.json")):
-        e, c = re.search(r"_esf([^_]+)_colour(.+)\.json$", path).groups()
-        outer[(e, c)] = load(path)
-    grid = sorted(outer, key=lambda g: (float(g[0]), float(g[1])))
+        e, c, s = re.search(r"_esf([^_]+)_colour([^_]+?)(?:_size([^_]+))?\.json$", path).groups()
+        outer[(e, c) if s is None else (e, c, s)] = load(path)
+    grid = sorted(outer, key=lambda g: tuple(float(x) for x in g))
     if not grid:
         sys.exit(f"no outer results in {out} for seed {seed}")
     folds = outer[grid[0]]["protocol"]["folds"]
     nested = []
-    print(f"seed {seed}, grid (ESF weight / colour weight): " + ", ".join("/".join(g) for g in grid))
+    print(f"seed {seed}, grid (ESF weight / colour weight [/ size weight]): "
+          + ", ".join("/".join(g) for g in grid))
     for f in range(folds):
         inner = {}
         for g in grid:
-            path = os.path.join(out, f"inner_seed{seed}_fold{f}_esf{g[0]}_colour{g[1]}.json")
+            name = f"esf{g[0]}_colour{g[1]}" + (f"_size{g[2]}" if len(g) > 2 else "")
+            path = os.path.join(out, f"inner_seed{seed}_fold{f}_{name}.json")
             if os.path.exists(path):
                 inner[g] = load(path)["accuracy"]["mean"]
         if len(inner) < len(grid):
             print(f"  outer fold {f}: {len(inner)} of {len(grid)} inner runs, not summarised")
             continue
-        best = max(grid, key=lambda g: (inner[g], -float(g[0]), -float(g[1])))
+        best = max(grid, key=lambda g: (inner[g],) + tuple(-float(x) for x in g))
         accuracy = outer[best]["folds"][f]["accuracy"]
         nested.append(accuracy)
-        scores = ", ".join(f"{g[0]}/{g[1]} {inner[g]:.4f}" for g in grid)
-        print(f"  outer fold {f}: chose {best[0]}/{best[1]} -> outer accuracy {accuracy:.4f}"
+        scores = ", ".join(f"{'/'.join(g)} {inner[g]:.4f}" for g in grid)
+        print(f"  outer fold {f}: chose {'/'.join(best)} -> outer accuracy {accuracy:.4f}"
               f"   (inner means: {scores})")
     if nested:
         print(f"nested estimate over {len(nested)} of {folds} outer folds: "
               f"{sum(nested) / len(nested):.4f}")
     print("outer 5-fold mean of each grid point (chosen on the test folds, optimistic):")
     for g in grid:
-        print(f"  {g[0]}/{g[1]}: {outer[g]['accuracy']['mean']:.4f}")
+        print(f"  {'/'.join(g)}: {outer[g]['accuracy']['mean']:.4f}")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Nested selection of the recommended configuration (issue 12): BoW with the ESF channel at
-# weight E and the HSV 8x4x4 colour channel at weight C, (E, C) over a grid, chosen on folds of
-# the training part only.
+# weight E, the HSV 8x4x4 colour channel at weight C and the size channel at weight S, (E, C, S)
+# over a grid, chosen on folds of the training part only.
 #
 # Outer: restaurant20, whole objects held out, 5 folds, --seed S (the folds of
 # experiments/esf_study.sh). For each outer fold f the training part (the other 4 objects of
@@ -14,7 +14,9 @@
 #   experiments/esf_nested.sh [SEED]      (default 1)
 # Environment: OE3D_BIN, OE3D_DATA_DIR, OUT (default experiments/results/esf_nested), WORK
 # (default a temporary folder), THREADS (2), GRID (default "1:0.1 1:0.2 1:0.4 0.5:0.2 2:0.2",
-# E:C pairs), FOLDS (the outer folds to run the inner selection of, default "0 1 2 3 4").
+# E:C pairs or E:C:S triples; a pair is S = 0 and its files have no _size part), FOLDS (the outer
+# folds to run the inner selection of, default "0 1 2 3 4"), BASE (options of every run, e.g.
+# "--esf-samples 5000"; use another OUT for another BASE).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data="${OE3D_DATA_DIR:-$(cd .. && pwd)/shared/data}"
@@ -39,17 +41,24 @@ run() {  # FILE ARGS...: one crossval of bow, kept when FILE exists
   echo "  $(($(date +%s) - start)) s -> $file"
 }
 
-options() {  # E C -> the options of a grid point
-  echo "--esf-weight $1 --colour-weight $2 --colour-space hsv --colour-bins 8x4x4"
+options() {  # E C [S] -> the options of a grid point
+  echo "--esf-weight $1 --colour-weight $2 --colour-space hsv --colour-bins 8x4x4" \
+    "${3:+--size-weight $3} ${BASE:-}"
+}
+
+# A grid point E:C[:S] -> "E C [S]" and its file name part.
+split_point() { echo "${1//:/ }"; }
+point_name() {
+  local e c s
+  read -r e c s <<<"$(split_point "$1")"
+  echo "esf${e}_colour${c}${s:+_size$s}"
 }
 
 # Outer runs: every grid point on the outer folds.
 for point in $grid; do
-  e="${point%%:*}"
-  c="${point##*:}"
   # shellcheck disable=SC2046
-  run "$out/outer_seed${seed}_esf${e}_colour${c}.json" "$r20" --split instance --folds 5 \
-    --seed "$seed" $(options "$e" "$c")
+  run "$out/outer_seed${seed}_$(point_name "$point").json" "$r20" --split instance --folds 5 \
+    --seed "$seed" $(options $(split_point "$point"))
 done
 
 # The training part of each outer fold as a dataset folder of links (nothing is written beside
@@ -89,11 +98,10 @@ PY
 # Inner runs: every grid point on 4 object-held-out folds of each training part.
 for f in ${FOLDS:-0 1 2 3 4}; do
   for point in $grid; do
-    e="${point%%:*}"
-    c="${point##*:}"
     # shellcheck disable=SC2046
-    run "$out/inner_seed${seed}_fold${f}_esf${e}_colour${c}.json" "$work/seed${seed}_train$f" \
-      --split instance --folds 4 --seed "$seed" $(options "$e" "$c")
+    run "$out/inner_seed${seed}_fold${f}_$(point_name "$point").json" \
+      "$work/seed${seed}_train$f" --split instance --folds 4 --seed "$seed" \
+      $(options $(split_point "$point"))
   done
 done
 python3 experiments/esf_nested.py "$out" "$seed"

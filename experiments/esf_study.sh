@@ -38,6 +38,14 @@ configs=(
   "recommended-esfseed||--preset recommended --esf-seed {seed}"
   "esf1-esfsamples5000-esfseed|bow|--esf-weight 1 --esf-samples 5000 --esf-seed {seed}"
   "esf-esfseed|esf|--esf-seed {seed}"
+  # The size channel (ViewFeatures::radius), shape only and with the recommended preset.
+  "esf1-esfsamples5000-size025-esfseed|bow|--esf-weight 1 --esf-samples 5000 --size-weight 0.25 --esf-seed {seed}"
+  "recommended-size025-esfseed||--preset recommended --size-weight 0.25 --esf-seed {seed}"
+  "esf1-esfsamples5000-size01-esfseed|bow|--esf-weight 1 --esf-samples 5000 --size-weight 0.1 --esf-seed {seed}"
+  "recommended-size01-esfseed||--preset recommended --size-weight 0.1 --esf-seed {seed}"
+  "esf1-esfsamples5000-size05-esfseed|bow|--esf-weight 1 --esf-samples 5000 --size-weight 0.5 --esf-seed {seed}"
+  "recommended-size05-esfseed||--preset recommended --size-weight 0.5 --esf-seed {seed}"
+  "esf-size025-esfseed|esf|--size-weight 0.25 --esf-seed {seed}"
 )
 
 for config in "${configs[@]}"; do

@@ -13,8 +13,9 @@ import sys
 
 CANS = {"cocacola", "pepsi", "fanta", "sprite"}
 
-# (row label, method, esf_weight, colour_weight[, esf_samples]) -> found in any file whose
-# result matches (ESF 20,000 triplets unless given).
+# (row label, method, esf_weight, colour_weight[, esf_samples[, size_weight[, esfseed]]]) ->
+# found in any file whose result matches (ESF 20,000 triplets, size channel off and ESF seed 1
+# unless given; esfseed True: ESF's seed is the study's seed, so seed 1 is the same run either way).
 ROWS = [
     ("RACE", "race", "0", "0"),
     ("BoW", "bow", "0", "0"),
@@ -31,7 +32,23 @@ ROWS = [
     ("Hybrid + ESF + colour", "hybrid", "1", "0.2"),
     ("BoW + ESF + colour (ESF 20,000 triplets)", "bow", "1", "0.2"),
     ("BoW + ESF, 5,000 triplets", "bow", "1", "0", "5000"),
-    ("**recommended**: BoW + ESF (5,000 triplets) + colour", "bow", "1", "0.2", "5000"),
+    ("BoW + ESF (5,000) + colour, the preset before the size channel", "bow", "1", "0.2", "5000"),
+    ("ESF, ESF seed = the seed (`esf-esfseed`)", "esf", "0", "0", "20000", "0", True),
+    ("BoW + ESF (5,000), ESF seed = the seed (`esf1-esfsamples5000-esfseed`)", "bow", "1", "0",
+     "5000", "0", True),
+    ("BoW + ESF (5,000) + colour, ESF seed = the seed (`recommended-esfseed`)", "bow", "1", "0.2",
+     "5000", "0", True),
+    ("ESF + size 0.25, ESF seed = the seed", "esf", "0", "0", "20000", "0.25", True),
+    ("BoW + ESF (5,000) + size 0.1, ESF seed = the seed", "bow", "1", "0", "5000", "0.1", True),
+    ("**BoW + ESF (5,000) + size 0.25**, ESF seed = the seed (shape only)", "bow", "1", "0",
+     "5000", "0.25", True),
+    ("BoW + ESF (5,000) + size 0.5, ESF seed = the seed", "bow", "1", "0", "5000", "0.5", True),
+    ("BoW + ESF (5,000) + colour + size 0.1, ESF seed = the seed", "bow", "1", "0.2", "5000",
+     "0.1", True),
+    ("**recommended**: BoW + ESF (5,000) + colour + size 0.25, ESF seed = the seed", "bow", "1",
+     "0.2", "5000", "0.25", True),
+    ("BoW + ESF (5,000) + colour + size 0.5, ESF seed = the seed", "bow", "1", "0.2", "5000",
+     "0.5", True),
 ]
 
 
@@ -60,16 +77,26 @@ def main(folder):
             if r["method"] == "local-lda" and p.get("specific_neighbours", "1") != "1":
                 continue
             samples = p.get("esf_samples", "20000") if p.get("esf") == "true" or r["method"] == "esf" or p.get("esf_weight", "0") != "0" else "20000"
-            key = (r["method"], p.get("esf_weight", "0"), colour, samples, protocol["seed"])
-            # The study's files first (sorted names put esfstudy after older files: keep the
-            # first found, which is the older run at seed 1 only when no study file exists).
-            if key not in found or "esfstudy" in os.path.basename(path):
-                found[key] = (r["accuracy"]["mean"], no_cans(r), os.path.basename(path))
+            seed = protocol["seed"]
+            esf_seed = int(p.get("esf_seed", "1"))
+            for follows in (False, True):  # ESF seed 1, or ESF seed = the seed
+                if esf_seed != (seed if follows else 1):
+                    continue
+                key = (r["method"], p.get("esf_weight", "0"), colour, samples,
+                       p.get("size_weight", "0"), follows, seed)
+                # The study's files first (sorted names put esfstudy after older files: keep
+                # the first found, which is the older run at seed 1 only when no study file
+                # exists).
+                if key not in found or "esfstudy" in os.path.basename(path):
+                    found[key] = (r["accuracy"]["mean"], no_cans(r), os.path.basename(path))
     print("| configuration | seed 1 | seed 2 | seed 3 | mean | 16 w/o cans, mean |")
     print("|---|---|---|---|---|---|")
-    for label, method, esf, colour, *rest in ROWS:
-        samples = rest[0] if rest else "20000"
-        cells = [found.get((method, esf, colour, samples, s)) for s in (1, 2, 3)]
+    def cell_key(row, seed):
+        method, esf, colour, samples, size, follows = (list(row) + ["20000", "0", False][len(row) - 3:])
+        return (method, esf, colour, samples, size, follows, seed)
+
+    for label, *row in ROWS:
+        cells = [found.get(cell_key(row, s)) for s in (1, 2, 3)]
         have = [c for c in cells if c]
         if not have:
             continue
@@ -79,11 +106,10 @@ def main(folder):
         n = "" if len(have) == 3 else f" ({len(have)} seed{'s' if len(have) > 1 else ''})"
         print(f"| {label} | {' | '.join(text)} | {mean:.3f}{n} | {mean16:.3f} |")
     print()
-    for label, method, esf, colour, *rest in ROWS:
-        samples = rest[0] if rest else "20000"
+    for label, *row in ROWS:
         for s in (1, 2, 3):
-            if (method, esf, colour, samples, s) in found:
-                print(f"{label}, seed {s}: {found[(method, esf, colour, samples, s)][2]}")
+            if cell_key(row, s) in found:
+                print(f"{label}, seed {s}: {found[cell_key(row, s)][2]}")
 
 
 if __name__ == "__main__":

@@ -8,8 +8,8 @@ std::span<const Preset> Presets() {
     static const std::vector<Preset> presets = {
         {"paper", "the paper's Hybrid at its settings: the defaults", {{"method", "hybrid"}}},
         {"recommended",
-         "BoW + ESF + HSV colour, chosen on restaurant20 with objects held out: docs/results.md "
-         "section 8",
+         "BoW + ESF + HSV colour + size, chosen on restaurant20 with objects held out: "
+         "docs/results.md section 8",
          {{"method", "bow"},
           // Implied by esf_weight > 0 (AgentParams::Extraction); stated so that a memory's and
           // a result's parameters say what is extracted.
@@ -18,7 +18,8 @@ std::span<const Preset> Presets() {
           {"esf_samples", "5000"},
           {"colour_weight", "0.2"},
           {"colour_space", "hsv"},
-          {"colour_bins", "8x4x4"}}},
+          {"colour_bins", "8x4x4"},
+          {"size_weight", "0.25"}}},
     };
     return presets;
 }

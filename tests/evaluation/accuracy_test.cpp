@@ -70,13 +70,14 @@ INSTANTIATE_TEST_SUITE_P(Methods, AccuracyFloorTest,
                              return name;
                          });
 
-// The ESF and colour channels (issue 12), the same protocol: BoW + ESF (shape only) and the
-// recommended preset (BoW + ESF + HSV 8x4x4 colour). Both extract their views with the
-// recommended preset's feature parameters (ESF on, HSV 8x4x4; colour is not read by BoW + ESF),
-// so the two share one feature-cache entry per view: on a fresh machine one extraction.
+// The ESF, colour and size channels (issue 12), the same protocol: the recommended preset
+// (BoW + ESF + HSV 8x4x4 colour + size) and its shape-only part (BoW + ESF + size, colour
+// weight 0). Both extract their views with the preset's feature parameters (ESF on, HSV 8x4x4;
+// colour is not read by the shape-only part), so the two share one feature-cache entry per
+// view: on a fresh machine one extraction.
 struct ChannelFloor {
     std::string name;
-    bool shape_only;  // the recommended preset with colour_weight 0: BoW + ESF
+    bool shape_only;  // the recommended preset with colour_weight 0: BoW + ESF + size
     double accuracy;  // least acceptable mean over folds
 };
 
@@ -95,10 +96,8 @@ TEST_P(ChannelFloorTest, ObjectHeldOutFiveFoldOnRestaurant20) {
     ASSERT_EQ(params.method.method, "bow");
     const features::FeatureParams extraction = params.Extraction();
     ASSERT_TRUE(extraction.esf);
-    if (GetParam().shape_only) {  // BoW + ESF at weight 1, as docs/results.md section 8
-        params.esf_weight = 1.0;
-        params.colour_weight = 0.0;
-    }
+    EXPECT_GT(params.size_weight, 0.0);
+    if (GetParam().shape_only) params.colour_weight = 0.0;
     const CrossValResult result = ObjectHeldOutFiveFold(set, params, extraction);
     ASSERT_EQ(result.folds.size(), 5u);
     EXPECT_GE(result.accuracy.mean, GetParam().accuracy)
@@ -106,13 +105,14 @@ TEST_P(ChannelFloorTest, ObjectHeldOutFiveFoldOnRestaurant20) {
 }
 
 // Measured at seed 1 (docs/results.md section 8, the stored JSON), ESF at the preset's 5,000
-// triplets: BoW + ESF 0.800, recommended 0.8158. The floors sit about two points under, as
-// above: issue 12's floors (BoW + ESF >= 0.80, recommended >= 0.82) are not claimed here (the
-// first is met at seed 1 with no margin, the second is not met). Time: 43 s of CPU for both
-// with the features cached; a fresh machine extracts the 1,200 views once more for them.
+// triplets: BoW + ESF + size 0.8100, recommended 0.8208. Issue 12's floors are BoW + ESF >=
+// 0.80 shape only and recommended >= 0.82; the first is checked as it is (a point of margin),
+// the second a point under (seed 1 is one view of 1,200 above 0.82; the stored JSON of seeds
+// 1-3 shows 0.821 / 0.828 / 0.828). Time: about 30 s of CPU for both with the features cached;
+// a fresh machine extracts the 1,200 views once more for them.
 INSTANTIATE_TEST_SUITE_P(Channels, ChannelFloorTest,
-                         ::testing::Values(ChannelFloor{"bow_esf", true, 0.78},
-                                           ChannelFloor{"recommended", false, 0.79}),
+                         ::testing::Values(ChannelFloor{"bow_esf_size", true, 0.80},
+                                           ChannelFloor{"recommended", false, 0.81}),
                          [](const ::testing::TestParamInfo<ChannelFloor>& param_info) {
                              return param_info.param.name;
                          });

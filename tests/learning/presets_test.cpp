@@ -57,11 +57,12 @@ TEST(Presets, ApplyingSetsExactlyThePresetsFieldsOverTheBase) {
     }
 }
 
-TEST(Presets, TheRecommendedConfigurationIsBowWithTheEsfAndColourChannels) {
+TEST(Presets, TheRecommendedConfigurationIsBowWithTheEsfColourAndSizeChannels) {
     const AgentParams params = ApplyPreset("recommended", AgentParams{});
     EXPECT_EQ(params.method.method, "bow");
     EXPECT_GT(params.esf_weight, 0.0);
     EXPECT_GT(params.colour_weight, 0.0);
+    EXPECT_GT(params.size_weight, 0.0);
     EXPECT_TRUE(params.ReadsEsf());
     EXPECT_TRUE(params.Extraction().esf);
     // A memory made with the preset records that ESF is extracted.
