@@ -203,7 +203,8 @@ float ViewRadius(std::span<const Eigen::Vector3f> points) {
     double squared = 0.0;
     for (const auto& p : points)
         squared = std::max(squared, (p.cast<double>() - centroid).squaredNorm());
-    return static_cast<float>(std::sqrt(squared));
+    const auto radius = static_cast<float>(std::sqrt(squared));
+    return std::isfinite(radius) ? radius : 0.0f;  // 0: none (coordinates near float's limit)
 }
 
 }  // namespace oe3d::features

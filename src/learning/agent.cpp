@@ -443,7 +443,9 @@ struct Agent::State {
                 raw_colours[category].Append(encoded.bytes());
             }
             esfs[category].push_back(UsesEsf() ? view.esf : Vector());
-            if (UsesSize()) radii[category].push_back(view.radius);
+            // A radius that is not a positive finite number is "none" (0), as Save keeps it.
+            const bool measured = view.radius > 0.0f && std::isfinite(view.radius);
+            if (UsesSize()) radii[category].push_back(measured ? view.radius : 0.0f);
         }
         dirty = true;
     }

@@ -23,7 +23,8 @@ constexpr std::uint32_t kInstanceVersion = 3;
 
 std::vector<std::uint8_t> EncodeView(const features::ViewFeatures& view) {
     ByteWriter out;
-    const std::uint32_t version = view.radius > 0.0f ? 3 : view.esf.size() > 0 ? 2 : 1;
+    const bool radius = view.radius > 0.0f && std::isfinite(view.radius);  // else none
+    const std::uint32_t version = radius ? 3 : view.esf.size() > 0 ? 2 : 1;
     out.Header(kInstanceTag, version);
     out.PutMatrix(view.keypoints);
     out.PutMatrix(view.spin_images);

@@ -745,6 +745,12 @@ TEST_F(AgentTest, SizeChannelMatchesADirectComputation) {
         for (int i = 0; i < 4; ++i) best = std::min(best, d[c][i] / s_shape);
         EXPECT_NEAR(score.distance, best, 1e-12);
     }
+    // A stored radius that is not a positive finite number is none: saved and restored as 0.
+    auto odd = ToView(data_.View(1, kRows));
+    odd.radius = std::numeric_limits<float>::quiet_NaN();
+    agent.Teach("b", std::vector{odd});
+    const SavedAgent saved = SaveForMemory(agent);
+    EXPECT_TRUE(RestoreWithoutFeatures(saved, {4, 5}).has_value());
 }
 
 // The ESF and size channels survive Save/Load and LoadWithoutFeatures exactly.

@@ -89,7 +89,8 @@ struct ViewFeatures {
     float radius = 0.0f;
 };
 
-// ViewFeatures::radius of a view's points (the centroid and distances summed in double).
+// ViewFeatures::radius of a view's points (the centroid and distances summed in double); 0 for no
+// points, or when the radius is not a finite float.
 float ViewRadius(std::span<const Eigen::Vector3f> points);
 
 // Runs the whole pipeline on one view, in parallel with params.threads; the result does not
