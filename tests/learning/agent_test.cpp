@@ -87,6 +87,40 @@ std::optional<Agent> RestoreWithoutFeatures(const SavedAgent& saved, std::vector
     return agent;
 }
 
+// The median, the mean of the two middle values for an even count (as the agent's scales).
+double Median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Calls pair(c, i, j, shape) for every ordered pair of distinct instances i, j of each of the
+// agent's categories c, shape the method's distance between them.
+template <typename Pair>
+void ForEachWithinCategoryPair(const Agent& agent, Pair pair) {
+    const auto& method = agent.method();
+    for (int c = 0; c < method.NumCategories(); ++c) {
+        for (int i = 0; i < method.NumInstances(c); ++i) {
+            const auto d = method.Distances(method.Instance(c, i));
+            for (int j = 0; j < method.NumInstances(c); ++j) {
+                if (j != i) pair(c, i, j, d[c][j]);
+            }
+        }
+    }
+}
+
+// Expects every category's distance in `result` (categories "a" = 0 and "b" = 1) to be the least
+// over its `instances` instances i of value(c, i).
+template <typename Value>
+void ExpectLeastOverInstances(const Recognition& result, int instances, Value value) {
+    for (const auto& score : result.ranking) {
+        const int c = score.category == "a" ? 0 : 1;
+        double best = std::numeric_limits<double>::infinity();
+        for (int i = 0; i < instances; ++i) best = std::min(best, value(c, i));
+        EXPECT_NEAR(score.distance, best, 1e-12) << score.category;
+    }
+}
+
 class AgentTest : public ::testing::Test {
   protected:
     AgentTest() : data_(3, 4, 17), pool_(data_.Pool(6, kRows)) {}
@@ -200,48 +234,31 @@ TEST_F(AgentTest, ColourScalesMatchADirectComputation) {
     // each channel's distance.
     const auto& method = agent.method();
     std::vector<double> shape_pairs, colour_pairs;
-    for (int c = 0; c < 2; ++c) {
-        for (int i = 0; i < 4; ++i) {
-            const auto d = method.Distances(method.Instance(c, i));
-            for (int j = 0; j < 4; ++j) {
-                if (j == i) continue;
-                shape_pairs.push_back(d[c][j]);
-                const Vector& a = colours[c][i];
-                const Vector& b = colours[c][j];
-                if (a.size() > 0 && b.size() > 0) {
-                    colour_pairs.push_back(
-                        representation::ChiSquared({a.data(), 12}, {b.data(), 12}));
-                }
-            }
+    ForEachWithinCategoryPair(agent, [&](int c, int i, int j, double shape) {
+        shape_pairs.push_back(shape);
+        const Vector& a = colours[c][i];
+        const Vector& b = colours[c][j];
+        if (a.size() > 0 && b.size() > 0) {
+            colour_pairs.push_back(representation::ChiSquared({a.data(), 12}, {b.data(), 12}));
         }
-    }
-    auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        const std::size_t n = v.size();
-        return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-    };
-    const double s_shape = median(shape_pairs);
-    const double s_colour = median(colour_pairs);
+    });
+    const double s_shape = Median(shape_pairs);
+    const double s_colour = Median(colour_pairs);
     ASSERT_GT(s_shape, 0.0);
     ASSERT_GT(s_colour, 0.0);
     const auto target = ToView(data_.View(0, kRows), colour());
     const auto result = agent.Recognize(target);
     const auto d = method.Distances(target);
-    for (const auto& score : result.ranking) {
-        const int c = score.category == "a" ? 0 : 1;
-        double best = std::numeric_limits<double>::infinity();
-        for (int i = 0; i < 4; ++i) {
-            double value = d[c][i] / s_shape;
-            if (colours[c][i].size() > 0) {
-                value += 0.3 *
-                         representation::ChiSquared({target.colour.data(), 12},
-                                                    {colours[c][i].data(), 12}) /
-                         s_colour;
-            }
-            best = std::min(best, value);
+    ExpectLeastOverInstances(result, 4, [&](int c, int i) {
+        double value = d[c][i] / s_shape;
+        if (colours[c][i].size() > 0) {
+            value +=
+                0.3 *
+                representation::ChiSquared({target.colour.data(), 12}, {colours[c][i].data(), 12}) /
+                s_colour;
         }
-        EXPECT_NEAR(score.distance, best, 1e-12);
-    }
+        return value;
+    });
 }
 
 // Beyond 2^17 within-category pairs the scales come from a seeded sample of each category's
@@ -578,41 +595,25 @@ TEST_F(AgentTest, EsfAndColourChannelsMatchADirectComputation) {
                                           {b.data(), std::size_t(b.size())});
     };
     std::vector<double> shape_pairs, colour_pairs, esf_pairs;
-    for (int c = 0; c < 2; ++c) {
-        for (int i = 0; i < 4; ++i) {
-            const auto d = method.Distances(method.Instance(c, i));
-            for (int j = 0; j < 4; ++j) {
-                if (j == i) continue;
-                shape_pairs.push_back(d[c][j]);
-                colour_pairs.push_back(chi2(stored[c][i].colour, stored[c][j].colour));
-                if (i != 2 && j != 2) esf_pairs.push_back(chi2(stored[c][i].esf, stored[c][j].esf));
-            }
-        }
-    }
-    auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        const std::size_t n = v.size();
-        return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-    };
-    const double s_shape = median(shape_pairs);
-    const double s_colour = median(colour_pairs);
-    const double s_esf = median(esf_pairs);
+    ForEachWithinCategoryPair(agent, [&](int c, int i, int j, double shape) {
+        shape_pairs.push_back(shape);
+        colour_pairs.push_back(chi2(stored[c][i].colour, stored[c][j].colour));
+        if (i != 2 && j != 2) esf_pairs.push_back(chi2(stored[c][i].esf, stored[c][j].esf));
+    });
+    const double s_shape = Median(shape_pairs);
+    const double s_colour = Median(colour_pairs);
+    const double s_esf = Median(esf_pairs);
     ASSERT_GT(s_esf, 0.0);
     auto target = ToView(data_.View(0, kRows), histogram(12));
     target.esf = histogram(640);
     const auto result = agent.Recognize(target);
     const auto d = method.Distances(target);
-    for (const auto& score : result.ranking) {
-        const int c = score.category == "a" ? 0 : 1;
-        double best = std::numeric_limits<double>::infinity();
-        for (int i = 0; i < 4; ++i) {
-            double value =
-                d[c][i] / s_shape + 0.3 * chi2(target.colour, stored[c][i].colour) / s_colour;
-            if (i != 2) value += 0.7 * chi2(target.esf, stored[c][i].esf) / s_esf;
-            best = std::min(best, value);
-        }
-        EXPECT_NEAR(score.distance, best, 1e-12);
-    }
+    ExpectLeastOverInstances(result, 4, [&](int c, int i) {
+        double value =
+            d[c][i] / s_shape + 0.3 * chi2(target.colour, stored[c][i].colour) / s_colour;
+        if (i != 2) value += 0.7 * chi2(target.esf, stored[c][i].esf) / s_esf;
+        return value;
+    });
 }
 
 // esf_weight and size_weight 0 are the agent without those channels, bit for bit, colour
@@ -701,50 +702,29 @@ TEST_F(AgentTest, SizeChannelMatchesADirectComputation) {
         return std::abs(std::log(static_cast<double>(a)) - std::log(static_cast<double>(b)));
     };
     std::vector<double> shape_pairs, size_pairs;
-    for (int c = 0; c < 2; ++c) {
-        for (int i = 0; i < 4; ++i) {
-            const auto d = method.Distances(method.Instance(c, i));
-            for (int j = 0; j < 4; ++j) {
-                if (j == i) continue;
-                shape_pairs.push_back(d[c][j]);
-                if (i != 1 && j != 1) {
-                    size_pairs.push_back(log_ratio(stored[c][i].radius, stored[c][j].radius));
-                }
-            }
+    ForEachWithinCategoryPair(agent, [&](int c, int i, int j, double shape) {
+        shape_pairs.push_back(shape);
+        if (i != 1 && j != 1) {
+            size_pairs.push_back(log_ratio(stored[c][i].radius, stored[c][j].radius));
         }
-    }
-    auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        const std::size_t n = v.size();
-        return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-    };
-    const double s_shape = median(shape_pairs);
-    const double s_size = median(size_pairs);
+    });
+    const double s_shape = Median(shape_pairs);
+    const double s_size = Median(size_pairs);
     ASSERT_GT(s_size, 0.0);
     EXPECT_DOUBLE_EQ(agent.Scales().size, s_size);
     auto target = ToView(data_.View(0, kRows));
     target.radius = 0.09f;
     const auto result = agent.Recognize(target);
     const auto d = method.Distances(target);
-    for (const auto& score : result.ranking) {
-        const int c = score.category == "a" ? 0 : 1;
-        double best = std::numeric_limits<double>::infinity();
-        for (int i = 0; i < 4; ++i) {
-            double value = d[c][i] / s_shape;
-            if (i != 1) value += 0.5 * log_ratio(target.radius, stored[c][i].radius) / s_size;
-            best = std::min(best, value);
-        }
-        EXPECT_NEAR(score.distance, best, 1e-12);
-    }
+    ExpectLeastOverInstances(result, 4, [&](int c, int i) {
+        double value = d[c][i] / s_shape;
+        if (i != 1) value += 0.5 * log_ratio(target.radius, stored[c][i].radius) / s_size;
+        return value;
+    });
     // A target without a radius is compared by shape alone.
     target.radius = 0.0f;
     const auto shape_only = agent.Recognize(target);
-    for (const auto& score : shape_only.ranking) {
-        const int c = score.category == "a" ? 0 : 1;
-        double best = std::numeric_limits<double>::infinity();
-        for (int i = 0; i < 4; ++i) best = std::min(best, d[c][i] / s_shape);
-        EXPECT_NEAR(score.distance, best, 1e-12);
-    }
+    ExpectLeastOverInstances(shape_only, 4, [&](int c, int i) { return d[c][i] / s_shape; });
     // A stored radius that is not a positive finite number is none: saved and restored as 0.
     auto odd = ToView(data_.View(1, kRows));
     odd.radius = std::numeric_limits<float>::quiet_NaN();

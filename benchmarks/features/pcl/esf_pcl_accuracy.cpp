@@ -101,8 +101,8 @@ double Median(std::vector<double> values) {
 // each scale the median over within-category pairs of the fold's training views.
 double Accuracy(const oe3d::evaluation::LabelledSet& set,
                 const std::vector<std::vector<std::size_t>>& folds, const Histograms& h,
-                const std::vector<std::vector<double>>& log_size, double size_weight, std::vector<int>& correct,
-                std::vector<int>& total) {
+                const std::vector<std::vector<double>>& log_size, double size_weight,
+                std::vector<int>& correct, std::vector<int>& total) {
     correct.assign(static_cast<std::size_t>(set.NumCategories()), 0);
     total.assign(static_cast<std::size_t>(set.NumCategories()), 0);
     int right = 0;
@@ -126,7 +126,8 @@ double Accuracy(const oe3d::evaluation::LabelledSet& set,
             int label = -1;
             for (const std::size_t r : train) {
                 double d = oe3d::representation::ChiSquared(h[t], h[r]) / s_h;
-                if (size_weight > 0.0) d += size_weight * SizeDistance(log_size[t], log_size[r]) / s_r;
+                if (size_weight > 0.0)
+                    d += size_weight * SizeDistance(log_size[t], log_size[r]) / s_r;
                 if (d < best) best = d, label = set.category[r];
             }
             const auto c = static_cast<std::size_t>(set.category[t]);
