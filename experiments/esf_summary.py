@@ -16,21 +16,17 @@ CANS = {"cocacola", "pepsi", "fanta", "sprite"}
 # (row label, method, esf_weight, colour_weight[, esf_samples[, size_weight[, esfseed]]]) ->
 # found in any file whose result matches (ESF 20,000 triplets, size channel off and ESF seed 1
 # unless given; esfseed True: ESF's seed is the study's seed, so seed 1 is the same run either way).
-ROWS = [
-    ("RACE", "race", "0", "0"),
-    ("BoW", "bow", "0", "0"),
-    ("Hybrid (paper settings)", "hybrid", "0", "0"),
+METHOD_NAMES = [("race", "RACE"), ("bow", "BoW"), ("lda", "open-ended LDA"),
+                ("local-lda", "Local-LDA"), ("generic", "Generic"),
+                ("hybrid", "Hybrid (paper settings)")]
+# Every spin-image method alone, + ESF, + colour, + both (ESF 20,000 triplets, ESF seed 1), then
+# ESF alone and with colour, then the rows of the 5,000-triplet preset and the size channel.
+ROWS = [(f"{label}{suffix}", method, esf, colour)
+        for esf, colour, suffix in (("0", "0", ""), ("1", "0", " + ESF"), ("0", "0.2", " + colour"),
+                                    ("1", "0.2", " + ESF + colour"))
+        for method, label in METHOD_NAMES] + [
     ("ESF", "esf", "0", "0"),
-    ("open-ended LDA + ESF", "lda", "1", "0"),
-    ("Local-LDA + ESF", "local-lda", "1", "0"),
-    ("Generic + ESF", "generic", "1", "0"),
-    ("RACE + ESF", "race", "1", "0"),
-    ("BoW + ESF", "bow", "1", "0"),
-    ("Hybrid + ESF", "hybrid", "1", "0"),
     ("ESF + colour", "esf", "0", "0.2"),
-    ("RACE + ESF + colour", "race", "1", "0.2"),
-    ("Hybrid + ESF + colour", "hybrid", "1", "0.2"),
-    ("BoW + ESF + colour (ESF 20,000 triplets)", "bow", "1", "0.2"),
     ("BoW + ESF, 5,000 triplets", "bow", "1", "0", "5000"),
     ("BoW + ESF (5,000) + colour, the preset before the size channel", "bow", "1", "0.2", "5000"),
     ("ESF, ESF seed = the seed (`esf-esfseed`)", "esf", "0", "0", "20000", "0", True),

@@ -52,6 +52,7 @@ void WriteSeeds(const std::string& name, const learning::AgentParams& params,
             category[i].spin_images = Histograms(rng, 3 + c, bins);
             if (i == 0) category[i].colour = Histograms(rng, 1, features::kColourBins).row(0);
             if (params.ReadsEsf()) category[i].esf = Histograms(rng, 1, features::kEsfBins).row(0);
+            category[i].radius = 0.05f + 0.01f * static_cast<float>(c + 2 * i);
         }
         agent.Teach("category " + std::to_string(c), category);
         views.push_back(std::move(category));
@@ -144,6 +145,15 @@ int main(int argc, char** argv) try {
              p.method.local_space = oe3d::representation::LocalLdaSpace::kWords;
              p.method.specific_neighbours = 2;
          }},
+        // The channels' state and caches (OEAG / OEAC v2 with ESF, v3 with size).
+        {"bow_esf_colour_size",
+         [](AgentParams& p) {
+             p.method.method = "bow";
+             p.esf_weight = 1.0;
+             p.colour_weight = 0.2;
+             p.size_weight = 0.25;
+         }},
+        {"hybrid_size", [](AgentParams& p) { p.size_weight = 0.5; }},
     };
     for (const auto& [name, change] : options) {
         AgentParams params = small;

@@ -719,7 +719,8 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
             state->radii.back() = in.GetArray<float>();
             if (state->radii.back().size() != count) in.Fail("radii of other instances");
             for (const float radius : state->radii.back()) {
-                if (!(radius >= 0.0f) || !std::isfinite(radius)) in.Fail("a negative radius");
+                if (!(radius >= 0.0f) || !std::isfinite(radius))
+                    in.Fail("a radius that is negative or not finite");
             }
         }
     }

@@ -243,6 +243,56 @@ TEST(CorruptStateTest, EsfOutsideTheUnitRangeAndCachesOfAnotherChannelAreRefused
     EXPECT_THROW(Agent::LoadWithoutFeatures(good_in, other_in, Counts(good)), FormatError);
 }
 
+// A stored radius (the size channel) must be a finite number >= 0: the agent keeps one that is
+// not a positive finite number as 0, so any other value is a corrupt state. Caches written for
+// another size channel setting (another layout) are refused.
+TEST(CorruptStateTest, RadiiThatAreNegativeOrNanAndCachesOfAnotherSizeSettingAreRefused) {
+    constexpr float kMarker = 0.0712345f;  // the first view's radius, found in the state's bytes
+    auto taught = [](const AgentParams& params) {
+        SyntheticCategories data(2, 3, 5);
+        Agent agent(params, data.Pool(4, 12));
+        for (int c = 0; c < 2; ++c) {
+            std::vector<features::ViewFeatures> views(2);
+            for (std::size_t i = 0; i < views.size(); ++i) {
+                views[i].spin_images = data.View(c, 12);
+                views[i].radius = c == 0 && i == 0 ? kMarker : 0.05f + 0.01f * float(c + i);
+            }
+            agent.Teach(c == 0 ? "mug" : "bowl", views);
+        }
+        return agent;
+    };
+    AgentParams params = Small("bow", 6);
+    params.size_weight = 0.25;
+    const Agent agent = taught(params);
+    ByteWriter state;
+    agent.Save(state);
+    ByteWriter caches;
+    agent.SaveCaches(caches);
+    std::uint8_t marker[sizeof(float)];
+    std::memcpy(marker, &kMarker, sizeof marker);
+    const auto at =
+        std::search(state.bytes().begin(), state.bytes().end(), marker, marker + sizeof marker);
+    ASSERT_NE(at, state.bytes().end());
+    for (const float bad :
+         {-1.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+        std::vector<std::uint8_t> corrupt = state.bytes();
+        std::memcpy(corrupt.data() + (at - state.bytes().begin()), &bad, sizeof bad);
+        ByteReader in(corrupt, "state");
+        EXPECT_THROW(Agent::Load(in, NoSpinImages(agent)), FormatError) << bad;
+        ByteReader state_in(corrupt, "state");
+        ByteReader caches_in(caches.bytes(), "caches");
+        EXPECT_THROW(Agent::LoadWithoutFeatures(state_in, caches_in, Counts(agent)), FormatError)
+            << bad;
+    }
+    AgentParams off = params;
+    off.size_weight = 0.0;
+    ByteWriter other_caches;
+    taught(off).SaveCaches(other_caches);
+    ByteReader good_in(state.bytes(), "state");
+    ByteReader other_in(other_caches.bytes(), "caches");
+    EXPECT_THROW(Agent::LoadWithoutFeatures(good_in, other_in, Counts(agent)), FormatError);
+}
+
 // The esf method's cached histograms must be ESF histograms.
 TEST(CorruptStateTest, EsfMethodCachesOfAnotherWidthAreRefused) {
     AgentParams params = Small("esf", 6);
