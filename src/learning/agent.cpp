@@ -38,9 +38,11 @@ std::optional<double> ChannelDistance(const Vector& a, const Vector& b) {
                                       {b.data(), std::size_t(b.size())});
 }
 
-// The size channel's |log a - log b|; nullopt when either view has no radius (0).
+// The size channel's |log a - log b|; nullopt when either view has no radius (0, or anything
+// but a positive finite number).
 std::optional<double> SizeDistance(float a, float b) {
-    if (!(a > 0.0f) || !(b > 0.0f)) return std::nullopt;
+    auto measured = [](float r) { return r > 0.0f && std::isfinite(r); };
+    if (!measured(a) || !measured(b)) return std::nullopt;
     return std::abs(std::log(static_cast<double>(a)) - std::log(static_cast<double>(b)));
 }
 
