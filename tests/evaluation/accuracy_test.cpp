@@ -108,7 +108,7 @@ TEST_P(ChannelFloorTest, ObjectHeldOutFiveFoldOnRestaurant20) {
 // triplets: BoW + ESF + size 0.8100, recommended 0.8208. Issue 12's floors are BoW + ESF >=
 // 0.80 shape only and recommended >= 0.82; the first is checked as it is (a point of margin),
 // the second a point under (seed 1 is one view of 1,200 above 0.82; the stored JSON of seeds
-// 1-3 shows 0.821 / 0.828 / 0.828). Time: about 30 s of CPU for both with the features cached;
+// 1-3 shows 0.821 / 0.828 / 0.828). Time: about 37 s of CPU for both with the features cached;
 // a fresh machine extracts the 1,200 views once more for them.
 INSTANTIATE_TEST_SUITE_P(Channels, ChannelFloorTest,
                          ::testing::Values(ChannelFloor{"bow_esf_size", true, 0.80},
