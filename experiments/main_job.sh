@@ -2,7 +2,7 @@
 # The main job on the shared data (scripts/run calls it after set-up and build):
 #   1. the dataset's layout, 2. features of a real view, 3. the paper's 10-fold cross-validation
 #   of its method and BoW on restaurant20, and the recommended configuration (--preset
-#   recommended: BoW + ESF + colour) beside the paper's Hybrid with whole objects held out,
+#   recommended: BoW + ESF + colour + size) beside the paper's Hybrid with whole objects held out,
 #   4. the open-ended simulated teacher (10 runs each), 5. a report (SVG/PNG charts +
 #   index.html), 6. a perceptual memory taught and asked through the command line.
 # Outputs go to $OE3D_OUT (default $XDG_CACHE_HOME/oe3d/main-job); features are cached in
