@@ -204,7 +204,7 @@ float ViewRadius(std::span<const Eigen::Vector3f> points) {
     for (const auto& p : points)
         squared = std::max(squared, (p.cast<double>() - centroid).squaredNorm());
     const auto radius = static_cast<float>(std::sqrt(squared));
-    return std::isfinite(radius) ? radius : 0.0f;  // 0: none (coordinates near float's limit)
+    return RadiusMeasured(radius) ? radius : 0.0f;  // 0: none (e.g. coordinates near float's limit)
 }
 
 }  // namespace oe3d::features

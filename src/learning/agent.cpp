@@ -41,8 +41,7 @@ std::optional<double> ChannelDistance(const Vector& a, const Vector& b) {
 // The size channel's |log a - log b|; nullopt when either view has no radius (0, or anything
 // but a positive finite number).
 std::optional<double> SizeDistance(float a, float b) {
-    auto measured = [](float r) { return r > 0.0f && std::isfinite(r); };
-    if (!measured(a) || !measured(b)) return std::nullopt;
+    if (!features::RadiusMeasured(a) || !features::RadiusMeasured(b)) return std::nullopt;
     return std::abs(std::log(static_cast<double>(a)) - std::log(static_cast<double>(b)));
 }
 
@@ -90,18 +89,15 @@ void AgentParams::Validate() const {
     features.Validate();
     method.Validate();
     if (k < 1) Bad("k", "must be >= 1");
-    if (!(colour_weight >= 0.0) || !std::isfinite(colour_weight)) {
-        Bad("colour_weight", "must be a finite number >= 0");
-    }
-    if (!(esf_weight >= 0.0) || !std::isfinite(esf_weight)) {
-        Bad("esf_weight", "must be a finite number >= 0");
-    }
-    if (!(size_weight >= 0.0) || !std::isfinite(size_weight)) {
-        Bad("size_weight", "must be a finite number >= 0");
-    }
-    if (!(unknown_threshold >= 0.0) || !std::isfinite(unknown_threshold)) {
-        Bad("unknown_threshold", "must be a finite number >= 0 (0 = off)");
-    }
+    auto finite_non_negative = [](std::string_view field, double value, const char* note) {
+        if (!(value >= 0.0) || !std::isfinite(value)) {
+            Bad(field, std::string("must be a finite number >= 0") + note);
+        }
+    };
+    finite_non_negative("colour_weight", colour_weight, "");
+    finite_non_negative("esf_weight", esf_weight, "");
+    finite_non_negative("size_weight", size_weight, "");
+    finite_non_negative("unknown_threshold", unknown_threshold, " (0 = off)");
 }
 
 std::vector<std::pair<std::string, std::string>> AgentParams::Fields() const {
@@ -445,8 +441,8 @@ struct Agent::State {
                 raw_colours[category].Append(encoded.bytes());
             }
             esfs[category].push_back(UsesEsf() ? view.esf : Vector());
-            // A radius that is not a positive finite number is "none" (0), as Save keeps it.
-            const bool measured = view.radius > 0.0f && std::isfinite(view.radius);
+            // A radius not measured is kept as 0, which Save writes and ReadState accepts.
+            const bool measured = features::RadiusMeasured(view.radius);
             if (UsesSize()) radii[category].push_back(measured ? view.radius : 0.0f);
         }
         dirty = true;
@@ -721,8 +717,9 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
             state->radii.back() = in.GetArray<float>();
             if (state->radii.back().size() != count) in.Fail("radii of other instances");
             for (const float radius : state->radii.back()) {
-                if (!(radius >= 0.0f) || !std::isfinite(radius))
+                if (radius != 0.0f && !features::RadiusMeasured(radius)) {
                     in.Fail("a radius that is negative or not finite");
+                }
             }
         }
     }

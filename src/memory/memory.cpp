@@ -1,7 +1,6 @@
 #include "oe3d/memory/memory.h"
 
 #include <algorithm>
-#include <cmath>
 #include <optional>
 #include <stdexcept>
 #include <unordered_map>
@@ -23,8 +22,9 @@ constexpr std::uint32_t kInstanceVersion = 3;
 
 std::vector<std::uint8_t> EncodeView(const features::ViewFeatures& view) {
     ByteWriter out;
-    const bool radius = view.radius > 0.0f && std::isfinite(view.radius);  // else none
-    const std::uint32_t version = radius ? 3 : view.esf.size() > 0 ? 2 : 1;
+    const std::uint32_t version = features::RadiusMeasured(view.radius) ? 3
+                                  : view.esf.size() > 0                 ? 2
+                                                                        : 1;
     out.Header(kInstanceTag, version);
     out.PutMatrix(view.keypoints);
     out.PutMatrix(view.spin_images);
@@ -45,7 +45,7 @@ features::ViewFeatures DecodeView(std::span<const std::uint8_t> bytes, const std
     if (version >= 2) view.esf = in.GetVector();  // version 1: no ESF (empty)
     if (version >= 3) {
         view.radius = in.Get<float>();
-        if (!(view.radius > 0.0f) || !std::isfinite(view.radius)) in.Fail("a radius not > 0");
+        if (!features::RadiusMeasured(view.radius)) in.Fail("a radius not > 0");
     }
     in.ExpectEnd();
     if (view.spin_images.cols() != bins || view.spin_images.rows() == 0 ||

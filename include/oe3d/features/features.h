@@ -9,6 +9,7 @@
 // default viewpoint; (0, 0, 0) unless the file's VIEWPOINT says otherwise).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -88,6 +89,10 @@ struct ViewFeatures {
     // stored before it was measured, which the channel then leaves out.
     float radius = 0.0f;
 };
+
+// True for a measured ViewFeatures::radius: a positive finite number. Anything else is "none",
+// which the size channel leaves out, the memory stores as no radius and the agent keeps as 0.
+inline bool RadiusMeasured(float radius) { return radius > 0.0f && std::isfinite(radius); }
 
 // ViewFeatures::radius of a view's points (the centroid and distances summed in double); 0 for no
 // points, or when the radius is not a finite float.
