@@ -1,11 +1,29 @@
+# Two programs (drawing_commands.h): oe3d, every command but the two that draw, without cairo
+# and cpp-httplib (linked --as-needed, so their libraries are not loaded at start-up), and
+# oe3d-full, every command; oe3d hands `scene` and `serve` to oe3d-full beside it.
 file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+set(drawing_sources
+    ${CMAKE_CURRENT_SOURCE_DIR}/commands/scene.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/commands/scene_options.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/commands/serve.cpp)
+set(light_sources ${command_sources})
+list(REMOVE_ITEM light_sources ${drawing_sources})
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(oe3d_cli main.cpp ${command_sources})
+
+add_executable(oe3d_cli_full main.cpp ${command_sources})
+set_target_properties(oe3d_cli_full PROPERTIES OUTPUT_NAME oe3d-full)
+add_executable(oe3d_cli main.cpp forward.cpp ${light_sources})
 set_target_properties(oe3d_cli PROPERTIES OUTPUT_NAME oe3d)
-target_include_directories(oe3d_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(oe3d_cli PRIVATE oe3d::oe3d nlohmann_json::nlohmann_json)
-oe3d_set_warnings(oe3d_cli)
+target_compile_definitions(oe3d_cli PRIVATE OE3D_FORWARD_DRAWING=1)
+target_link_options(oe3d_cli PRIVATE -Wl,--as-needed)
+# Building oe3d builds oe3d-full: the drawing commands need it beside oe3d.
+add_dependencies(oe3d_cli oe3d_cli_full)
+foreach(program oe3d_cli oe3d_cli_full)
+  target_include_directories(${program} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${program} PRIVATE oe3d::oe3d nlohmann_json::nlohmann_json)
+  oe3d_set_warnings(${program})
+endforeach()
 # `oe3d serve` finds the page in the source tree, else installed beside the program.
-target_compile_definitions(oe3d_cli PRIVATE OE3D_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
+target_compile_definitions(oe3d_cli_full PRIVATE OE3D_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/oe3d/web)
-install(TARGETS oe3d_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS oe3d_cli oe3d_cli_full RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

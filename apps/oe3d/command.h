@@ -45,6 +45,12 @@ evaluation::ProgressCallback ProgressLines(std::string label);
 // "12.4 s", "3 min 12 s", "1 h 05 min".
 std::string DurationText(double seconds);
 
+// oe3d only (forward.cpp): whether `name` is one of oe3d-full's drawing commands, and running
+// it there: execs oe3d-full (beside this program) with `argv`; returns only on failure, with
+// exit code 1 after a one-line error.
+bool IsDrawingCommand(const std::string& name);
+int RunInFullProgram(char** argv);
+
 }  // namespace oe3d::cli
 
 #define OE3D_CONCAT_INNER(a, b) a##b

@@ -79,6 +79,9 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.set_version_flag("--version", "oe3d 0.1.0");
 
+#ifdef OE3D_FORWARD_DRAWING
+    if (argc > 1 && cli::IsDrawingCommand(argv[1])) return cli::RunInFullProgram(argv);
+#endif
     auto& commands = cli::Registry();
     std::sort(commands.begin(), commands.end(),
               [](const auto& a, const auto& b) { return a.name < b.name; });

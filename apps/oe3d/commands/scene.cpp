@@ -28,6 +28,7 @@
 
 #include "agent_options.h"
 #include "command.h"
+#include "drawing_commands.h"
 #include "oe3d/core/error.h"
 #include "oe3d/core/parallel.h"
 #include "oe3d/evaluation/progress.h"
@@ -583,7 +584,6 @@ std::function<int()> Setup(CLI::App& app) {
 
 }  // namespace
 
-OE3D_COMMAND("scene", "Table-top scenes: segment, recognize and teach objects (paper section V-C)",
-             Setup);
+OE3D_COMMAND(kSceneCommand.name, kSceneCommand.description, Setup);
 
 }  // namespace oe3d::cli

@@ -15,6 +15,7 @@
 
 #include "agent_options.h"
 #include "command.h"
+#include "drawing_commands.h"
 #include "oe3d/core/error.h"
 #include "oe3d/server/api.h"
 #include "oe3d/server/http.h"
@@ -162,6 +163,6 @@ std::function<int()> Setup(CLI::App& app) {
 
 }  // namespace
 
-OE3D_COMMAND("serve", "The teaching page: a local web server to teach and recognize scenes", Setup);
+OE3D_COMMAND(kServeCommand.name, kServeCommand.description, Setup);
 
 }  // namespace oe3d::cli

@@ -1,0 +1,73 @@
+// oe3d and oe3d-full (apps/oe3d/drawing_commands.h): oe3d starts without the drawing and serving
+// libraries, lists every command, and hands `scene` and `serve` to oe3d-full beside it.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <utility>
+
+#include "cli_runner.h"
+
+namespace oe3d::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+using Programs = Cli;
+
+TEST_F(Programs, Oe3dLoadsNeitherCairoNorTheHttpServersLibraries) {
+    // LD_TRACE_LOADED_OBJECTS makes the dynamic loader list what it would load, as ldd does.
+    const fs::path listing = dir_ / "loaded";
+    const std::string command = "LD_TRACE_LOADED_OBJECTS=1 " + Quote(OE3D_CLI_PATH) + " > " +
+                                Quote(listing.string()) + " 2>&1";
+    ASSERT_EQ(std::system(command.c_str()), 0);
+    const std::string loaded = Slurp(listing);
+    ASSERT_NE(loaded.find("libsqlite3"), std::string::npos) << loaded;
+    for (const char* library : {"libcairo", "libssl", "libcrypto", "libX11", "libfreetype"}) {
+        EXPECT_EQ(loaded.find(library), std::string::npos) << library << " in\n" << loaded;
+    }
+}
+
+TEST_F(Programs, TheDrawingCommandsAreListedAndRunByOe3dFull) {
+    const CliResult help = Run({"--help"});
+    ASSERT_EQ(help.code, 0) << help.err;
+    EXPECT_NE(help.out.find("scene"), std::string::npos) << help.out;
+    EXPECT_NE(help.out.find("serve"), std::string::npos) << help.out;
+    // Each with something only oe3d-full's command has: a sub-command, an option.
+    for (const auto& [command, own] : {std::pair{"scene", "segment"}, {"serve", "--port"}}) {
+        const CliResult forwarded = Run({command, "--help"});
+        ASSERT_EQ(forwarded.code, 0) << command << ": " << forwarded.err;
+        // oe3d-full's own help, under the name the user ran.
+        EXPECT_NE(forwarded.out.find(own), std::string::npos) << forwarded.out;
+        EXPECT_NE(forwarded.out.find(fs::path(OE3D_CLI_PATH).filename().string() + " " + command),
+                  std::string::npos)
+            << forwarded.out;
+        const CliResult bad = Run({command, "--no-such-option"});
+        EXPECT_EQ(bad.code, 2) << command << ": " << bad.err;
+    }
+}
+
+TEST_F(Programs, WithoutOe3dFullTheDrawingCommandsAreAOneLineErrorNamingIt) {
+    const fs::path alone = dir_ / "alone";
+    fs::create_directories(alone);
+    fs::copy_file(OE3D_CLI_PATH, alone / "oe3d");
+    fs::permissions(alone / "oe3d", fs::perms::owner_all);
+    const fs::path err = dir_ / "stderr";
+    const std::string command = Quote((alone / "oe3d").string()) + " scene --help > /dev/null 2> " +
+                                Quote(err.string()) + " < /dev/null";
+    const int status = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    const std::string message = Slurp(err);
+    EXPECT_EQ(message.find('\n'), message.size() - 1) << message;
+    EXPECT_NE(message.find((alone / "oe3d-full").string()), std::string::npos) << message;
+    EXPECT_NE(message.find("scene"), std::string::npos) << message;
+    // The other commands do not need it.
+    const std::string version = Quote((alone / "oe3d").string()) + " --version > /dev/null 2>&1";
+    EXPECT_EQ(std::system(version.c_str()), 0);
+}
+
+}  // namespace
+}  // namespace oe3d::testing
