@@ -1,6 +1,7 @@
 #include "store.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,10 +11,12 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <fstream>
 #include <initializer_list>
+#include <new>
 #include <stdexcept>
 #include <system_error>
 
@@ -278,6 +281,28 @@ void FsyncDirectory(const std::filesystem::path& dir) {
 }
 
 }  // namespace
+
+namespace {
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+constexpr std::size_t kHugeFrom = 2 * kHugePage;  // smaller contents: the ordinary allocator
+}  // namespace
+
+void* AllocateContentBytes(std::size_t bytes) {
+    if (bytes < kHugeFrom) return ::operator new(bytes);
+    const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (p == nullptr) throw std::bad_alloc();
+    ::madvise(p, rounded, MADV_HUGEPAGE);  // advice only: ignored where THP is off
+    return p;
+}
+
+void FreeContentBytes(void* p, std::size_t bytes) noexcept {
+    if (bytes < kHugeFrom) {
+        ::operator delete(p);
+    } else {
+        std::free(p);
+    }
+}
 
 std::uint64_t Checksum(std::span<const std::uint8_t> bytes) {
     std::uint64_t h = 0x9E3779B97F4A7C15ull ^ bytes.size();

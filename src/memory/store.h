@@ -57,8 +57,15 @@ struct Manifest {
     std::vector<std::int64_t> chunks;
 };
 
+// Memory for `bytes` bytes; from 4 MiB on, aligned to 2 MiB and advised as transparent huge pages
+// (where the kernel allows them), so that reading a content of megabytes into it takes one page
+// fault per 2 MiB instead of per 4 KiB (docs/memory.md: a third of a recognition at 10,000
+// instances was page faults). Release with FreeContentBytes(p, bytes).
+void* AllocateContentBytes(std::size_t bytes);
+void FreeContentBytes(void* p, std::size_t bytes) noexcept;
+
 // A blob read into memory that is not zeroed first (a state or caches content of megabytes:
-// zeroing it would touch every page twice).
+// zeroing it would touch every page twice), in AllocateContentBytes's memory.
 template <typename T>
 struct DefaultInit : std::allocator<T> {
     template <typename U>
@@ -66,6 +73,8 @@ struct DefaultInit : std::allocator<T> {
         using other = DefaultInit<U>;
     };
     using std::allocator<T>::allocator;
+    T* allocate(std::size_t n) { return static_cast<T*>(AllocateContentBytes(n * sizeof(T))); }
+    void deallocate(T* p, std::size_t n) noexcept { FreeContentBytes(p, n * sizeof(T)); }
     template <typename U>
     void construct(U* p) noexcept {
         ::new (static_cast<void*>(p)) U;

@@ -702,6 +702,31 @@ TEST(ViewEncoding, StoresTheRadiusAndTheSizeChannelAnswersTheSameAfterAReopen) {
     EXPECT_EQ(memory.agent().method().Instance(0, 2).esf, sized(0, 2).esf);
 }
 
+// A content of megabytes is read into memory aligned for huge pages (AllocateContentBytes) and
+// comes back exactly; small ones use the ordinary allocator.
+TEST(StoreTest, AContentOfMegabytesReadsBackExactlyIntoHugePageMemory) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "store.oe3d";
+    Rng rng(9);
+    std::vector<std::uint8_t> state((6 << 20) + 12345);
+    for (auto& byte : state) byte = static_cast<std::uint8_t>(rng.Below(256));
+    const std::vector<std::uint8_t> caches(1000, 3);
+    detail::Store::CreateFile(path, {{"method", "bow"}, {"generation", "0"}}, {}, state, caches);
+    auto store = detail::Store::Open(path, false, 1000);
+    store.BeginRead();
+    const detail::Content read = store.State();
+    const auto small = store.Caches(0);
+    store.Commit();
+    EXPECT_TRUE(std::equal(read.begin(), read.end(), state.begin(), state.end()));
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(read.data()) % (2u << 20), 0u);
+    ASSERT_TRUE(small.has_value());
+    EXPECT_TRUE(std::equal(small->begin(), small->end(), caches.begin(), caches.end()));
+    // Copies and moves keep the allocator's pairing of allocation and release.
+    detail::Content copy = read;
+    detail::Content moved = std::move(copy);
+    EXPECT_TRUE(moved == read);
+}
+
 // The store reuses the chunks of the previous content that lie wholly within what the new one
 // shares with it at its start or its end (2 MB of seeded bytes, ~50 chunks): a change in the
 // middle, an insertion, an append and a content that shrinks each add at most the chunks
