@@ -6,7 +6,7 @@
 # open until ready to recognize (median of 10), and the file's bytes per instance.
 #
 #   benchmarks/memory/growth.sh [CONFIG...]     CONFIG: hybrid bow hybrid-colour bow-colour
-#                                               (default all four)
+#                                               hybrid-lifetime (default the first four)
 # Environment: BUILD (build folder, default build-memory), OE3D_DATA_DIR (../shared/data),
 # OUT (where the memories go, default ${XDG_CACHE_HOME:-~/.cache}/oe3d/growth; reused when
 # present: delete it after changing the file format), SIZES (200,1000,5000,10000),
@@ -39,6 +39,11 @@ params_of() {
         bow) echo "--param method=bow" ;;
         hybrid-colour) echo "--param method=hybrid --param colour_weight=0.1" ;;
         bow-colour) echo "--param method=bow --param colour_weight=0.1" ;;
+        # Hybrid for a lifetime (docs/memory.md): the bag of shared words as the shared half
+        # (no shared topics to re-learn, so a teach touches only its category) and the bounded
+        # category dictionary update.
+        hybrid-lifetime)
+            echo "--param method=hybrid --param bow_shared_half=true --param dictionary_update=bounded" ;;
         *) echo "unknown configuration $1" >&2; exit 2 ;;
     esac
 }

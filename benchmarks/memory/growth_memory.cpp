@@ -14,7 +14,10 @@
 //   oe3d_memory_growth open MEMORY [--repeat 10]
 //     Median wall ms of Memory::Open(kRead) + Refresh (ready to recognize).
 //   oe3d_memory_growth dictionary DATA_DIR
-//     One category dictionary update (recluster, sequential) of a category of n views.
+//     One category dictionary update (recluster, sequential, summary) of a category of n views.
+//   oe3d_memory_growth drift DATA_DIR [--documents 1000]
+//     How far one teach moves the shared topic vectors against the gaps that would let an
+//     exact incremental update keep stored generic histograms (docs/memory.md).
 //   oe3d_memory_growth scales MEMORY
 //     The channels' scales as the agent estimates them against every pair (docs/memory.md).
 #include <algorithm>
@@ -23,16 +26,20 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "oe3d/core/parallel.h"
 #include "oe3d/dictionary/incremental_kmeans.h"
+#include "oe3d/dictionary/kmeans.h"
 #include "oe3d/evaluation/feature_cache.h"
 #include "oe3d/io/cloud_file.h"
 #include "oe3d/io/dataset.h"
 #include "oe3d/memory/memory.h"
+#include "oe3d/topics/lda.h"
 
 namespace {
 
@@ -207,22 +214,17 @@ int Scales(int argc, char** argv) {
     return 0;
 }
 
-// The cost of one category dictionary update (hybrid's V^c = 70 words) of a dictionary made from
-// n real views (restaurant20's first n views, in dataset order) when one more view is taught,
-// for both rules: median wall ms of 5.
-int Dictionary(int argc, char** argv) {
-    if (argc < 3) {
-        std::fprintf(stderr, "usage: dictionary DATA_DIR\n");
-        return 2;
-    }
-    const std::filesystem::path data = argv[2];
+// The spin images of restaurant20's first `count` views in dataset order (category 0's, then
+// 1's, ...), with the default extraction, through the evaluation feature cache.
+std::vector<oe3d::FeatureMatrix> SpinImagesOfViews(const std::filesystem::path& data,
+                                                   std::size_t count) {
     const auto dataset = oe3d::io::LoadDataset(data / "restaurant20");
     oe3d::learning::AgentParams params;
     oe3d::evaluation::FeatureCache cache(oe3d::evaluation::DefaultCacheDir(),
                                          params.Extraction().Key());
-    std::vector<oe3d::FeatureMatrix> views;  // the views of dataset category 0, then 1, ...
+    std::vector<oe3d::FeatureMatrix> views;
     for (const auto& view : dataset.views) {
-        if (views.size() >= 201) break;
+        if (views.size() >= count) break;
         const std::string hash = oe3d::evaluation::ViewContentHash(view.path);
         auto cached = cache.Load(hash);
         if (!cached) {
@@ -232,10 +234,97 @@ int Dictionary(int argc, char** argv) {
         }
         views.push_back(cached->spin_images);
     }
+    return views;
+}
+
+// Can the paper's generic half be updated exactly without reading every stored spin image?
+// A spin image keeps its nearest topic vector after a teach if the vectors moved by less than
+// half the gap between its nearest two (Hamerly's bound: gap > 2 x the largest move). After
+// `documents` views have been added to the shared LDA (the paper's parameters, the shared
+// dictionary of 90 words k-means of every view's spin images, seed 1), ten more views are
+// added one by one; for each, the largest move of a topic vector (summed since the first) and
+// the share of spin images, and of views (their smallest gap), that the bound cannot keep.
+int TopicDrift(int argc, char** argv) {
+    if (argc < 3) {
+        std::fprintf(stderr, "usage: drift DATA_DIR [--documents 1000]\n");
+        return 2;
+    }
+    const std::size_t documents = argc >= 5 && std::string(argv[3]) == "--documents"
+                                      ? static_cast<std::size_t>(std::stoul(argv[4]))
+                                      : 1000;
+    const std::vector<oe3d::FeatureMatrix> views = SpinImagesOfViews(argv[2], 100000);
+    Eigen::Index rows = 0;
+    for (const auto& view : views) rows += view.rows();
+    oe3d::FeatureMatrix pool(rows, views.front().cols());
+    Eigen::Index at = 0;
+    for (const auto& view : views) {
+        pool.middleRows(at, view.rows()) = view;
+        at += view.rows();
+    }
+    oe3d::dictionary::KMeansParams kmeans;
+    kmeans.clusters = 90;
+    kmeans.threads = 0;
+    const oe3d::FeatureMatrix words = oe3d::dictionary::KMeans(pool, kmeans).centres;
+    std::vector<std::vector<int>> tokens;
+    for (const auto& view : views)
+        tokens.push_back(oe3d::dictionary::NearestCentres(words, view, 0));
+    oe3d::topics::Lda lda{oe3d::topics::LdaParams{}};
+    for (std::size_t d = 0; d < documents; ++d) lda.AddDocument(tokens[d % tokens.size()]);
+    oe3d::FeatureMatrix vectors = oe3d::topics::TopicVectors(lda.Phi(), words);
+    std::vector<float> gaps;      // every spin image's: second nearest - nearest distance
+    std::vector<float> smallest;  // every view's smallest gap
+    for (std::size_t v = 0; v < std::min(documents, views.size()); ++v) {
+        float least = std::numeric_limits<float>::infinity();
+        for (Eigen::Index r = 0; r < views[v].rows(); ++r) {
+            Eigen::VectorXf d = (vectors.rowwise() - views[v].row(r)).rowwise().norm();
+            std::partial_sort(d.data(), d.data() + 2, d.data() + d.size());
+            gaps.push_back(d[1] - d[0]);
+            least = std::min(least, d[1] - d[0]);
+        }
+        smallest.push_back(least);
+    }
+    std::sort(gaps.begin(), gaps.end());
+    std::sort(smallest.begin(), smallest.end());
+    const auto share_below = [](const std::vector<float>& sorted, double value) {
+        return 100.0 *
+               static_cast<double>(
+                   std::lower_bound(sorted.begin(), sorted.end(), static_cast<float>(value)) -
+                   sorted.begin()) /
+               static_cast<double>(sorted.size());
+    };
+    std::printf(
+        "%zu documents, %zu spin images; gap median %.3g; a view's smallest gap median %.3g\n",
+        documents, gaps.size(), gaps[gaps.size() / 2], smallest[smallest.size() / 2]);
+    double moved = 0.0;
+    for (int t = 1; t <= 10; ++t) {
+        lda.AddDocument(tokens[(documents + 37 * static_cast<std::size_t>(t)) % tokens.size()]);
+        const oe3d::FeatureMatrix next = oe3d::topics::TopicVectors(lda.Phi(), words);
+        const double step = (next - vectors).rowwise().norm().maxCoeff();
+        moved += step;
+        vectors = next;
+        std::printf(
+            "teach %d: largest move %.3g (since the first %.3g); not kept by the bound: %.1f%% "
+            "of spin images, %.1f%% of views\n",
+            t, step, moved, share_below(gaps, 2.0 * moved), share_below(smallest, 2.0 * moved));
+    }
+    return 0;
+}
+
+// The cost of one category dictionary update (hybrid's V^c = 70 words) of a dictionary made from
+// n real views (restaurant20's first n views, in dataset order) when one more view is taught,
+// for both rules: median wall ms of 5.
+int Dictionary(int argc, char** argv) {
+    if (argc < 3) {
+        std::fprintf(stderr, "usage: dictionary DATA_DIR\n");
+        return 2;
+    }
+    const std::vector<oe3d::FeatureMatrix> views = SpinImagesOfViews(argv[2], 201);
     for (const int n : {10, 50, 100, 200}) {
         if (static_cast<std::size_t>(n) >= views.size()) break;
-        for (const auto rule : {oe3d::dictionary::UpdateRule::kRecluster,
-                                oe3d::dictionary::UpdateRule::kSequential}) {
+        for (const auto& [rule, name] :
+             {std::pair{oe3d::dictionary::UpdateRule::kRecluster, "recluster"},
+              {oe3d::dictionary::UpdateRule::kSequential, "sequential"},
+              {oe3d::dictionary::UpdateRule::kSummary, "summary"}}) {
             oe3d::dictionary::IncrementalKMeansParams kmeans;
             kmeans.rule = rule;
             std::vector<double> ms;
@@ -249,10 +338,7 @@ int Dictionary(int argc, char** argv) {
                 ms.push_back(1000.0 * Seconds(start));
             }
             std::sort(ms.begin(), ms.end());
-            std::printf(
-                "%d views, %s: %.2f ms\n", n,
-                rule == oe3d::dictionary::UpdateRule::kRecluster ? "recluster" : "sequential",
-                ms[2]);
+            std::printf("%d views, %s: %.2f ms\n", n, name, ms[2]);
         }
     }
     return 0;
@@ -266,7 +352,8 @@ int main(int argc, char** argv) {
         if (argc >= 2 && std::string(argv[1]) == "open") return Open(argc, argv);
         if (argc >= 2 && std::string(argv[1]) == "scales") return Scales(argc, argv);
         if (argc >= 2 && std::string(argv[1]) == "dictionary") return Dictionary(argc, argv);
-        std::fprintf(stderr, "usage: oe3d_memory_growth build|open ...\n");
+        if (argc >= 2 && std::string(argv[1]) == "drift") return TopicDrift(argc, argv);
+        std::fprintf(stderr, "usage: oe3d_memory_growth build|open|dictionary|drift|scales ...\n");
         return 2;
     } catch (const std::exception& error) {
         std::fprintf(stderr, "oe3d_memory_growth: %s\n", error.what());

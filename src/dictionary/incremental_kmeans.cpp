@@ -11,7 +11,7 @@ namespace oe3d::dictionary {
 namespace {
 
 constexpr char kTag[] = "OEIK";
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 1 is written unless the rule is kBounded
 
 // All rows of the views, in order, as one matrix. Throws InvalidInput when widths differ.
 FeatureMatrix Stack(std::span<const FeatureMatrix> first, std::span<const FeatureMatrix> second,
@@ -64,7 +64,8 @@ void IncrementalKMeansParams::Validate() const {
         throw InvalidArgument("category dictionary parameter " + field + ": " + problem);
     };
     if (max_words < 1) bad("max_words", "must be at least 1, got " + std::to_string(max_words));
-    if (rule != UpdateRule::kRecluster && rule != UpdateRule::kSequential) {
+    if (rule != UpdateRule::kRecluster && rule != UpdateRule::kSequential &&
+        rule != UpdateRule::kSummary && rule != UpdateRule::kBounded) {
         bad("rule", "unknown update rule");
     }
     if (max_iterations < 0) bad("max_iterations", "must be >= 0");
@@ -73,6 +74,9 @@ void IncrementalKMeansParams::Validate() const {
         bad("tolerance", "must be a finite number >= 0");
     }
     if (threads < 0) bad("threads", "must be >= 0 (0 = every core)");
+    if (recluster_features < 1) {
+        bad("recluster_features", "must be at least 1, got " + std::to_string(recluster_features));
+    }
 }
 
 IncrementalKMeans::IncrementalKMeans(const IncrementalKMeansParams& params)
@@ -103,10 +107,26 @@ void IncrementalKMeans::Update(std::span<const FeatureMatrix> earlier,
     Eigen::Index added_rows = 0;
     for (const auto& view : added) added_rows += view.rows();
     if (added_rows == 0) return;
-    if (params_.rule == UpdateRule::kRecluster) {
-        Recluster(earlier, added);
-    } else {
-        Sequential(added);
+    switch (params_.rule) {
+        case UpdateRule::kRecluster:
+            Recluster(earlier, added);
+            break;
+        case UpdateRule::kSequential:
+            Sequential(added);
+            break;
+        case UpdateRule::kSummary:
+            Summary(added);
+            break;
+        case UpdateRule::kBounded: {
+            Eigen::Index rows = added_rows;
+            for (const auto& view : earlier) rows += view.rows();
+            if (rows <= params_.recluster_features) {
+                Recluster(earlier, added);
+            } else {
+                Summary(added);
+            }
+            break;
+        }
     }
 }
 
@@ -162,15 +182,70 @@ void IncrementalKMeans::Sequential(std::span<const FeatureMatrix> added) {
     }
 }
 
+void IncrementalKMeans::Summary(std::span<const FeatureMatrix> added) {
+    const FeatureMatrix features = Stack(added, {}, words_.cols());
+    if (!features.allFinite()) throw InvalidInput("category dictionary: a feature is not finite");
+    const Eigen::Index old_words = words_.rows();
+    // The summary: the words (weight: the features they stand for), then the new features.
+    FeatureMatrix points(old_words + features.rows(), words_.cols());
+    points << words_, features;
+    std::vector<std::int64_t> weight(static_cast<std::size_t>(points.rows()), 1);
+    for (Eigen::Index j = 0; j < old_words; ++j) {
+        weight[static_cast<std::size_t>(j)] = counts_[static_cast<std::size_t>(j)];  // may be 0
+    }
+    FeatureMatrix centres = words_;
+    const auto target = std::min<Eigen::Index>(params_.max_words, points.rows());
+    if (target > old_words) {
+        const FeatureMatrix grown =
+            KMeansPlusPlus(features, words_, static_cast<int>(target - old_words), rng_);
+        FeatureMatrix both(target, words_.cols());
+        both << words_, grown;
+        centres = std::move(both);
+    }
+    // Weighted Lloyd: assign; move each centre to the weighted mean of its points (a centre
+    // left without points stays); stop when no centre moved by more than tolerance x the
+    // largest centre's norm, or after max_iterations.
+    const double scale = std::max(1e-30, static_cast<double>(centres.rowwise().norm().maxCoeff()));
+    std::vector<int> assignment = NearestCentres(centres, points, params_.threads);
+    for (int iteration = 0; iteration < params_.max_iterations; ++iteration) {
+        Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(centres.rows(), centres.cols());
+        std::vector<double> mass(static_cast<std::size_t>(centres.rows()), 0.0);
+        for (Eigen::Index i = 0; i < points.rows(); ++i) {
+            const auto j = assignment[static_cast<std::size_t>(i)];
+            const auto w = static_cast<double>(weight[static_cast<std::size_t>(i)]);
+            sums.row(j) += w * points.row(i).cast<double>();
+            mass[static_cast<std::size_t>(j)] += w;
+        }
+        double moved = 0.0;
+        for (Eigen::Index j = 0; j < centres.rows(); ++j) {
+            const double m = mass[static_cast<std::size_t>(j)];
+            if (m == 0.0) continue;
+            const Eigen::RowVectorXf mean = (sums.row(j) / m).cast<float>();
+            moved = std::max(moved, static_cast<double>((mean - centres.row(j)).norm()));
+            centres.row(j) = mean;
+        }
+        assignment = NearestCentres(centres, points, params_.threads);
+        if (moved <= params_.tolerance * scale) break;
+    }
+    counts_.assign(static_cast<std::size_t>(centres.rows()), 0);
+    for (Eigen::Index i = 0; i < points.rows(); ++i) {
+        counts_[static_cast<std::size_t>(assignment[static_cast<std::size_t>(i)])] +=
+            weight[static_cast<std::size_t>(i)];
+    }
+    words_ = std::move(centres);
+}
+
 void IncrementalKMeans::Save(ByteWriter& out) const {
-    out.Header(kTag, kVersion);
+    const bool bounded = params_.rule == UpdateRule::kBounded;
+    out.Header(kTag, bounded ? kVersion : 1);
     out.Put<std::int32_t>(params_.max_words);
-    out.Put<std::int32_t>(params_.rule == UpdateRule::kRecluster ? 0 : 1);
+    out.Put<std::int32_t>(static_cast<std::int32_t>(params_.rule));  // 0, 1, 2: the enum's order
     out.Put<std::int32_t>(params_.max_iterations);
     out.Put<double>(params_.tolerance);
     out.Put<std::uint64_t>(params_.seed);
     out.Put<std::int32_t>(params_.threads);
     out.Put<std::int32_t>(params_.restarts);
+    if (bounded) out.Put<std::int64_t>(params_.recluster_features);
     out.PutMatrix(words_);
     out.PutArray<std::int64_t>(counts_);
     const auto state = rng_.State();
@@ -178,17 +253,22 @@ void IncrementalKMeans::Save(ByteWriter& out) const {
 }
 
 IncrementalKMeans IncrementalKMeans::Load(ByteReader& in) {
-    in.ExpectHeader(kTag, kVersion);
+    const std::uint32_t version = in.ExpectHeader(kTag, kVersion);
     IncrementalKMeansParams params;
     params.max_words = in.Get<std::int32_t>();
     const auto rule = in.Get<std::int32_t>();
-    if (rule != 0 && rule != 1) in.Fail("category dictionary: unknown update rule");
-    params.rule = rule == 0 ? UpdateRule::kRecluster : UpdateRule::kSequential;
+    if (rule < 0 || rule > 3) in.Fail("category dictionary: unknown update rule");
+    if ((rule == 3) != (version == 2)) {
+        in.Fail("category dictionary: update rule " + std::to_string(rule) + " in version " +
+                std::to_string(version));
+    }
+    params.rule = static_cast<UpdateRule>(rule);
     params.max_iterations = in.Get<std::int32_t>();
     params.tolerance = in.Get<double>();
     params.seed = in.Get<std::uint64_t>();
     params.threads = in.Get<std::int32_t>();
     params.restarts = in.Get<std::int32_t>();
+    if (version == 2) params.recluster_features = in.Get<std::int64_t>();
     try {
         params.Validate();
     } catch (const InvalidArgument& error) {

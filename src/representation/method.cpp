@@ -28,7 +28,17 @@ const char* TopicAssignmentName(TopicAssignment assignment) {
 }
 
 const char* DictionaryUpdateName(DictionaryUpdate update) {
-    return update == DictionaryUpdate::kRecluster ? "recluster" : "sequential";
+    switch (update) {
+        case DictionaryUpdate::kRecluster:
+            return "recluster";
+        case DictionaryUpdate::kSequential:
+            return "sequential";
+        case DictionaryUpdate::kSummary:
+            return "summary";
+        case DictionaryUpdate::kBounded:
+            return "bounded";
+    }
+    return "?";
 }
 
 const char* LocalLdaSpaceName(LocalLdaSpace space) {
@@ -69,6 +79,7 @@ void MethodParams::Validate() const {
     if (specific_neighbours < 1 || specific_neighbours > 1000) {
         Bad("specific_neighbours", "must be in 1..1000");
     }
+    if (recluster_features < 1) Bad("recluster_features", "must be at least 1");
 }
 
 std::vector<std::pair<std::string, std::string>> MethodParams::Fields() const {
@@ -84,6 +95,7 @@ std::vector<std::pair<std::string, std::string>> MethodParams::Fields() const {
         {"specific_weight", NumberText(specific_weight)},
         {"topic_assignment", TopicAssignmentName(topic_assignment)},
         {"dictionary_update", DictionaryUpdateName(dictionary_update)},
+        {"recluster_features", std::to_string(recluster_features)},
         {"distance", DistanceKindName(distance)},
         {"kmeans_iterations", std::to_string(kmeans_iterations)},
         {"seed", std::to_string(seed)},
@@ -126,9 +138,15 @@ void MethodParams::Set(std::string_view name, std::string_view value) {
             dictionary_update = DictionaryUpdate::kRecluster;
         } else if (value == "sequential") {
             dictionary_update = DictionaryUpdate::kSequential;
+        } else if (value == "summary") {
+            dictionary_update = DictionaryUpdate::kSummary;
+        } else if (value == "bounded") {
+            dictionary_update = DictionaryUpdate::kBounded;
         } else {
-            Bad(name, Quoted(value) + " is not recluster or sequential");
+            Bad(name, Quoted(value) + " is not recluster, sequential, summary or bounded");
         }
+    } else if (name == "recluster_features") {
+        recluster_features = Number<std::int64_t>(name, value);
     } else if (name == "distance") {
         distance = ParseDistanceKind(value);
     } else if (name == "kmeans_iterations") {
@@ -197,7 +215,7 @@ const std::vector<MethodEntry>& Entries() {
         {"hybrid", true, false,
          kWords + kTopics +
              Names{"topic_assignment", "specific_words", "specific_weight", "dictionary_update",
-                   "specific_neighbours", "bow_shared_half"},
+                   "recluster_features", "specific_neighbours", "bow_shared_half"},
          detail::CreateHybrid},
         {"race", false, false, {}, detail::CreateRace},
         {"esf", false, true, {"distance"}, detail::CreateEsf},

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
@@ -69,6 +70,15 @@ IncrementalKMeans Teach(const std::vector<FeatureMatrix>& stream,
     return dictionary;
 }
 
+// Views [from, to) of `all` taught to both dictionaries, each after the views before it.
+void UpdateBoth(IncrementalKMeans& a, IncrementalKMeans& b, std::span<const FeatureMatrix> all,
+                std::size_t from, std::size_t to) {
+    for (std::size_t v = from; v < to; ++v) {
+        a.Update(all.subspan(0, v), all.subspan(v, 1));
+        b.Update(all.subspan(0, v), all.subspan(v, 1));
+    }
+}
+
 double BestBatchObjective(const FeatureMatrix& all, int clusters) {
     KMeansParams params;
     params.clusters = clusters;
@@ -103,9 +113,13 @@ TEST(IncrementalKMeans, StreamApproachesBatchKMeans) {
         const double warm = StreamObjective(stream, UpdateRule::kRecluster, 0);
         const double restarted = StreamObjective(stream, UpdateRule::kRecluster, 1);
         const double sequential = StreamObjective(stream, UpdateRule::kSequential, 0);
+        const double summary = StreamObjective(stream, UpdateRule::kSummary, 0);
+        std::printf("spread %d: warm %.3f, restarted %.3f, sequential %.3f, summary %.3f x batch\n",
+                    spread, warm / batch, restarted / batch, sequential / batch, summary / batch);
         // Measured (seed 3): stationary 0.994 / 1.002 / 1.048, drifting 1.080 / 0.990 / -.
         EXPECT_LT(warm, 1.15 * batch) << spread << ": " << warm << " vs " << batch;
         EXPECT_LT(restarted, 1.05 * batch) << spread << ": " << restarted << " vs " << batch;
+        EXPECT_LT(summary, 1.15 * batch) << spread << ": " << summary << " vs " << batch;
         if (spread == 5) {
             // MacQueen's single pass is rougher.
             EXPECT_LT(sequential, 1.15 * batch) << sequential << " vs " << batch;
@@ -126,7 +140,7 @@ TEST(IncrementalKMeans, FreshRestartEscapesTheFirstViewsLocalOptimum) {
 
 TEST(IncrementalKMeans, SmallFirstViewGrowsTheDictionaryToMaxWords) {
     const auto stream = Stream(4, 30, 10, 5, 8, 10);
-    for (auto rule : {UpdateRule::kRecluster, UpdateRule::kSequential}) {
+    for (auto rule : {UpdateRule::kRecluster, UpdateRule::kSequential, UpdateRule::kSummary}) {
         IncrementalKMeansParams params;
         params.max_words = 70;
         params.rule = rule;
@@ -147,17 +161,14 @@ TEST(IncrementalKMeans, SmallFirstViewGrowsTheDictionaryToMaxWords) {
 TEST(IncrementalKMeans, SameSeedSameWordsAndSaveLoadContinuesIdentically) {
     const auto stream = Stream(12, 30, 15, 6, 4, 15);
     const std::span<const FeatureMatrix> all(stream);
-    for (auto rule : {UpdateRule::kRecluster, UpdateRule::kSequential}) {
+    for (auto rule : {UpdateRule::kRecluster, UpdateRule::kSequential, UpdateRule::kSummary}) {
         IncrementalKMeansParams params;
         params.max_words = 40;  // grows after the first view: uses the generator
         params.rule = rule;
         IncrementalKMeans a(params), b(params);
         a.Create(all.subspan(0, 1));
         b.Create(all.subspan(0, 1));
-        for (std::size_t v = 1; v < 6; ++v) {
-            a.Update(all.subspan(0, v), all.subspan(v, 1));
-            b.Update(all.subspan(0, v), all.subspan(v, 1));
-        }
+        UpdateBoth(a, b, all, 1, 6);
         EXPECT_TRUE(a.words() == b.words());
         ByteWriter out;
         a.Save(out);
@@ -166,13 +177,81 @@ TEST(IncrementalKMeans, SameSeedSameWordsAndSaveLoadContinuesIdentically) {
         in.ExpectEnd();
         EXPECT_TRUE(loaded.words() == a.words());
         EXPECT_EQ(loaded.counts(), a.counts());
-        for (std::size_t v = 6; v < stream.size(); ++v) {
-            a.Update(all.subspan(0, v), all.subspan(v, 1));
-            loaded.Update(all.subspan(0, v), all.subspan(v, 1));
-        }
+        UpdateBoth(a, loaded, all, 6, stream.size());
         EXPECT_TRUE(loaded.words() == a.words());
         EXPECT_EQ(loaded.counts(), a.counts());
     }
+}
+
+TEST(IncrementalKMeans, SummaryReadsOnlyTheNewViewsAndKeepsEveryFeatureCounted) {
+    const auto stream = Stream(10, 30, 8, 6, 5, 3);
+    const std::span<const FeatureMatrix> all(stream);
+    IncrementalKMeansParams params;
+    params.max_words = 20;
+    params.rule = UpdateRule::kSummary;
+    IncrementalKMeans with(params), without(params);
+    with.Create(all.subspan(0, 1));
+    without.Create(all.subspan(0, 1));
+    for (std::size_t v = 1; v < stream.size(); ++v) {
+        with.Update(all.subspan(0, v), all.subspan(v, 1));     // given the earlier views
+        without.Update(all.subspan(v, 0), all.subspan(v, 1));  // no earlier views given
+        std::int64_t total = 0;
+        for (auto c : without.counts()) total += c;
+        EXPECT_EQ(total, 30 * static_cast<std::int64_t>(v + 1));
+    }
+    EXPECT_TRUE(with.words() == without.words());
+    EXPECT_EQ(with.counts(), without.counts());
+    // Each word is the weighted mean of what it absorbed: within the data's bounding box.
+    const FeatureMatrix data = StackAll(stream);
+    for (Eigen::Index j = 0; j < without.words().rows(); ++j) {
+        EXPECT_TRUE((without.words().row(j).array() >= data.colwise().minCoeff().array()).all());
+        EXPECT_TRUE((without.words().row(j).array() <= data.colwise().maxCoeff().array()).all());
+    }
+}
+
+TEST(IncrementalKMeans, BoundedReclustersSmallCategoriesAndSummarisesLargeOnes) {
+    const auto stream = Stream(12, 30, 8, 6, 6, 4);
+    const std::span<const FeatureMatrix> all(stream);
+    IncrementalKMeansParams params;
+    params.max_words = 20;
+    params.recluster_features = 150;  // views 1-5 re-cluster (<= 150 features), 6-12 summarise
+    IncrementalKMeansParams recluster = params, summary = params, bounded = params;
+    recluster.rule = UpdateRule::kRecluster;
+    summary.rule = UpdateRule::kSummary;
+    bounded.rule = UpdateRule::kBounded;
+    IncrementalKMeans a(recluster), b(bounded);
+    a.Create(all.subspan(0, 1));
+    b.Create(all.subspan(0, 1));
+    for (std::size_t v = 1; v < 5; ++v) {
+        UpdateBoth(a, b, all, v, v + 1);
+        EXPECT_TRUE(a.words() == b.words()) << v;
+        EXPECT_EQ(a.counts(), b.counts()) << v;
+    }
+    // Beyond the budget: a summary update of the same state (the same words and counts).
+    ByteWriter saved;
+    b.Save(saved);
+    ByteReader in(saved.bytes(), "bounded");
+    IncrementalKMeans loaded = IncrementalKMeans::Load(in);  // version 2: keeps the budget
+    in.ExpectEnd();
+    EXPECT_EQ(loaded.params().recluster_features, 150);
+    EXPECT_EQ(loaded.params().rule, UpdateRule::kBounded);
+    UpdateBoth(a, b, all, 5, stream.size());
+    for (std::size_t v = 5; v < stream.size(); ++v)
+        loaded.Update(all.subspan(0, v), all.subspan(v, 1));
+    EXPECT_TRUE(loaded.words() == b.words());
+    EXPECT_EQ(loaded.counts(), b.counts());
+    EXPECT_FALSE(a.words() == b.words());  // re-clustering 360 features moves more words
+    // With the budget spent at once, bounded is summary.
+    IncrementalKMeansParams spent = bounded;
+    spent.recluster_features = 1;
+    IncrementalKMeans c(spent), d(summary);
+    c.Create(all.subspan(0, 1));
+    d.Create(all.subspan(0, 1));
+    UpdateBoth(c, d, all, 1, stream.size());
+    EXPECT_TRUE(c.words() == d.words());
+    std::int64_t total = 0;
+    for (auto n : b.counts()) total += n;
+    EXPECT_EQ(total, 30 * 12);
 }
 
 TEST(IncrementalKMeans, BadInputsThrowTheRightErrors) {

@@ -159,9 +159,13 @@ TEST(ResultsJson, StoredResultFilesOfBothShapesRead) {
     const std::filesystem::path results = std::filesystem::path(source) / "experiments/results";
     std::size_t bare = 0, wrapped = 0;
     for (const auto& entry : std::filesystem::directory_iterator(results)) {
-        // The evaluation's result files (scene_*.json are `oe3d scene evaluate`'s, another shape).
+        // The evaluation's result files (scene_*.json are `oe3d scene evaluate`'s and
+        // sweep_*.json `oe3d sweep-summary`'s, other shapes).
         const std::string name = entry.path().filename().string();
-        if (entry.path().extension() != ".json" || name.rfind("scene", 0) == 0) continue;
+        if (entry.path().extension() != ".json" || name.rfind("scene", 0) == 0 ||
+            name.rfind("sweep", 0) == 0) {
+            continue;
+        }
         const json value = ReadJson(entry.path());
         (value.contains("results") ? wrapped : bare) += 1;
         const auto read = ReadResultFile(entry.path());

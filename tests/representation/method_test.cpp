@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <limits>
+#include <map>
+#include <string>
 
 #include "../../src/representation/methods.h"
 #include "oe3d/core/error.h"
@@ -295,7 +297,8 @@ void AddOne(Method& method, const FeatureMatrix& spins) {
 TEST(HybridTest, CategoryDictionariesGrowPerTheRules) {
     SyntheticCategories data(2, 3, 8);
     const FeatureMatrix pool = data.Pool(5, kRows);
-    for (auto update : {DictionaryUpdate::kRecluster, DictionaryUpdate::kSequential}) {
+    for (auto update : {DictionaryUpdate::kRecluster, DictionaryUpdate::kSequential,
+                        DictionaryUpdate::kSummary, DictionaryUpdate::kBounded}) {
         auto params = SmallParams("hybrid");
         params.specific_words = 10;
         params.dictionary_update = update;
@@ -313,6 +316,47 @@ TEST(HybridTest, CategoryDictionariesGrowPerTheRules) {
         EXPECT_EQ(detail::SpecificWords(*method, 1), 10);
         EXPECT_EQ(detail::SpecificWords(*method, 0), 10);
     }
+}
+
+// Each dictionary update rule, with views taught one at a time (so that dictionaries are
+// updated, not only created): a saved and reloaded method answers and goes on learning exactly
+// as the original; bounded is recluster below its budget and summary beyond it.
+TEST(HybridTest, EveryDictionaryUpdateRuleSavesAndContinuesExactly) {
+    SyntheticCategories data(2, 3, 12);
+    const FeatureMatrix pool = data.Pool(5, kRows);
+    std::vector<std::vector<ViewFeatures>> views(2);
+    for (int c = 0; c < 2; ++c) views[c] = AsViews(data.Views(c, 7, kRows));
+    const ViewFeatures target = AsView(data.View(0, kRows));
+    auto teach = [&](Method& method, int first, int last) {
+        for (int v = first; v < last; ++v) {
+            for (int c = 0; c < 2; ++c) method.AddInstances(c, {&views[c][v], 1});
+        }
+    };
+    std::map<std::string, Distances> answers;
+    for (const char* rule : {"recluster", "sequential", "summary", "bounded", "bounded-spent"}) {
+        auto params = SmallParams("hybrid");
+        params.specific_words = 8;
+        const bool spent = std::string(rule) == "bounded-spent";
+        params.Set("dictionary_update", spent ? "bounded" : rule);
+        if (spent) params.recluster_features = 1;
+        auto method = CreateMethod(params, pool);
+        teach(*method, 0, 4);
+        ByteWriter out;
+        method->Save(out);
+        auto loaded = CreateEmptyMethod(params);
+        ByteReader in(out.bytes(), rule);
+        std::vector<std::vector<ViewFeatures>> taught(2);
+        for (int c = 0; c < 2; ++c) taught[c].assign(views[c].begin(), views[c].begin() + 4);
+        loaded->Load(in, taught);
+        teach(*method, 4, 7);
+        teach(*loaded, 4, 7);
+        answers[rule] = method->Distances(target);
+        EXPECT_EQ(answers[rule], loaded->Distances(target)) << rule;
+        EXPECT_EQ(Nearest(answers[rule]), 0) << rule;
+    }
+    EXPECT_EQ(answers["bounded"], answers["recluster"]);  // 7 views of kRows: within 4,000
+    EXPECT_EQ(answers["bounded-spent"], answers["summary"]);
+    EXPECT_NE(answers["summary"], answers["recluster"]);
 }
 
 // The settings beyond the paper's defaults, each as (method, field, value).
@@ -485,6 +529,7 @@ TEST(FactoryTest, AnIgnoredParameterChangesNothing) {
         {"specific_weight", "0.3"},
         {"topic_assignment", "most-probable"},
         {"dictionary_update", "sequential"},
+        {"recluster_features", "20"},
         {"distance", "jensen-shannon"},
         {"kmeans_iterations", "5"},
         {"seed", "99"},

@@ -2,7 +2,7 @@
 // spin images of the views that first teach a category, then updated by each later view of
 // that category with an incremental k-means (Chakraborty and Nagwani, 2011).
 //
-// Two update rules:
+// Four update rules:
 //   kRecluster   re-run Lloyd on all of the category's features so far, initialised from the
 //                current words; when the category now has more features than words and the
 //                dictionary is smaller than max_words, first grow it with k-means++ additions
@@ -12,6 +12,16 @@
 //                towards itself by 1/count, count = features the word has absorbed so far;
 //                while the dictionary is smaller than max_words a new feature becomes a new
 //                word instead (so early small categories grow to max_words).
+//   kSummary     Lloyd, initialised from the current words, on a summary of the category: each
+//                word stands for the features it has absorbed (a point of weight count), and
+//                the new features are points of weight 1 (streaming k-means: Guha et al.,
+//                "Clustering data streams", FOCS 2000). While the dictionary is smaller than
+//                max_words it first grows by k-means++ additions from the new features, as
+//                kRecluster does. Its cost is (words + new features) x words x d per
+//                iteration whatever the category's size, and it reads only `added`.
+//   kBounded     kRecluster while the category has at most recluster_features features (the
+//                new view's included), kSummary beyond: the same words as kRecluster for
+//                small categories, and a cost per update that stops growing with the category.
 //
 // Every random choice uses the generator the object owns (seeded from params.seed, saved with
 // the state), so the same sequence of calls gives the same words bit for bit.
@@ -30,7 +40,7 @@
 
 namespace oe3d::dictionary {
 
-enum class UpdateRule { kRecluster, kSequential };
+enum class UpdateRule { kRecluster, kSequential, kSummary, kBounded };  // saved as 0, 1, 2, 3
 
 struct IncrementalKMeansParams {
     int max_words = 70;  // V^c (the paper's default)
@@ -44,6 +54,8 @@ struct IncrementalKMeansParams {
     int restarts = 0;
     std::uint64_t seed = 1;
     int threads = 1;  // assignment step; 0 = every core; results do not depend on it
+    // kBounded: the most features a category may have for an update to re-cluster them all.
+    std::int64_t recluster_features = 4000;
 
     // Throws InvalidArgument naming the field when a value cannot work.
     void Validate() const;
@@ -61,7 +73,8 @@ class IncrementalKMeans {
 
     // Updates the dictionary with the views in `added`. `earlier` is every view of the category
     // already given (to Create or earlier Updates), in the same order; kRecluster re-clusters
-    // earlier + added, kSequential reads only `added`. Calls Create(earlier + added) when the
+    // earlier + added, kSequential and kSummary read only `added` (kBounded: as the rule it
+    // applies). Calls Create(earlier + added) when the
     // dictionary is still empty. Views with no rows are allowed (nothing changes for them).
     void Update(std::span<const FeatureMatrix> earlier, std::span<const FeatureMatrix> added);
 
@@ -73,7 +86,8 @@ class IncrementalKMeans {
     const std::vector<std::int64_t>& counts() const { return counts_; }
     const IncrementalKMeansParams& params() const { return params_; }
 
-    // Exact state (params, words, counts, generator), tag "OEIK", version 1.
+    // Exact state (params, words, counts, generator), tag "OEIK", version 1 (version 2, which
+    // adds recluster_features, for kBounded only).
     void Save(ByteWriter& out) const;
     // Throws FormatError for another tag, a newer version or inconsistent contents.
     static IncrementalKMeans Load(ByteReader& in);
@@ -81,6 +95,7 @@ class IncrementalKMeans {
   private:
     void Recluster(std::span<const FeatureMatrix> earlier, std::span<const FeatureMatrix> added);
     void Sequential(std::span<const FeatureMatrix> added);
+    void Summary(std::span<const FeatureMatrix> added);
 
     IncrementalKMeansParams params_;
     FeatureMatrix words_;

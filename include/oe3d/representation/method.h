@@ -55,6 +55,8 @@ enum class LocalLdaSpace {
 enum class DictionaryUpdate {
     kRecluster,   // re-run k-means on all of the category's features, seeded by the old words
     kSequential,  // MacQueen's sequential k-means update with the new view's features
+    kSummary,     // k-means of the words (weighted by their counts) and the new view's features
+    kBounded,     // kRecluster up to recluster_features features in the category, kSummary beyond
 };
 
 // Every parameter of every method; each method reads the fields it uses. Defaults are the
@@ -70,7 +72,12 @@ struct MethodParams {
     int rejuvenation_tokens = 2000;  // incremental LDA: earlier tokens re-sampled per new object
     double specific_weight = 0.5;    // hybrid: weight of the category-specific half (generic: 1-w)
     TopicAssignment topic_assignment = TopicAssignment::kNearestTopicVector;
-    DictionaryUpdate dictionary_update = DictionaryUpdate::kRecluster;
+    // hybrid: bounded is recluster (the paper's re-clustering) at a cost per teach that stops
+    // growing with the category (docs/methods.md: the same answers on restaurant20).
+    DictionaryUpdate dictionary_update = DictionaryUpdate::kBounded;
+    // hybrid, dictionary_update = bounded: the most features (spin images) a category may have
+    // for a later view to re-cluster them all (4,000: about 50 views).
+    std::int64_t recluster_features = 4000;
     DistanceKind distance = DistanceKind::kChiSquared;
     int kmeans_iterations = 100;
     std::uint64_t seed = 1;
