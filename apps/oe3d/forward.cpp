@@ -38,8 +38,7 @@ int RunInFullProgram(char** argv) {
     std::error_code error;
     const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
     const std::filesystem::path full =
-        (error ? std::filesystem::path(argv[0]).parent_path() : self.parent_path()) /
-        kFullProgram;
+        (error ? std::filesystem::path(argv[0]).parent_path() : self.parent_path()) / kFullProgram;
     const std::string path = full.string();
     ::execv(path.c_str(), argv);  // argv[0] kept: usage lines name the program the user ran
     const int code = errno;
