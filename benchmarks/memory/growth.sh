@@ -65,6 +65,10 @@ for config in "${configs[@]}"; do
         bytes=$(stat -c %s "$memory")
         copy=$scratch/teach.oe3d
         cp "$memory" "$copy"
+        # The copy's own writeback is not part of a teach: without this, the first teach's
+        # fsync waits for the filesystem to write the whole copy (ext4 ordered data: 0.6 s at
+        # 480 MB).
+        sync "$copy"
         teach=$(for _ in $(seq "$repeat"); do
             t0=$(now_ns)
             "$oe3d" teach "$copy" --category bowl_0 "$teach_view" >/dev/null

@@ -1,6 +1,23 @@
 #include "oe3d/core/bytes.h"
 
+#include <sys/mman.h>
+
 namespace oe3d {
+
+void AdviseHugePages(void* p, std::size_t bytes) noexcept {
+    constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+    if (p == nullptr || bytes < 2 * kHugePage) return;
+    const auto start = reinterpret_cast<std::uintptr_t>(p);
+    const std::uintptr_t first = (start + kHugePage - 1) & ~(kHugePage - 1);
+    const std::uintptr_t end = (start + bytes) & ~(kHugePage - 1);
+    if (end > first) ::madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE);
+}
+
+void ByteWriter::Reserve(std::size_t bytes) {
+    const bool grows = bytes > bytes_.capacity();
+    bytes_.reserve(bytes);
+    if (grows) AdviseHugePages(bytes_.data(), bytes_.capacity());
+}
 
 void ByteWriter::Header(std::string_view tag, std::uint32_t version) {
     if (tag.size() != 4) throw InvalidInput("ByteWriter: tag must have four characters");

@@ -117,17 +117,34 @@ void IncrementalKMeans::Update(std::span<const FeatureMatrix> earlier,
         case UpdateRule::kSummary:
             Summary(added);
             break;
-        case UpdateRule::kBounded: {
-            Eigen::Index rows = added_rows;
-            for (const auto& view : earlier) rows += view.rows();
-            if (rows <= params_.recluster_features) {
+        case UpdateRule::kBounded:
+            if (ReadsEarlier(added_rows)) {
                 Recluster(earlier, added);
             } else {
                 Summary(added);
             }
             break;
-        }
     }
+}
+
+std::int64_t IncrementalKMeans::Absorbed() const {
+    std::int64_t total = 0;
+    for (const std::int64_t count : counts_) total += count;
+    return total;
+}
+
+bool IncrementalKMeans::ReadsEarlier(std::int64_t added_rows) const {
+    if (empty()) return true;  // Update creates the dictionary from everything
+    switch (params_.rule) {
+        case UpdateRule::kRecluster:
+            return true;
+        case UpdateRule::kSequential:
+        case UpdateRule::kSummary:
+            return false;
+        case UpdateRule::kBounded:
+            return Absorbed() + added_rows <= params_.recluster_features;
+    }
+    return true;
 }
 
 void IncrementalKMeans::Recluster(std::span<const FeatureMatrix> earlier,

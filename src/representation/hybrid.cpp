@@ -130,8 +130,13 @@ class Hybrid final : public WordMethod {
     }
     void LearnCategoryModel(int category, std::span<const features::ViewFeatures> views) override {
         auto& dictionary = dictionaries_[category];
-        const std::vector<FeatureMatrix> earlier = SpinImagesOf(Earlier(category));
         const std::vector<FeatureMatrix> added = SpinImagesOf(views);
+        std::int64_t added_rows = 0;
+        for (const auto& view : added) added_rows += view.rows();
+        // Copies of the earlier views' spin images only for a rule that reads them.
+        const std::vector<FeatureMatrix> earlier = dictionary.ReadsEarlier(added_rows)
+                                                       ? SpinImagesOf(Earlier(category))
+                                                       : std::vector<FeatureMatrix>{};
         if (dictionary.empty()) {
             std::vector<FeatureMatrix> all(earlier);
             all.insert(all.end(), added.begin(), added.end());

@@ -67,6 +67,11 @@ class SharedBytes {
     std::span<const std::uint8_t> view_;
 };
 
+// Advises the kernel to back the whole 2 MiB pages within [p, p + bytes) with transparent huge
+// pages when `bytes` is at least 4 MiB (a memory's contents: one page fault per 2 MiB instead of
+// per 4 KiB). Advice only: nothing changes where THP is off, and no content depends on it.
+void AdviseHugePages(void* p, std::size_t bytes) noexcept;
+
 class ByteWriter {
   public:
     void Header(std::string_view tag, std::uint32_t version);
@@ -93,7 +98,9 @@ class ByteWriter {
     void PutBytes(std::span<const std::uint8_t> bytes) {
         bytes_.insert(bytes_.end(), bytes.begin(), bytes.end());
     }
-    void Reserve(std::size_t bytes) { bytes_.reserve(bytes); }
+    // Room for `bytes` bytes; from 4 MiB on, advised as transparent huge pages
+    // (AdviseHugePages): a saved state of megabytes is written into it in far fewer page faults.
+    void Reserve(std::size_t bytes);
     std::size_t size() const { return bytes_.size(); }
 
     const std::vector<std::uint8_t>& bytes() const { return bytes_; }

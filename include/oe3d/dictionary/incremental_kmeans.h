@@ -78,6 +78,11 @@ class IncrementalKMeans {
     // dictionary is still empty. Views with no rows are allowed (nothing changes for them).
     void Update(std::span<const FeatureMatrix> earlier, std::span<const FeatureMatrix> added);
 
+    // Whether an Update that adds `added_rows` features reads `earlier` (when it does not,
+    // callers may pass an empty span). kBounded decides by the features the dictionary has
+    // absorbed (the sum of counts()), which are the earlier views' when calls are consistent.
+    bool ReadsEarlier(std::int64_t added_rows) const;
+
     bool empty() const { return words_.rows() == 0; }
     int NumWords() const { return static_cast<int>(words_.rows()); }
     // Dim: (NumWords(), d); row j is word j.
@@ -93,6 +98,7 @@ class IncrementalKMeans {
     static IncrementalKMeans Load(ByteReader& in);
 
   private:
+    std::int64_t Absorbed() const;
     void Recluster(std::span<const FeatureMatrix> earlier, std::span<const FeatureMatrix> added);
     void Sequential(std::span<const FeatureMatrix> added);
     void Summary(std::span<const FeatureMatrix> added);
