@@ -227,6 +227,14 @@ TEST(IncrementalKMeans, BoundedReclustersSmallCategoriesAndSummarisesLargeOnes) 
         EXPECT_TRUE(a.words() == b.words()) << v;
         EXPECT_EQ(a.counts(), b.counts()) << v;
     }
+    // 150 features absorbed: the next view of 30 is past the budget, so it reads no earlier view.
+    EXPECT_FALSE(b.ReadsEarlier(30));
+    EXPECT_TRUE(b.ReadsEarlier(0));
+    EXPECT_TRUE(a.ReadsEarlier(30));
+    IncrementalKMeans fresh(summary);
+    EXPECT_TRUE(fresh.ReadsEarlier(30));  // empty: the first update creates it from everything
+    fresh.Create(all.subspan(0, 1));
+    EXPECT_FALSE(fresh.ReadsEarlier(30));
     // Beyond the budget: a summary update of the same state (the same words and counts).
     ByteWriter saved;
     b.Save(saved);
