@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -598,6 +599,12 @@ TEST(Memory, TwoWritersAndAReader) {
     std::atomic<int> reads{0};
     std::string failure;
     auto writer = [&](int category, const std::string& name) {
+        // The writers start once the reader has answered (at most 30 s): on a loaded machine
+        // they could otherwise finish before the reader's first recognition.
+        const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+        while (reads.load() == 0 && std::chrono::steady_clock::now() < give_up) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
         try {
             Memory memory = Memory::Open(path, Mode::kWrite, std::chrono::seconds(30));
             for (int i = 0; i < kTeaches; ++i) {
