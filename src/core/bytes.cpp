@@ -5,8 +5,8 @@
 namespace oe3d {
 
 void AdviseHugePages(void* p, std::size_t bytes) noexcept {
-    constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
-    if (p == nullptr || bytes < 2 * kHugePage) return;
+    constexpr std::uintptr_t kHugePage = kHugePageBytes;
+    if (p == nullptr || bytes < kHugePagesFrom) return;
     const auto start = reinterpret_cast<std::uintptr_t>(p);
     const std::uintptr_t first = (start + kHugePage - 1) & ~(kHugePage - 1);
     const std::uintptr_t end = (start + bytes) & ~(kHugePage - 1);

@@ -256,7 +256,7 @@ void IncrementalKMeans::Save(ByteWriter& out) const {
     const bool bounded = params_.rule == UpdateRule::kBounded;
     out.Header(kTag, bounded ? kVersion : 1);
     out.Put<std::int32_t>(params_.max_words);
-    out.Put<std::int32_t>(static_cast<std::int32_t>(params_.rule));  // 0, 1, 2: the enum's order
+    out.Put<std::int32_t>(static_cast<std::int32_t>(params_.rule));  // 0-3: the enum's order
     out.Put<std::int32_t>(params_.max_iterations);
     out.Put<double>(params_.tolerance);
     out.Put<std::uint64_t>(params_.seed);

@@ -134,9 +134,7 @@ std::optional<features::ViewFeatures> FeatureCache::Load(const std::string& cont
         features.esf = in.GetVector();  // empty unless the key has ESF on
         features.radius = in.Get<float>();
         in.ExpectEnd();
-        if (features.radius != 0.0f && !features::RadiusMeasured(features.radius)) {
-            return std::nullopt;
-        }
+        if (!features::RadiusStorable(features.radius)) return std::nullopt;
         if (features.keypoints.rows() != features.spin_images.rows()) return std::nullopt;
         // A key with ESF on must come with the bins (an entry without them is recomputed).
         const bool wants_esf = params_key_.find(";esf=") != std::string::npos;

@@ -717,7 +717,7 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
             state->radii.back() = in.GetArray<float>();
             if (state->radii.back().size() != count) in.Fail("radii of other instances");
             for (const float radius : state->radii.back()) {
-                if (radius != 0.0f && !features::RadiusMeasured(radius)) {
+                if (!features::RadiusStorable(radius)) {
                     in.Fail("a radius that is negative or not finite");
                 }
             }

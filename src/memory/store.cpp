@@ -281,22 +281,17 @@ void FsyncDirectory(const std::filesystem::path& dir) {
 
 }  // namespace
 
-namespace {
-constexpr std::size_t kHugePage = std::size_t{2} << 20;
-constexpr std::size_t kHugeFrom = 2 * kHugePage;  // smaller contents: the ordinary allocator
-}  // namespace
-
 void* AllocateContentBytes(std::size_t bytes) {
-    if (bytes < kHugeFrom) return ::operator new(bytes);
-    const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
-    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (bytes < kHugePagesFrom) return ::operator new(bytes);  // the ordinary allocator
+    const std::size_t rounded = (bytes + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
+    void* p = std::aligned_alloc(kHugePageBytes, rounded);
     if (p == nullptr) throw std::bad_alloc();
     AdviseHugePages(p, rounded);
     return p;
 }
 
 void FreeContentBytes(void* p, std::size_t bytes) noexcept {
-    if (bytes < kHugeFrom) {
+    if (bytes < kHugePagesFrom) {
         ::operator delete(p);
     } else {
         std::free(p);

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "methods.h"
 #include "oe3d/core/error.h"
@@ -27,16 +29,17 @@ const char* TopicAssignmentName(TopicAssignment assignment) {
     return assignment == TopicAssignment::kNearestTopicVector ? "nearest-topic" : "most-probable";
 }
 
+// Each DictionaryUpdate and its name in Fields() and Set(), in the enum's order.
+constexpr std::pair<DictionaryUpdate, const char*> kDictionaryUpdates[] = {
+    {DictionaryUpdate::kRecluster, "recluster"},
+    {DictionaryUpdate::kSequential, "sequential"},
+    {DictionaryUpdate::kSummary, "summary"},
+    {DictionaryUpdate::kBounded, "bounded"},
+};
+
 const char* DictionaryUpdateName(DictionaryUpdate update) {
-    switch (update) {
-        case DictionaryUpdate::kRecluster:
-            return "recluster";
-        case DictionaryUpdate::kSequential:
-            return "sequential";
-        case DictionaryUpdate::kSummary:
-            return "summary";
-        case DictionaryUpdate::kBounded:
-            return "bounded";
+    for (const auto& [rule, name] : kDictionaryUpdates) {
+        if (rule == update) return name;
     }
     return "?";
 }
@@ -134,17 +137,13 @@ void MethodParams::Set(std::string_view name, std::string_view value) {
             Bad(name, Quoted(value) + " is not nearest-topic or most-probable");
         }
     } else if (name == "dictionary_update") {
-        if (value == "recluster") {
-            dictionary_update = DictionaryUpdate::kRecluster;
-        } else if (value == "sequential") {
-            dictionary_update = DictionaryUpdate::kSequential;
-        } else if (value == "summary") {
-            dictionary_update = DictionaryUpdate::kSummary;
-        } else if (value == "bounded") {
-            dictionary_update = DictionaryUpdate::kBounded;
-        } else {
+        const auto* known =
+            std::find_if(std::begin(kDictionaryUpdates), std::end(kDictionaryUpdates),
+                         [&](const auto& entry) { return value == entry.second; });
+        if (known == std::end(kDictionaryUpdates)) {
             Bad(name, Quoted(value) + " is not recluster, sequential, summary or bounded");
         }
+        dictionary_update = known->first;
     } else if (name == "recluster_features") {
         recluster_features = Number<std::int64_t>(name, value);
     } else if (name == "distance") {

@@ -67,9 +67,14 @@ class SharedBytes {
     std::span<const std::uint8_t> view_;
 };
 
+// A transparent huge page, and the smallest buffer worth advising as huge pages.
+inline constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
+inline constexpr std::size_t kHugePagesFrom = 2 * kHugePageBytes;
+
 // Advises the kernel to back the whole 2 MiB pages within [p, p + bytes) with transparent huge
-// pages when `bytes` is at least 4 MiB (a memory's contents: one page fault per 2 MiB instead of
-// per 4 KiB). Advice only: nothing changes where THP is off, and no content depends on it.
+// pages when `bytes` is at least kHugePagesFrom (a memory's contents: one page fault per 2 MiB
+// instead of per 4 KiB). Advice only: nothing changes where THP is off, and no content depends
+// on it.
 void AdviseHugePages(void* p, std::size_t bytes) noexcept;
 
 class ByteWriter {

@@ -74,8 +74,8 @@ class IncrementalKMeans {
     // Updates the dictionary with the views in `added`. `earlier` is every view of the category
     // already given (to Create or earlier Updates), in the same order; kRecluster re-clusters
     // earlier + added, kSequential and kSummary read only `added` (kBounded: as the rule it
-    // applies). Calls Create(earlier + added) when the
-    // dictionary is still empty. Views with no rows are allowed (nothing changes for them).
+    // applies). Calls Create(earlier + added) when the dictionary is still empty. Views with no
+    // rows are allowed (nothing changes for them).
     void Update(std::span<const FeatureMatrix> earlier, std::span<const FeatureMatrix> added);
 
     // Whether an Update that adds `added_rows` features reads `earlier` (when it does not,

@@ -93,6 +93,8 @@ struct ViewFeatures {
 // True for a measured ViewFeatures::radius: a positive finite number. Anything else is "none",
 // which the size channel leaves out, the memory stores as no radius and the agent keeps as 0.
 inline bool RadiusMeasured(float radius) { return radius > 0.0f && std::isfinite(radius); }
+// True for a radius a stored view or agent may hold: measured, or 0 (none).
+inline bool RadiusStorable(float radius) { return radius == 0.0f || RadiusMeasured(radius); }
 
 // ViewFeatures::radius of a view's points (the centroid and distances summed in double); 0 for no
 // points, or when the radius is not a finite float.
