@@ -2,6 +2,9 @@
 
 #include <sys/mman.h>
 
+#include <cstdlib>
+#include <new>
+
 namespace oe3d {
 
 void AdviseHugePages(void* p, std::size_t bytes) noexcept {
@@ -11,6 +14,23 @@ void AdviseHugePages(void* p, std::size_t bytes) noexcept {
     const std::uintptr_t first = (start + kHugePage - 1) & ~(kHugePage - 1);
     const std::uintptr_t end = (start + bytes) & ~(kHugePage - 1);
     if (end > first) ::madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE);
+}
+
+void* AllocateLarge(std::size_t bytes) {
+    if (bytes < kHugePagesFrom) return ::operator new(bytes);  // the ordinary allocator
+    const std::size_t rounded = (bytes + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
+    void* p = std::aligned_alloc(kHugePageBytes, rounded);
+    if (p == nullptr) throw std::bad_alloc();
+    AdviseHugePages(p, rounded);
+    return p;
+}
+
+void FreeLarge(void* p, std::size_t bytes) noexcept {
+    if (bytes < kHugePagesFrom) {
+        ::operator delete(p);
+    } else {
+        std::free(p);
+    }
 }
 
 void ByteWriter::Reserve(std::size_t bytes) {

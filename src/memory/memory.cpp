@@ -1,6 +1,7 @@
 #include "oe3d/memory/memory.h"
 
 #include <algorithm>
+#include <future>
 #include <optional>
 #include <stdexcept>
 #include <unordered_map>
@@ -129,29 +130,47 @@ struct Memory::State {
         for (const auto& category : categories) counts.push_back(category.instances);
         // Shared with the agent, which keeps views of the parts it decodes only when needed
         // (SharedBytes: the colour histograms with the channel off, the shared words).
-        const auto state_blob = std::make_shared<const detail::Content>(store.State());
+        // The contents' checksums are tested on a second core while this one reads and decodes
+        // them (PendingCheck): the agent is used only after both tests passed, and a failed
+        // test is the error even when decoding failed first (it explains why).
+        detail::PendingCheck state_check;
+        detail::PendingCheck caches_check;
+        const auto state_blob = std::make_shared<const detail::Content>(store.State(&state_check));
+        std::shared_ptr<const detail::Content> caches_kept;
+        std::future<void> state_tested =
+            std::async(std::launch::async, [&] { state_check.Run(*state_blob); });
+        std::future<void> caches_tested;
+        const auto tested = [&] {
+            state_tested.get();
+            if (caches_tested.valid()) caches_tested.get();
+        };
         state_bytes = state_blob->size();
         std::optional<learning::Agent> loaded;
-        std::shared_ptr<const detail::Content> caches_kept;
-        if (auto caches_read = store.Caches(generation)) {
-            const auto caches_blob =
-                std::make_shared<const detail::Content>(std::move(*caches_read));
-            caches_kept = caches_blob;
-            caches_bytes = caches_blob->size();
-            ByteReader in(*state_blob, Name() + ": agent state", state_blob);
-            ByteReader caches(*caches_blob, Name() + ": agent caches", caches_blob);
-            loaded = learning::Agent::LoadWithoutFeatures(in, caches, counts);
-            if (loaded) {
-                in.ExpectEnd();
-                caches.ExpectEnd();
-                if (need_features) loaded->AttachFeatures(ReadViews(categories));
+        try {
+            if (auto caches_read = store.Caches(generation, &caches_check)) {
+                caches_kept = std::make_shared<const detail::Content>(std::move(*caches_read));
+                caches_tested =
+                    std::async(std::launch::async, [&] { caches_check.Run(*caches_kept); });
+                caches_bytes = caches_kept->size();
+                ByteReader in(*state_blob, Name() + ": agent state", state_blob);
+                ByteReader caches(*caches_kept, Name() + ": agent caches", caches_kept);
+                loaded = learning::Agent::LoadWithoutFeatures(in, caches, counts);
+                if (loaded) {
+                    in.ExpectEnd();
+                    caches.ExpectEnd();
+                    if (need_features) loaded->AttachFeatures(ReadViews(categories));
+                }
             }
+            if (!loaded) {  // race, or a version 1 file: the agent recomputes from the spin images
+                ByteReader in(*state_blob, Name() + ": agent state", state_blob);
+                loaded.emplace(learning::Agent::Load(in, ReadViews(categories)));
+                in.ExpectEnd();
+            }
+        } catch (...) {
+            tested();
+            throw;
         }
-        if (!loaded) {  // race, or a version 1 file: the agent recomputes from the spin images
-            ByteReader in(*state_blob, Name() + ": agent state", state_blob);
-            loaded.emplace(learning::Agent::Load(in, ReadViews(categories)));
-            in.ExpectEnd();
-        }
+        tested();
         const auto names = loaded->Categories();
         bool consistent = names.size() == categories.size();
         for (std::size_t c = 0; consistent && c < names.size(); ++c) {

@@ -281,23 +281,6 @@ void FsyncDirectory(const std::filesystem::path& dir) {
 
 }  // namespace
 
-void* AllocateContentBytes(std::size_t bytes) {
-    if (bytes < kHugePagesFrom) return ::operator new(bytes);  // the ordinary allocator
-    const std::size_t rounded = (bytes + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
-    void* p = std::aligned_alloc(kHugePageBytes, rounded);
-    if (p == nullptr) throw std::bad_alloc();
-    AdviseHugePages(p, rounded);
-    return p;
-}
-
-void FreeContentBytes(void* p, std::size_t bytes) noexcept {
-    if (bytes < kHugePagesFrom) {
-        ::operator delete(p);
-    } else {
-        std::free(p);
-    }
-}
-
 std::uint64_t Checksum(std::span<const std::uint8_t> bytes) {
     std::uint64_t h = 0x9E3779B97F4A7C15ull ^ bytes.size();
     std::size_t i = 0;
@@ -620,7 +603,12 @@ std::vector<std::uint8_t> Store::FeaturesPrefix(std::int64_t instance_id, int by
     return db_.ReadBlob("instances", "features", instance_id, bytes);
 }
 
-Content Store::CheckedBlob(const char* table, std::int64_t checksum, const std::string& what) {
+void PendingCheck::Run(std::span<const std::uint8_t> content) const {
+    if (Checksum(content) != checksum_) throw FormatError(failure_);
+}
+
+Content Store::CheckedBlob(const char* table, std::int64_t checksum, const std::string& what,
+                           PendingCheck* pending) {
     const auto row = db_.ReadBlob(table, "blob", 1);
     Content blob;
     if (SchemaVersion() >= 3) {
@@ -628,26 +616,30 @@ Content Store::CheckedBlob(const char* table, std::int64_t checksum, const std::
     } else {
         blob.assign(row.begin(), row.end());
     }
-    if (static_cast<std::int64_t>(Checksum(blob)) != checksum) {
-        throw FormatError(path().string() + ": corrupted memory file: " + what +
-                          " fails its checksum");
+    PendingCheck check(static_cast<std::uint64_t>(checksum),
+                       path().string() + ": corrupted memory file: " + what +
+                           " fails its checksum");
+    if (pending != nullptr) {
+        *pending = std::move(check);
+    } else {
+        check.Run(blob);
     }
     return blob;
 }
 
-Content Store::State() {
+Content Store::State(PendingCheck* pending) {
     auto query = db_.Prepare("SELECT checksum FROM state WHERE id = 1");
     if (!query.Step()) {
         throw FormatError(path().string() + ": corrupted memory file: no agent state");
     }
-    return CheckedBlob("state", query.Int(0), "agent state");
+    return CheckedBlob("state", query.Int(0), "agent state", pending);
 }
 
-std::optional<Content> Store::Caches(std::int64_t generation) {
+std::optional<Content> Store::Caches(std::int64_t generation, PendingCheck* pending) {
     if (SchemaVersion() < 2) return std::nullopt;
     auto query = db_.Prepare("SELECT generation, checksum FROM caches WHERE id = 1");
     if (!query.Step() || query.Int(0) != generation) return std::nullopt;
-    return CheckedBlob("caches", query.Int(1), "the caches blob");
+    return CheckedBlob("caches", query.Int(1), "the caches blob", pending);
 }
 
 int Store::SchemaVersion() {

@@ -31,6 +31,7 @@
 #include <utility>
 #include <vector>
 
+#include "oe3d/core/bytes.h"
 #include "sqlite_db.h"
 
 namespace oe3d::memory::detail {
@@ -57,15 +58,9 @@ struct Manifest {
     std::vector<std::int64_t> chunks;
 };
 
-// Memory for `bytes` bytes; from 4 MiB on, aligned to 2 MiB and advised as transparent huge pages
-// (where the kernel allows them), so that reading a content of megabytes into it takes one page
-// fault per 2 MiB instead of per 4 KiB (docs/memory.md: a third of a recognition at 10,000
-// instances was page faults). Release with FreeContentBytes(p, bytes).
-void* AllocateContentBytes(std::size_t bytes);
-void FreeContentBytes(void* p, std::size_t bytes) noexcept;
-
 // A blob read into memory that is not zeroed first (a state or caches content of megabytes:
-// zeroing it would touch every page twice), in AllocateContentBytes's memory.
+// zeroing it would touch every page twice), in AllocateLarge's memory (huge pages from 4 MiB on:
+// docs/memory.md, a third of a recognition at 10,000 instances was page faults).
 template <typename T>
 struct DefaultInit : std::allocator<T> {
     template <typename U>
@@ -73,8 +68,8 @@ struct DefaultInit : std::allocator<T> {
         using other = DefaultInit<U>;
     };
     using std::allocator<T>::allocator;
-    T* allocate(std::size_t n) { return static_cast<T*>(AllocateContentBytes(n * sizeof(T))); }
-    void deallocate(T* p, std::size_t n) noexcept { FreeContentBytes(p, n * sizeof(T)); }
+    T* allocate(std::size_t n) { return static_cast<T*>(AllocateLarge(n * sizeof(T))); }
+    void deallocate(T* p, std::size_t n) noexcept { FreeLarge(p, n * sizeof(T)); }
     template <typename U>
     void construct(U* p) noexcept {
         ::new (static_cast<void*>(p)) U;
@@ -88,6 +83,22 @@ using Content = std::vector<std::uint8_t, DefaultInit<std::uint8_t>>;
 
 // 64-bit checksum of a blob (word-wise multiply-xorshift; not cryptographic).
 std::uint64_t Checksum(std::span<const std::uint8_t> bytes);
+
+// The checksum test of a state or caches content that was read without it, for the caller to
+// run (Run) before it uses the content: Memory runs the tests on a second core while it decodes
+// the contents on the first (the checksum of 17 MB took 9 % of a recognition at 10,000
+// instances). Run throws the FormatError that the read would have thrown.
+class PendingCheck {
+  public:
+    PendingCheck() = default;
+    PendingCheck(std::uint64_t checksum, std::string failure)
+        : checksum_(checksum), failure_(std::move(failure)) {}
+    void Run(std::span<const std::uint8_t> content) const;
+
+  private:
+    std::uint64_t checksum_ = 0;
+    std::string failure_;
+};
 
 // UTC now as ISO 8601 with milliseconds, e.g. 2026-12-14T17:02:03.123Z.
 std::string NowUtc();
@@ -128,9 +139,10 @@ class Store {
         const std::function<void(std::int64_t, std::span<const std::uint8_t>)>& visit);
     // Up to `bytes` first bytes of an instance's features blob, without reading the rest.
     std::vector<std::uint8_t> FeaturesPrefix(std::int64_t instance_id, int bytes);
-    Content State();
+    // With `pending`, the content's checksum is not tested but put there (PendingCheck::Run).
+    Content State(PendingCheck* pending = nullptr);
     // The caches blob if it was written for `generation` (none in a version 1 file).
-    std::optional<Content> Caches(std::int64_t generation);
+    std::optional<Content> Caches(std::int64_t generation, PendingCheck* pending = nullptr);
     int SchemaVersion();
     std::int64_t StateBytes();
     std::int64_t CachesBytes();
@@ -161,8 +173,9 @@ class Store {
   private:
     Store(Database db, bool writable) : db_(std::move(db)), writable_(writable) {}
     // Row 1's blob of `table` (state, caches), checked against `checksum` (FormatError naming
-    // `what` when it fails).
-    Content CheckedBlob(const char* table, std::int64_t checksum, const std::string& what);
+    // `what` when it fails), or with `pending` the check put there.
+    Content CheckedBlob(const char* table, std::int64_t checksum, const std::string& what,
+                        PendingCheck* pending);
     // Schema version 3: the content length of `table`'s manifest; else its blob's length.
     std::int64_t ContentBytes(const char* table);
     // Schema version 3: the manifest in `table`'s row (empty when there is no row).

@@ -53,8 +53,8 @@ class Hybrid final : public WordMethod {
     double StoredDistance(int category, int i, int j) const override {
         thread_local std::vector<float> a;
         thread_local std::vector<float> b;
-        Concatenate(stored_.whole[category][i], stored_.specific[category][i], a);
-        Concatenate(stored_.whole[category][j], stored_.specific[category][j], b);
+        Concatenate(stored_.whole[category].Row(i), stored_.specific[category].Row(i), a);
+        Concatenate(stored_.whole[category].Row(j), stored_.specific[category].Row(j), b);
         return HistogramDistance(params().distance, a, b);
     }
 
@@ -93,22 +93,20 @@ class Hybrid final : public WordMethod {
         const Vector own = Specific(category, target.spin_images);
         std::vector<float> a;
         std::vector<float> b;
+        Concatenate(Span(shared), Span(own), a);
         for (std::size_t i = 0; i < out.size(); ++i) {
-            Concatenate(shared, own, a);
-            Concatenate(stored_.whole[category][i], stored_.specific[category][i], b);
+            Concatenate(stored_.whole[category].Row(i), stored_.specific[category].Row(i), b);
             out[i] = HistogramDistance(params().distance, a, b);
         }
     }
 
     // [(1 - w) shared, w specific], w = specific_weight.
-    void Concatenate(const Vector& shared, const Vector& specific, std::vector<float>& out) const {
+    void Concatenate(std::span<const float> shared, std::span<const float> specific,
+                     std::vector<float>& out) const {
         const auto w = static_cast<float>(params().specific_weight);
-        const std::size_t g = static_cast<std::size_t>(shared.size());
-        out.resize(g + static_cast<std::size_t>(specific.size()));
-        for (std::size_t j = 0; j < g; ++j) out[j] = (1.0f - w) * shared[j];
-        for (std::size_t j = 0; j < static_cast<std::size_t>(specific.size()); ++j) {
-            out[g + j] = w * specific[j];
-        }
+        out.resize(shared.size() + specific.size());
+        for (std::size_t j = 0; j < shared.size(); ++j) out[j] = (1.0f - w) * shared[j];
+        for (std::size_t j = 0; j < specific.size(); ++j) out[shared.size() + j] = w * specific[j];
     }
 
     void NewCategoryModel(std::int64_t stream) override {

@@ -10,6 +10,7 @@
 #include "oe3d/core/types.h"
 #include "oe3d/representation/method.h"
 #include "oe3d/topics/lda.h"
+#include "stored_representations.h"
 
 namespace oe3d::representation::detail {
 
@@ -24,6 +25,12 @@ void PutList(ByteWriter& out, const std::vector<T>& values) {
             out.PutMatrix(value);
         }
     }
+}
+
+// A block's rows as PutList writes a list of vectors (the same bytes).
+inline void PutRows(ByteWriter& out, const RowBlock& block) {
+    out.Put<std::uint64_t>(block.rows());
+    for (std::size_t i = 0; i < block.rows(); ++i) out.PutArray(block.Row(i));
 }
 
 template <typename T>

@@ -3,18 +3,93 @@
 #pragma once
 
 #include <algorithm>
+#include <cstring>
+#include <memory>
+#include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "oe3d/core/types.h"
 
 namespace oe3d::representation::detail {
 
-// Per category c and instance i: whole[c][i], the representation (for hybrid its shared half)
-// and specific[c][i], hybrid's category-specific half (empty lists for the other methods).
-// A change marks what it invalidates dirty; WordMethod::Refresh recomputes it.
+// One category's stored representations of one kind: rows() vectors of cols() floats, row after
+// row in one block of memory, so that a recognition reads them as one stream and a restored
+// memory decodes them without an allocation each (20,000 of them at 10,000 hybrid instances).
+// A block either owns its floats (recomputed: Reset, SetRow) or views floats that another
+// owner keeps alive (restored: View, every category's block in one allocation of the load).
+class RowBlock {
+  public:
+    RowBlock() = default;
+    RowBlock(const RowBlock& other) { *this = other; }
+    RowBlock& operator=(const RowBlock& other) {
+        if (this == &other) return *this;
+        owned_ = other.owned_;
+        owner_ = other.owner_;
+        rows_ = other.rows_;
+        cols_ = other.cols_;
+        data_ = owner_ ? other.data_ : owned_.data();
+        return *this;
+    }
+    RowBlock(RowBlock&& other) noexcept { *this = std::move(other); }
+    RowBlock& operator=(RowBlock&& other) noexcept {
+        owner_ = std::move(other.owner_);
+        const bool owned = !owner_;
+        const float* viewed = other.data_;
+        owned_ = std::move(other.owned_);
+        rows_ = other.rows_;
+        cols_ = other.cols_;
+        data_ = owned ? owned_.data() : viewed;
+        other.rows_ = 0;
+        other.data_ = nullptr;
+        return *this;
+    }
+
+    std::size_t rows() const { return rows_; }
+    std::size_t cols() const { return cols_; }
+    std::span<const float> Row(std::size_t i) const { return {data_ + i * cols_, cols_}; }
+    // The whole block, row after row.
+    std::span<const float> Floats() const { return {data_, rows_ * cols_}; }
+
+    // `rows` zero rows of `cols` floats, owned.
+    void Reset(std::size_t rows, std::size_t cols) {
+        owner_.reset();
+        owned_.assign(rows * cols, 0.0f);
+        rows_ = rows;
+        cols_ = cols;
+        data_ = owned_.data();
+    }
+    // Row i of an owned block (Reset); concurrent calls for different rows are safe.
+    void SetRow(std::size_t i, const Vector& row) {
+        if (owner_ || static_cast<std::size_t>(row.size()) != cols_ || i >= rows_) {
+            throw std::logic_error("RowBlock::SetRow: not a row of this block");
+        }
+        if (cols_ > 0) std::memcpy(owned_.data() + i * cols_, row.data(), cols_ * sizeof(float));
+    }
+    // Views `rows` x `cols` floats at `data`, which `owner` keeps alive.
+    void View(const float* data, std::size_t rows, std::size_t cols,
+              std::shared_ptr<const void> owner) {
+        owned_.clear();
+        owner_ = std::move(owner);
+        rows_ = rows;
+        cols_ = cols;
+        data_ = data;
+    }
+
+  private:
+    std::vector<float> owned_;
+    std::shared_ptr<const void> owner_;  // set while the block views another owner's floats
+    std::size_t rows_ = 0;
+    std::size_t cols_ = 0;
+    const float* data_ = nullptr;
+};
+
+// Per category c and instance i: whole[c].Row(i), the representation (for hybrid its shared
+// half) and specific[c].Row(i), hybrid's category-specific half (empty blocks for the other
+// methods). A change marks what it invalidates dirty; WordMethod::Refresh recomputes it.
 struct StoredRepresentations {
-    std::vector<std::vector<Vector>> whole;
-    std::vector<std::vector<Vector>> specific;
+    std::vector<RowBlock> whole;
+    std::vector<RowBlock> specific;
     std::vector<char> whole_dirty;     // per category
     std::vector<char> specific_dirty;  // per category
     bool all_dirty = true;             // the shared models changed: every whole[c] is dirty

@@ -60,8 +60,7 @@ void WordMethod::CompareCategory(int category, const Vector& shared,
                                  const std::vector<int>& /*words*/,
                                  std::vector<double>& out) const {
     for (std::size_t i = 0; i < out.size(); ++i) {
-        out[i] =
-            HistogramDistance(params().distance, Span(shared), Span(stored_.whole[category][i]));
+        out[i] = HistogramDistance(params().distance, Span(shared), stored_.whole[category].Row(i));
     }
 }
 
@@ -238,8 +237,8 @@ void WordMethod::SaveDerived(ByteWriter& out) const {
             out.Put<std::uint64_t>(words_of_[c].size());
             for (const auto& words : words_of_[c]) out.PutArray<std::int32_t>(words);
         }
-        PutList(out, stored_.whole[c]);
-        PutList(out, stored_.specific[c]);
+        PutRows(out, stored_.whole[c]);
+        PutRows(out, stored_.specific[c]);
     }
     ModelCaches models;
     SaveModels(models);
@@ -254,6 +253,32 @@ void WordMethod::ReadCaches(ByteReader& in, std::span<const int> counts) {
     words_raw_.assign(categories, 1);
     raw_words_.assign(categories, {});
     stored_.Reset(categories);
+    // Every category's stored representations go into one allocation (huge pages from 4 MiB
+    // on), each category's block a view of it (RowBlock).
+    const auto whole_size = static_cast<std::size_t>(RepresentationSize());
+    std::vector<std::size_t> specific_size(categories, 0);
+    std::size_t floats = 0;
+    for (std::size_t c = 0; c < categories; ++c) {
+        if (HasSpecificHalf()) specific_size[c] = static_cast<std::size_t>(SpecificSize(int(c)));
+        floats += static_cast<std::size_t>(counts[c]) * (whole_size + specific_size[c]);
+    }
+    const std::size_t arena_bytes = floats * sizeof(float);
+    const std::shared_ptr<float> arena(static_cast<float*>(AllocateLarge(arena_bytes)),
+                                       [arena_bytes](float* p) { FreeLarge(p, arena_bytes); });
+    float* next = arena.get();
+    // Reads the list of `count` vectors of `size` floats that PutRows wrote into block.
+    const auto read_rows = [&](RowBlock& block, std::size_t count, std::size_t size,
+                               const char* mismatch) {
+        if (in.Get<std::uint64_t>() != count) in.Fail("caches of other instances");
+        for (std::size_t i = 0; i < count; ++i) {
+            if (in.Get<std::uint64_t>() != size) in.Fail(mismatch);
+            const auto row = in.Take(size * sizeof(float));
+            if (size > 0) std::memcpy(next + i * size, row.data(), row.size());
+        }
+        block.View(next, count, size, arena);
+        if (!BinsInUnitRange(block.Floats())) in.Fail(mismatch);
+        next += count * size;
+    };
     std::vector<std::int32_t> words;
     for (std::size_t c = 0; c < categories; ++c) {
         const auto count = static_cast<std::size_t>(counts[c]);
@@ -275,22 +300,13 @@ void WordMethod::ReadCaches(ByteReader& in, std::span<const int> counts) {
             if (bad != 0) in.Fail("word out of range");
         }
         raw_words_[c] = in.KeepSince(start);
-        stored_.whole[c] = GetList<Vector>(in);
-        stored_.specific[c] = GetList<Vector>(in);
-        if (stored_.whole[c].size() != count ||
-            (HasSpecificHalf() && stored_.specific[c].size() != count)) {
+        read_rows(stored_.whole[c], count, whole_size,
+                  "a stored representation does not match the parameters");
+        if (HasSpecificHalf()) {
+            read_rows(stored_.specific[c], count, specific_size[c],
+                      "a stored specific representation does not match its dictionary");
+        } else if (in.Get<std::uint64_t>() != 0) {
             in.Fail("caches of other instances");
-        }
-        for (const auto& vector : stored_.whole[c]) {
-            if (vector.size() != RepresentationSize() || !BinsInUnitRange(Span(vector))) {
-                in.Fail("a stored representation does not match the parameters");
-            }
-        }
-        const Eigen::Index specific = SpecificSize(static_cast<int>(c));
-        for (const auto& vector : stored_.specific[c]) {
-            if (vector.size() != specific || !BinsInUnitRange(Span(vector))) {
-                in.Fail("a stored specific representation does not match its dictionary");
-            }
         }
     }
     ModelCaches models = GetModelCaches(in);
@@ -324,8 +340,8 @@ std::vector<int> WordMethod::ReadsToLearn(int category) const {
 }
 
 double WordMethod::StoredDistance(int category, int i, int j) const {
-    return HistogramDistance(params().distance, Span(stored_.whole[category][i]),
-                             Span(stored_.whole[category][j]));
+    return HistogramDistance(params().distance, stored_.whole[category].Row(i),
+                             stored_.whole[category].Row(j));
 }
 
 void WordMethod::StoredPairDistances(int category, std::span<const std::pair<int, int>> pairs,
@@ -388,14 +404,18 @@ void WordMethod::Refresh() const {
         }
         const std::size_t count = instances()[c].size();
         if (whole_dirty) DecodeWords(c);
-        if (whole_dirty) stored_.whole[c].resize(count);
-        if (specific_dirty) stored_.specific[c].resize(count);
+        if (whole_dirty) {
+            stored_.whole[c].Reset(count, static_cast<std::size_t>(RepresentationSize()));
+        }
+        if (specific_dirty) stored_.specific[c].Reset(count, std::size_t(SpecificSize(c)));
         for (int i = 0; i < static_cast<int>(count); ++i) work.emplace_back(c, i);
     }
     ParallelFor(work.size(), params().threads, [&](std::size_t w) {
         const auto [c, i] = work[w];
-        if (stored_.whole_dirty[c]) stored_.whole[c][i] = Represent(c, i);
-        if (specific && stored_.specific_dirty[c]) stored_.specific[c][i] = RepresentSpecific(c, i);
+        if (stored_.whole_dirty[c]) stored_.whole[c].SetRow(i, Represent(c, i));
+        if (specific && stored_.specific_dirty[c]) {
+            stored_.specific[c].SetRow(i, RepresentSpecific(c, i));
+        }
     });
     stored_.MarkClean();
 }

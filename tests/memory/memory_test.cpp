@@ -709,7 +709,7 @@ TEST(ViewEncoding, StoresTheRadiusAndTheSizeChannelAnswersTheSameAfterAReopen) {
     EXPECT_EQ(memory.agent().method().Instance(0, 2).esf, sized(0, 2).esf);
 }
 
-// A content of megabytes is read into memory aligned for huge pages (AllocateContentBytes) and
+// A content of megabytes is read into memory aligned for huge pages (AllocateLarge) and
 // comes back exactly; small ones use the ordinary allocator.
 TEST(StoreTest, AContentOfMegabytesReadsBackExactlyIntoHugePageMemory) {
     oe3d::testing::TempDir dir;

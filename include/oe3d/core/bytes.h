@@ -77,6 +77,13 @@ inline constexpr std::size_t kHugePagesFrom = 2 * kHugePageBytes;
 // on it.
 void AdviseHugePages(void* p, std::size_t bytes) noexcept;
 
+// Memory for `bytes` bytes that need not be zeroed; from kHugePagesFrom on aligned to 2 MiB and
+// advised as huge pages, so that filling megabytes takes one page fault per 2 MiB instead of
+// per 4 KiB (a memory's contents, the stored representations restored from them). Release with
+// FreeLarge(p, bytes).
+void* AllocateLarge(std::size_t bytes);
+void FreeLarge(void* p, std::size_t bytes) noexcept;
+
 class ByteWriter {
   public:
     void Header(std::string_view tag, std::uint32_t version);
