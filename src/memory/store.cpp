@@ -14,6 +14,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <future>
 #include <initializer_list>
 #include <new>
 #include <stdexcept>
@@ -204,6 +205,12 @@ Manifest WriteChunks(Database& db, std::span<const std::uint8_t> content,
     }
     manifest.chunks.insert(manifest.chunks.end(), tail.begin(), tail.end());
     return manifest;
+}
+
+// The checksum of a content about to be written, computed on a second core while this one
+// writes its chunks (a teach at 10,000 instances writes 16 MB of state and caches).
+std::future<std::uint64_t> ChecksumOnAnotherCore(std::span<const std::uint8_t> content) {
+    return std::async(std::launch::async, [content] { return Checksum(content); });
 }
 
 // Deletes the chunks of `old` that none of `live` holds.
@@ -683,10 +690,11 @@ std::int64_t Store::InstanceCount() {
 void Store::SetState(std::span<const std::uint8_t> blob, std::span<const std::uint8_t> previous) {
     if (SchemaVersion() < 3) throw std::logic_error("memory: SetState before UpgradeSchema");
     const Manifest old = StoredManifest("state");
+    auto checksum = ChecksumOnAnotherCore(blob);
     const Manifest fresh = WriteChunks(db_, blob, &old, previous);
     db_.Prepare("UPDATE state SET blob = ?, checksum = ? WHERE id = 1")
         .Bind(1, EncodeManifest(fresh))
-        .Bind(2, static_cast<std::int64_t>(Checksum(blob)))
+        .Bind(2, static_cast<std::int64_t>(checksum.get()))
         .Run();
     const Manifest other = StoredManifest("caches");
     ReleaseChunks(db_, old, {&fresh, &other});
@@ -696,11 +704,12 @@ void Store::SetCaches(std::int64_t generation, std::span<const std::uint8_t> blo
                       std::span<const std::uint8_t> previous) {
     if (SchemaVersion() < 3) throw std::logic_error("memory: SetCaches before UpgradeSchema");
     const Manifest old = StoredManifest("caches");
+    auto checksum = ChecksumOnAnotherCore(blob);
     const Manifest fresh = WriteChunks(db_, blob, &old, previous);
     db_.Prepare("INSERT OR REPLACE INTO caches(id, generation, blob, checksum) VALUES(1, ?, ?, ?)")
         .Bind(1, generation)
         .Bind(2, EncodeManifest(fresh))
-        .Bind(3, static_cast<std::int64_t>(Checksum(blob)))
+        .Bind(3, static_cast<std::int64_t>(checksum.get()))
         .Run();
     const Manifest other = StoredManifest("state");
     ReleaseChunks(db_, old, {&fresh, &other});

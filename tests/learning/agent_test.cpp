@@ -10,6 +10,7 @@
 
 #include "../representation/synthetic_data.h"
 #include "oe3d/core/error.h"
+#include "oe3d/learning/presets.h"
 #include "oe3d/representation/distance.h"
 
 namespace oe3d::learning {
@@ -460,6 +461,24 @@ TEST_F(AgentTest, LoadWithoutFeaturesRecognizesExactlyAndNeedsSpinImagesToChange
 // the colour channel off, the methods' shared words) as it was saved and writes it back
 // verbatim: saving a restored agent gives the bytes it was restored from, and after the same
 // teach the bytes the original agent saves, channels on or off.
+// The lifetime preset's point: restored without its spin images, an agent teaches a category
+// from that category's views alone, where the paper's hybrid needs every instance's.
+TEST_F(AgentTest, TheLifetimePresetTeachesFromItsOwnCategoryAlone) {
+    for (const std::string preset : {"lifetime", "paper"}) {
+        AgentParams params = ApplyPreset(preset, SmallParams("hybrid"));
+        const Agent agent = Taught(params);
+        auto light = RestoreWithoutFeatures(SaveForMemory(agent), {3, 3, 3});
+        ASSERT_TRUE(light.has_value()) << preset;
+        const bool lifetime = preset == "lifetime";
+        const std::vector<int> all = {0, 1, 2};
+        EXPECT_EQ(light->FeaturesNeededToTeach("bowl"), lifetime ? std::vector<int>{1} : all)
+            << preset;
+        // A new category: its first views alone, or again every instance (the topics move).
+        EXPECT_EQ(light->FeaturesNeededToTeach("cup"), lifetime ? std::vector<int>{} : all)
+            << preset;
+    }
+}
+
 TEST_F(AgentTest, RestoredAgentSavesExactlyTheBytesOfTheOriginal) {
     auto coloured = [](std::vector<FeatureMatrix> spins, int category) {
         return ColouredViews(std::move(spins), category, 5, 7);
