@@ -139,102 +139,157 @@ void Products(const PackedWords& words, const float* const* x, Eigen::Index rows
     }
 }
 
-// For every row of `features`: the nearest word and the exact squared distance to it.
+// ExactDistance of rows a[r] to rows b[r] for r < Rows at once: each row's eight partial sums
+// in ExactDistance's order (the same bits), the Rows dependency chains interleaved.
+template <int Rows>
+void ExactDistances(const float* const* a, const float* const* b, Eigen::Index d, double* out) {
+    typedef float Floats __attribute__((vector_size(32)));
+    typedef double Doubles __attribute__((vector_size(64)));
+    constexpr int kLanes = 8;
+    Doubles partial[Rows] = {};
+    Eigen::Index i = 0;
+    for (; i + kLanes <= d; i += kLanes) {
+        for (int r = 0; r < Rows; ++r) {
+            Floats x, y;
+            std::memcpy(&x, a[r] + i, sizeof(x));
+            std::memcpy(&y, b[r] + i, sizeof(y));
+            const Doubles diff =
+                __builtin_convertvector(x, Doubles) - __builtin_convertvector(y, Doubles);
+            partial[r] += diff * diff;
+        }
+    }
+    for (int r = 0; r < Rows; ++r) {
+        double p[kLanes];
+        std::memcpy(p, &partial[r], sizeof(p));
+        for (int l = 0; i + l < d; ++l) {
+            const double diff = static_cast<double>(a[r][i + l]) - static_cast<double>(b[r][i + l]);
+            p[l] += diff * diff;
+        }
+        out[r] = ((p[0] + p[1]) + (p[2] + p[3])) + ((p[4] + p[5]) + (p[6] + p[7]));
+    }
+}
+
+// The nearest word of any row and the exact squared distance to it, for one set of words.
 // Fast path: ||c||^2 - 2 x.c (+ ||x||^2) from float dot products; every word whose approximate
 // distance lies within twice the rounding bound of the smallest is then compared exactly, so
 // the answer is the brute-force one (ties: lowest index). The bound holds for any order of the
-// float sums, so the products come from a kernel of our own (words packed once per call).
-//
-// When `second` is given, second[i] is a lower bound of the squared distance from row i to
-// every word other than its nearest (+infinity with one word).
+// float sums, so the products come from a kernel of our own (words packed once).
+class NearestSearch {
+  public:
+    explicit NearestSearch(const FeatureMatrix& words) : words_(words), packed_(Pack(words)) {
+        for (Eigen::Index j = 0; j < words.rows(); ++j) {
+            max_word_norm_ = std::max(
+                max_word_norm_, packed_.norms[static_cast<std::size_t>(j / kLane)][j % kLane]);
+        }
+    }
+
+    // Scratch of one caller (thread) of Search.
+    std::vector<Lane> Scratch() const {
+        return std::vector<Lane>(static_cast<std::size_t>(kKernelRows * packed_.chunks));
+    }
+
+    // For the rows x[r], r < rows <= 4: nearest[r], distance[r] (exact), and when `second` is
+    // given a lower bound of the squared distance to every word other than the nearest
+    // (+infinity with one word).
+    void Search(const float* const* x, Eigen::Index rows, int* nearest, double* distance,
+                double* second, std::vector<Lane>& scratch) const {
+        const Eigen::Index k = words_.rows();
+        const Eigen::Index d = words_.cols();
+        // Forward error of a float dot product of length d, and of the norms, is below
+        // (d + 2) u (|x|^2 + |c|^2) with u = 2^-24; 4 (d + 4) u leaves a wide margin.
+        const double bound_factor = 4.0 * static_cast<double>(d + 4) * 0x1.0p-24;
+        const Eigen::Index stride = packed_.chunks * kLane;
+        const Lane* norm_lanes = packed_.norms.data();
+        float* products = reinterpret_cast<float*>(scratch.data());
+        const float* padded[kKernelRows];
+        for (Eigen::Index r = 0; r < kKernelRows; ++r) padded[r] = x[std::min(r, rows - 1)];
+        Products(packed_, padded, rows, products, stride);
+        for (Eigen::Index r = 0; r < rows; ++r) {
+            Lane* approx = reinterpret_cast<Lane*>(products + r * stride);
+            // approx_j = |c_j|^2 - 2 x.c_j (padding words: +infinity), and its minimum.
+            Lane low = norm_lanes[0] - 2.0f * approx[0];
+            approx[0] = low;
+            for (Eigen::Index c = 1; c < packed_.chunks; ++c) {
+                approx[c] = norm_lanes[c] - 2.0f * approx[c];
+                low = approx[c] < low ? approx[c] : low;
+            }
+            float best = low[0];
+            for (int l = 1; l < kLane; ++l) best = std::min(best, low[l]);
+            const double row_norm =
+                static_cast<double>(Eigen::Map<const Eigen::RowVectorXf>(x[r], d).squaredNorm());
+            const double margin = 2.0 * bound_factor * (row_norm + max_word_norm_);
+            // Candidates: every word within the margin of the smallest (the threshold rounded
+            // up to a float, so no word the double test keeps is left out).
+            const float threshold =
+                std::nextafter(static_cast<float>(static_cast<double>(best) + margin),
+                               std::numeric_limits<float>::infinity());
+            double best_exact = std::numeric_limits<double>::infinity();
+            Eigen::Index winner = 0;
+            for (Eigen::Index c = 0; c < packed_.chunks; ++c) {
+                const auto keep = approx[c] <= threshold;
+                bool any = false;
+                for (int l = 0; l < kLane; ++l) any |= keep[l] != 0;
+                if (!any) continue;
+                for (int l = 0; l < kLane; ++l) {
+                    const Eigen::Index j = c * kLane + l;
+                    if (keep[l] == 0 || j >= k) continue;
+                    const double exact = ExactDistance(x[r], words_.row(j).data(), d);
+                    if (exact < best_exact) {  // ascending j: ties keep the lowest index
+                        best_exact = exact;
+                        winner = j;
+                    }
+                }
+            }
+            nearest[r] = static_cast<int>(winner);
+            distance[r] = best_exact;
+            if (second != nullptr) {
+                // Each approximate distance is within margin / 2 of the true one. The smallest
+                // over the other words (padding words are +infinity).
+                approx[winner / kLane][winner % kLane] = std::numeric_limits<float>::infinity();
+                Lane others = approx[0];
+                for (Eigen::Index c = 1; c < packed_.chunks; ++c) {
+                    others = approx[c] < others ? approx[c] : others;
+                }
+                float runner_up = others[0];
+                for (int l = 1; l < kLane; ++l) runner_up = std::min(runner_up, others[l]);
+                second[r] = row_norm + static_cast<double>(runner_up) - margin;
+            }
+        }
+    }
+
+  private:
+    const FeatureMatrix& words_;
+    PackedWords packed_;
+    float max_word_norm_ = 0.0f;
+};
+
+// For every row of `features`: the nearest word and the exact squared distance to it
+// (NearestSearch), and when `second` is given second[i], a lower bound of the squared distance
+// from row i to every word other than its nearest.
 void Assign(const FeatureMatrix& words, const FeatureMatrix& features, int threads,
             std::vector<int>& nearest, std::vector<double>& distance,
             std::vector<double>* second = nullptr) {
     CheckShapes(words, features);
     const Eigen::Index n = features.rows();
-    const Eigen::Index k = words.rows();
-    const Eigen::Index d = features.cols();
     nearest.assign(static_cast<std::size_t>(n), 0);
     distance.assign(static_cast<std::size_t>(n), 0.0);
     if (second != nullptr) {
         second->assign(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
     }
     if (n == 0) return;
-    const PackedWords packed = Pack(words);
-    float max_word_norm = 0.0f;
-    for (Eigen::Index j = 0; j < k; ++j) {
-        max_word_norm =
-            std::max(max_word_norm, packed.norms[static_cast<std::size_t>(j / kLane)][j % kLane]);
-    }
-    // Forward error of a float dot product of length d, and of the norms, is below
-    // (d + 2) u (|x|^2 + |c|^2) with u = 2^-24; 4 (d + 4) u leaves a wide margin.
-    const double bound_factor = 4.0 * static_cast<double>(d + 4) * 0x1.0p-24;
-    const Eigen::Index stride = packed.chunks * kLane;
+    const NearestSearch search(words);
     const Eigen::Index blocks = (n + kBlockRows - 1) / kBlockRows;
-    const Lane* norm_lanes = packed.norms.data();
     ParallelFor(static_cast<std::size_t>(blocks), threads, [&](std::size_t b) {
         const Eigen::Index begin = static_cast<Eigen::Index>(b) * kBlockRows;
         const Eigen::Index end = std::min(n, begin + kBlockRows);
-        std::vector<Lane> scratch(static_cast<std::size_t>(kKernelRows * packed.chunks));
-        float* products = reinterpret_cast<float*>(scratch.data());
+        std::vector<Lane> scratch = search.Scratch();
         for (Eigen::Index r0 = begin; r0 < end; r0 += kKernelRows) {
             const Eigen::Index rows = std::min(kKernelRows, end - r0);
             const float* x[kKernelRows];
-            for (Eigen::Index r = 0; r < kKernelRows; ++r) {
-                x[r] = features.row(r0 + std::min(r, rows - 1)).data();
-            }
-            Products(packed, x, rows, products, stride);
-            for (Eigen::Index r = 0; r < rows; ++r) {
-                const auto row = static_cast<std::size_t>(r0 + r);
-                Lane* approx = reinterpret_cast<Lane*>(products + r * stride);
-                // approx_j = |c_j|^2 - 2 x.c_j (padding words: +infinity), and its minimum.
-                Lane low = norm_lanes[0] - 2.0f * approx[0];
-                approx[0] = low;
-                for (Eigen::Index c = 1; c < packed.chunks; ++c) {
-                    approx[c] = norm_lanes[c] - 2.0f * approx[c];
-                    low = approx[c] < low ? approx[c] : low;
-                }
-                float best = low[0];
-                for (int l = 1; l < kLane; ++l) best = std::min(best, low[l]);
-                const double row_norm = static_cast<double>(features.row(r0 + r).squaredNorm());
-                const double margin = 2.0 * bound_factor * (row_norm + max_word_norm);
-                // Candidates: every word within the margin of the smallest (the threshold
-                // rounded up to a float, so no word the double test keeps is left out).
-                const float threshold =
-                    std::nextafter(static_cast<float>(static_cast<double>(best) + margin),
-                                   std::numeric_limits<float>::infinity());
-                double best_exact = std::numeric_limits<double>::infinity();
-                Eigen::Index winner = 0;
-                for (Eigen::Index c = 0; c < packed.chunks; ++c) {
-                    const auto keep = approx[c] <= threshold;
-                    bool any = false;
-                    for (int l = 0; l < kLane; ++l) any |= keep[l] != 0;
-                    if (!any) continue;
-                    for (int l = 0; l < kLane; ++l) {
-                        const Eigen::Index j = c * kLane + l;
-                        if (keep[l] == 0 || j >= k) continue;
-                        const double exact = ExactDistance(x[r], words.row(j).data(), d);
-                        if (exact < best_exact) {  // ascending j: ties keep the lowest index
-                            best_exact = exact;
-                            winner = j;
-                        }
-                    }
-                }
-                nearest[row] = static_cast<int>(winner);
-                distance[row] = best_exact;
-                if (second != nullptr) {
-                    // Each approximate distance is within margin / 2 of the true one. The
-                    // smallest over the other words (padding words are +infinity).
-                    approx[winner / kLane][winner % kLane] = std::numeric_limits<float>::infinity();
-                    Lane others = approx[0];
-                    for (Eigen::Index c = 1; c < packed.chunks; ++c) {
-                        others = approx[c] < others ? approx[c] : others;
-                    }
-                    float runner_up = others[0];
-                    for (int l = 1; l < kLane; ++l) runner_up = std::min(runner_up, others[l]);
-                    (*second)[row] = row_norm + static_cast<double>(runner_up) - margin;
-                }
-            }
+            for (Eigen::Index r = 0; r < rows; ++r) x[r] = features.row(r0 + r).data();
+            const auto first = static_cast<std::size_t>(r0);
+            search.Search(x, rows, nearest.data() + first, distance.data() + first,
+                          second == nullptr ? nullptr : second->data() + first, scratch);
         }
     });
 }
@@ -337,28 +392,27 @@ FeatureMatrix KMeansPlusPlus(const FeatureMatrix& data, const FeatureMatrix& exi
             }
         }
     };
+    // prefix[i] = min_d2[0] + ... + min_d2[i] (double, in row order).
+    std::vector<double> prefix(static_cast<std::size_t>(n));
     for (Eigen::Index e = 0; e < existing.rows(); ++e) absorb(existing.row(e));
     for (int c = 0; c < count; ++c) {
         Eigen::Index pick = 0;
         double total = 0.0;
+        Eigen::Index last_positive = -1;
         if (existing.rows() > 0 || c > 0) {
-            for (Eigen::Index i = 0; i < n; ++i) total += static_cast<double>(min_d2[i]);
+            for (Eigen::Index i = 0; i < n; ++i) {
+                total += static_cast<double>(min_d2[i]);
+                prefix[static_cast<std::size_t>(i)] = total;
+                if (min_d2[i] > 0.0f) last_positive = i;
+            }
         }
         if (total > 0.0) {
+            // The first row whose running sum exceeds the target (a row with min_d2 = 0 leaves
+            // the sum as it was, so it is never the first), else the last positive row when
+            // rounding left the target at the very end.
             const double target = rng.Uniform() * total;
-            double cumulative = 0.0;
-            Eigen::Index last_positive = -1;
-            pick = -1;
-            for (Eigen::Index i = 0; i < n; ++i) {
-                if (min_d2[i] <= 0.0f) continue;
-                last_positive = i;
-                cumulative += static_cast<double>(min_d2[i]);
-                if (cumulative > target) {
-                    pick = i;
-                    break;
-                }
-            }
-            if (pick < 0) pick = last_positive;  // rounding left the target at the very end
+            const auto first = std::upper_bound(prefix.begin(), prefix.end(), target);
+            pick = first == prefix.end() ? last_positive : first - prefix.begin();
         } else {
             // No centre yet, or every row coincides with one: a uniform row.
             pick = static_cast<Eigen::Index>(rng.Below(static_cast<std::uint64_t>(n)));
@@ -371,7 +425,32 @@ FeatureMatrix KMeansPlusPlus(const FeatureMatrix& data, const FeatureMatrix& exi
 
 namespace {
 
+// Asks for the cache lines of one row.
+void Prefetch(const float* row, Eigen::Index d) {
+    constexpr Eigen::Index kLineFloats = 16;
+    for (Eigen::Index t = 0; t < d; t += kLineFloats) __builtin_prefetch(row + t);
+    __builtin_prefetch(row + d - 1);
+}
+
+using SumMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// sums.row(j) += row (in double), sizes[j] += 1.
+void Accumulate(const float* row, Eigen::Index d, int j, SumMatrix& sums,
+                std::vector<std::int64_t>& sizes) {
+    double* sum = sums.row(j).data();
+    for (Eigen::Index t = 0; t < d; ++t) sum[t] += static_cast<double>(row[t]);
+    ++sizes[static_cast<std::size_t>(j)];
+}
+
 // Lloyd's iterations on data already checked (CheckData) with valid params.
+//
+// Each iteration is one update (each centre the mean of its rows: double sums in row order)
+// and one pass over the rows in blocks of kPassRows that, per block: lowers each row's bound,
+// takes the exact distance to its own (moved) centre, searches every word for the rows whose
+// bound fails (Hamerly 2010), and adds the block's rows to the next update's sums, in row
+// order. The result is a plain Lloyd's with a full search per iteration, bit for bit: the
+// bounds only skip searches whose answer they prove, and the sums are the same additions in
+// the same order (also for a centre whose rows did not change: the same mean again).
 KMeansResult CheckedLloyd(const FeatureMatrix& data, FeatureMatrix initial,
                           const KMeansParams& params) {
     const Eigen::Index n = data.rows();
@@ -389,47 +468,33 @@ KMeansResult CheckedLloyd(const FeatureMatrix& data, FeatureMatrix initial,
     Assign(result.centres, data, params.threads, result.assignment, distance, &second);
     result.objective = Sum(distance);
     // lower[i]: a lower bound of the distance (not squared) from row i to every centre but its
-    // own (Hamerly 2010). A row whose exact distance to its own centre is below it keeps its
-    // centre without a search; the result is the full search's.
+    // own. A row whose exact distance to its own centre is below it keeps its centre.
     std::vector<double> lower(static_cast<std::size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) {
         lower[i] = std::sqrt(std::max(0.0, second[static_cast<std::size_t>(i)]));
     }
+    // Dim: (k, d): the sums of each centre's rows for the next update, and their counts.
+    SumMatrix sums = SumMatrix::Zero(k, d);
+    std::vector<std::int64_t> sizes(static_cast<std::size_t>(k), 0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        Accumulate(data.row(i).data(), d, result.assignment[static_cast<std::size_t>(i)], sums,
+                   sizes);
+    }
 
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> sums(k, d);
-    std::vector<std::int64_t> sizes(static_cast<std::size_t>(k));
-    std::vector<int> previous;
+    constexpr Eigen::Index kPassRows = 256;  // a block's rows stay in cache through the pass
     std::vector<char> taken(static_cast<std::size_t>(n));
-    std::vector<Eigen::Index> search;
-    std::vector<int> sub_nearest;
-    std::vector<double> sub_distance, sub_second;
-    // is_mean[j]: centre j is the mean of its rows as they are now (no row joined or left it
-    // since that mean was taken), so the update would give it the same bits: it is skipped.
-    std::vector<char> is_mean(static_cast<std::size_t>(k), 0), recompute(k), unchanged(k);
+    std::vector<char> unchanged(static_cast<std::size_t>(k));
+    std::vector<Eigen::Index> measure, search;
+    std::vector<Lane> scratch;
+    FeatureMatrix old_centres;
     for (int iteration = 0; iteration < params.max_iterations; ++iteration) {
-        // Update: each centre is the mean of its rows (double sums, in row order).
-        const FeatureMatrix old_centres = result.centres;
-        std::fill(sizes.begin(), sizes.end(), 0);
-        for (const int j : result.assignment) ++sizes[static_cast<std::size_t>(j)];
-        bool any = false;
-        for (Eigen::Index j = 0; j < k; ++j) {
-            const auto jj = static_cast<std::size_t>(j);
-            recompute[jj] = !is_mean[jj] && sizes[jj] > 0;
-            if (recompute[jj]) sums.row(j).setZero();
-            any = any || recompute[jj];
-        }
-        for (Eigen::Index i = 0; any && i < n; ++i) {
-            const auto j = result.assignment[static_cast<std::size_t>(i)];
-            if (recompute[static_cast<std::size_t>(j)]) sums.row(j) += data.row(i).cast<double>();
-        }
+        // Update.
+        old_centres = result.centres;
         std::fill(taken.begin(), taken.end(), 0);
         for (Eigen::Index j = 0; j < k; ++j) {
             const auto size = sizes[static_cast<std::size_t>(j)];
-            is_mean[static_cast<std::size_t>(j)] = size > 0;
             if (size > 0) {
-                if (recompute[static_cast<std::size_t>(j)]) {
-                    result.centres.row(j) = (sums.row(j) / static_cast<double>(size)).cast<float>();
-                }
+                result.centres.row(j) = (sums.row(j) / static_cast<double>(size)).cast<float>();
                 continue;
             }
             // Empty cluster: the row farthest from its centre becomes this centre.
@@ -462,52 +527,83 @@ KMeansResult CheckedLloyd(const FeatureMatrix& data, FeatureMatrix initial,
                 second_move = move;
             }
         }
-        previous = result.assignment;
-        search.clear();
-        for (Eigen::Index i = 0; i < n; ++i) {
-            const auto row = static_cast<std::size_t>(i);
-            const int own_centre = result.assignment[row];
-            lower[row] -= own_centre == max_mover ? second_move : max_move;
-            // distance[row] is the exact distance to own_centre as it was: the same bits when
-            // that centre did not move.
-            const double own =
-                unchanged[static_cast<std::size_t>(own_centre)]
-                    ? distance[row]
-                    : ExactDistance(data.row(i).data(), result.centres.row(own_centre).data(), d);
-            distance[row] = own;
-            if (!(std::sqrt(own) < lower[row] * (1.0 - 1e-9))) search.push_back(i);
-        }
-        if (2 * search.size() > static_cast<std::size_t>(n)) {
-            // Most rows need a search: search all in place (same answers, no copy).
-            Assign(result.centres, data, params.threads, result.assignment, distance, &second);
-            for (Eigen::Index i = 0; i < n; ++i) {
-                lower[i] = std::sqrt(std::max(0.0, second[static_cast<std::size_t>(i)]));
+
+        // The pass.
+        const NearestSearch nearest(result.centres);
+        if (scratch.empty()) scratch = nearest.Scratch();
+        sums.setZero();
+        std::fill(sizes.begin(), sizes.end(), 0);
+        bool changed = false;
+        for (Eigen::Index begin = 0; begin < n; begin += kPassRows) {
+            const Eigen::Index end = std::min(n, begin + kPassRows);
+            // distance[i] is the exact distance to the centre as it was: the same bits when
+            // that centre did not move; the others are measured four at a time.
+            measure.clear();
+            for (Eigen::Index i = begin; i < end; ++i) {
+                const int own = result.assignment[static_cast<std::size_t>(i)];
+                lower[static_cast<std::size_t>(i)] -= own == max_mover ? second_move : max_move;
+                if (!unchanged[static_cast<std::size_t>(own)]) measure.push_back(i);
             }
-        } else if (!search.empty()) {
-            FeatureMatrix rows(static_cast<Eigen::Index>(search.size()), d);
-            for (std::size_t r = 0; r < search.size(); ++r) {
-                rows.row(static_cast<Eigen::Index>(r)) = data.row(search[r]);
+            std::size_t m = 0;
+            for (; m + kKernelRows <= measure.size(); m += kKernelRows) {
+                const float* rows[kKernelRows];
+                const float* centres[kKernelRows];
+                double exact[kKernelRows];
+                for (Eigen::Index r = 0; r < kKernelRows; ++r) {
+                    const Eigen::Index i = measure[m + static_cast<std::size_t>(r)];
+                    rows[r] = data.row(i).data();
+                    centres[r] =
+                        result.centres.row(result.assignment[static_cast<std::size_t>(i)]).data();
+                }
+                ExactDistances<kKernelRows>(rows, centres, d, exact);
+                for (Eigen::Index r = 0; r < kKernelRows; ++r) {
+                    distance[static_cast<std::size_t>(measure[m + static_cast<std::size_t>(r)])] =
+                        exact[r];
+                }
             }
-            Assign(result.centres, rows, params.threads, sub_nearest, sub_distance, &sub_second);
-            for (std::size_t r = 0; r < search.size(); ++r) {
-                const auto row = static_cast<std::size_t>(search[r]);
-                result.assignment[row] = sub_nearest[r];
-                distance[row] = sub_distance[r];
-                lower[row] = std::sqrt(std::max(0.0, sub_second[r]));
+            for (; m < measure.size(); ++m) {
+                const Eigen::Index i = measure[m];
+                distance[static_cast<std::size_t>(i)] = ExactDistance(
+                    data.row(i).data(),
+                    result.centres.row(result.assignment[static_cast<std::size_t>(i)]).data(), d);
             }
-        }
-        for (Eigen::Index i = 0; i < n; ++i) {
-            const auto row = static_cast<std::size_t>(i);
-            if (previous[row] != result.assignment[row]) {
-                is_mean[static_cast<std::size_t>(previous[row])] = 0;
-                is_mean[static_cast<std::size_t>(result.assignment[row])] = 0;
+            search.clear();
+            for (Eigen::Index i = begin; i < end; ++i) {
+                const auto row = static_cast<std::size_t>(i);
+                if (!(std::sqrt(distance[row]) < lower[row] * (1.0 - 1e-9))) search.push_back(i);
+            }
+            for (std::size_t s = 0; s < search.size(); s += kKernelRows) {
+                const auto rows = static_cast<Eigen::Index>(
+                    std::min<std::size_t>(kKernelRows, search.size() - s));
+                const float* x[kKernelRows];
+                int found[kKernelRows];
+                double exact[kKernelRows], runner_up[kKernelRows];
+                for (Eigen::Index r = 0; r < rows; ++r) {
+                    x[r] = data.row(search[s + static_cast<std::size_t>(r)]).data();
+                }
+                nearest.Search(x, rows, found, exact, runner_up, scratch);
+                for (Eigen::Index r = 0; r < rows; ++r) {
+                    const auto row =
+                        static_cast<std::size_t>(search[s + static_cast<std::size_t>(r)]);
+                    changed = changed || result.assignment[row] != found[r];
+                    result.assignment[row] = found[r];
+                    distance[row] = exact[r];
+                    lower[row] = std::sqrt(std::max(0.0, runner_up[r]));
+                }
+            }
+            for (Eigen::Index i = begin; i < end; ++i) {
+                Accumulate(data.row(i).data(), d, result.assignment[static_cast<std::size_t>(i)],
+                           sums, sizes);
+                // The next block's row, on its way while this block is finished (the pass
+                // waits for memory, not arithmetic, without it).
+                if (i + kPassRows < n) Prefetch(data.row(i + kPassRows).data(), d);
             }
         }
         const double objective = Sum(distance);
         const double improvement = result.objective - objective;
         result.objective = objective;
         result.iterations = iteration + 1;
-        if (previous == result.assignment) break;
+        if (!changed) break;
         if (improvement <= params.tolerance * std::max(objective, 0.0) && improvement >= 0.0) {
             break;
         }

@@ -220,6 +220,81 @@ TEST(KMeans, EveryIterationsAssignmentIsTheBruteForceNearest) {
     }
 }
 
+// Plain Lloyd's from the same k-means++ start: a full nearest search of every row per
+// iteration (NearestCentres), each centre the mean of its rows (double sums in row order), an
+// empty cluster reseeded from the row farthest from its centre, the same stopping rules.
+KMeansResult PlainKMeans(const FeatureMatrix& data, const KMeansParams& params) {
+    Rng rng(params.seed);
+    KMeansResult result;
+    result.centres = KMeansPlusPlus(data, FeatureMatrix(0, data.cols()), params.clusters, rng);
+    const Eigen::Index n = data.rows(), k = params.clusters;
+    auto distances = [&] {
+        std::vector<double> distance(static_cast<std::size_t>(n));
+        for (Eigen::Index i = 0; i < n; ++i) {
+            distance[i] = KMeansObjective(result.centres.row(result.assignment[i]), data.row(i));
+        }
+        return distance;
+    };
+    result.assignment = NearestCentres(result.centres, data);
+    result.objective = KMeansObjective(result.centres, data);
+    for (int iteration = 0; iteration < params.max_iterations; ++iteration) {
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> sums =
+            Eigen::MatrixXd::Zero(k, data.cols());
+        std::vector<std::int64_t> sizes(static_cast<std::size_t>(k), 0);
+        for (Eigen::Index i = 0; i < n; ++i) {
+            sums.row(result.assignment[i]) += data.row(i).cast<double>();
+            ++sizes[result.assignment[i]];
+        }
+        const std::vector<double> distance = distances();
+        std::vector<char> taken(static_cast<std::size_t>(n), 0);
+        for (Eigen::Index j = 0; j < k; ++j) {
+            if (sizes[j] > 0) {
+                result.centres.row(j) = (sums.row(j) / static_cast<double>(sizes[j])).cast<float>();
+                continue;
+            }
+            Eigen::Index far = -1;
+            for (Eigen::Index i = 0; i < n; ++i) {
+                if (!taken[i] && (far < 0 || distance[i] > distance[far])) far = i;
+            }
+            taken[far] = 1;
+            result.centres.row(j) = data.row(far);
+        }
+        const std::vector<int> previous = result.assignment;
+        result.assignment = NearestCentres(result.centres, data);
+        const double objective = KMeansObjective(result.centres, data);
+        const double improvement = result.objective - objective;
+        result.objective = objective;
+        result.iterations = iteration + 1;
+        if (previous == result.assignment) break;
+        if (improvement <= params.tolerance * std::max(objective, 0.0) && improvement >= 0.0) {
+            break;
+        }
+    }
+    return result;
+}
+
+TEST(KMeans, EqualsPlainLloydBitForBit) {
+    // KMeans skips searches by bounds, measures distances four rows at a time and sums the
+    // rows during its pass: none of it may change a bit of the result. Spin-image-like rows
+    // (in the second set three quarters are copies of three rows: exact ties), several seeds.
+    FeatureMatrix duplicated = SpinLike(400, 45, 31);
+    for (Eigen::Index i = 0; i < 300; ++i) duplicated.row(i) = duplicated.row(i % 3);
+    const FeatureMatrix sets[] = {SpinLike(3000, 153, 29), duplicated};
+    for (const FeatureMatrix& data : sets) {
+        for (std::uint64_t seed : {1, 2, 3}) {
+            KMeansParams params;
+            params.clusters = 40;
+            params.seed = seed;
+            const KMeansResult fast = KMeans(data, params);
+            const KMeansResult plain = PlainKMeans(data, params);
+            EXPECT_TRUE(fast.centres == plain.centres) << "seed " << seed;
+            EXPECT_EQ(fast.assignment, plain.assignment) << "seed " << seed;
+            EXPECT_EQ(fast.objective, plain.objective) << "seed " << seed;
+            EXPECT_EQ(fast.iterations, plain.iterations) << "seed " << seed;
+        }
+    }
+}
+
 TEST(NearestCentres, EqualsABruteForceLoop) {
     const FeatureMatrix words = SpinLike(90, 153, 21);
     const FeatureMatrix features = SpinLike(5000, 153, 22);
