@@ -1,6 +1,7 @@
 // k-means at the size of the paper's shared dictionary: V = 90 words over ~70k spin images of
-// 153 bins (IW = 8), as one fold's pool of restaurant20 views gives; and the nearest-word
-// search that every representation runs per view.
+// 153 bins (IW = 8), as one fold's pool of restaurant20 views gives (whole, then its k-means++
+// seeding and its Lloyd iterations apart); and the nearest-word search that every
+// representation runs per view.
 //
 // The data are synthetic spin-image-like rows (non-negative, summing to 1, mass concentrated
 // near a random "radius" per row) so that the benchmark does not depend on the feature module.
@@ -51,6 +52,34 @@ void BM_SharedDictionary(benchmark::State& state) {
     state.counters["lloyd_iterations"] = iterations;
 }
 BENCHMARK(BM_SharedDictionary)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The two halves of BM_SharedDictionary/1: the k-means++ seeding of the 90 words, and Lloyd's
+// iterations from that seeding (the same centres every repetition).
+void BM_KMeansPlusPlus(benchmark::State& state) {
+    const FeatureMatrix none(0, Pool().cols());
+    for (auto _ : state) {
+        Rng rng(1);
+        benchmark::DoNotOptimize(oe3d::dictionary::KMeansPlusPlus(Pool(), none, 90, rng).data());
+    }
+}
+BENCHMARK(BM_KMeansPlusPlus)->Unit(benchmark::kMillisecond);
+
+void BM_Lloyd(benchmark::State& state) {
+    Rng rng(1);
+    const FeatureMatrix initial =
+        oe3d::dictionary::KMeansPlusPlus(Pool(), FeatureMatrix(0, Pool().cols()), 90, rng);
+    oe3d::dictionary::KMeansParams params;
+    int iterations = 0;
+    for (auto _ : state) {
+        const auto result = oe3d::dictionary::Lloyd(Pool(), initial, params);
+        iterations = result.iterations;
+        benchmark::DoNotOptimize(result.objective);
+    }
+    state.counters["lloyd_iterations"] = iterations;
+    // Rows visited: one pass over the pool per iteration.
+    state.SetItemsProcessed(state.iterations() * iterations * Pool().rows());
+}
+BENCHMARK(BM_Lloyd)->Unit(benchmark::kMillisecond);
 
 void BM_NearestCentres(benchmark::State& state) {
     Rng rng(2);
