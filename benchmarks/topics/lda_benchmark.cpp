@@ -2,7 +2,8 @@
 //
 //   BM_Sweep            one full sweep over 5,000 documents / 805k tokens; 50 sweeps timed
 //   BM_AddDocument      incremental add of one 77-token document (G = 50 sweeps over it plus
-//                       R = 2,000 rejuvenation tokens) into a model of 1,000 documents
+//                       R = 2,000 rejuvenation tokens) into a model of 1,000 documents; also
+//                       with G = 50, R = 0 and G = 0, R = 2,000 (the two parts apart)
 //
 // The corpus is drawn from an LDA model (topics ~ Dirichlet(0.1) over the words, proportions
 // ~ Dirichlet(1)), so the counts are as skewed as a learned model's.
@@ -81,8 +82,11 @@ void BM_Sweep(benchmark::State& state) {
 }
 BENCHMARK(BM_Sweep)->Iterations(50)->Unit(benchmark::kMillisecond);
 
+// Args: G (sweeps over the new document), R (rejuvenation tokens); items = token samples.
 void BM_AddDocument(benchmark::State& state) {
-    Lda lda(Params(50, 2000));
+    const auto gibbs = static_cast<int>(state.range(0));
+    const auto rejuvenation = static_cast<int>(state.range(1));
+    Lda lda(Params(gibbs, rejuvenation));
     const auto corpus = Corpus(1000 + 1000, 77, 2);
     for (int d = 0; d < 1000; ++d) lda.AddDocument(corpus[d]);
     std::size_t next = 1000;
@@ -90,10 +94,16 @@ void BM_AddDocument(benchmark::State& state) {
         lda.AddDocument(corpus[next]);
         next = next + 1 < corpus.size() ? next + 1 : 1000;
     }
-    // Token samples per add: 77 initial + 50 x 77 sweeps + 2,000 rejuvenation.
-    state.SetItemsProcessed(state.iterations() * (77 + 50 * 77 + 2000));
+    // Token samples per add: 77 initial + G x 77 sweeps + R rejuvenation.
+    state.SetItemsProcessed(state.iterations() * (77 + gibbs * 77 + rejuvenation));
 }
-BENCHMARK(BM_AddDocument)->Unit(benchmark::kMicrosecond);
+// The paper's G = 50, R = 2,000; then the sweeps alone and the rejuvenation alone.
+BENCHMARK(BM_AddDocument)
+    ->Args({50, 2000})
+    ->Args({50, 0})
+    ->Args({0, 2000})
+    ->ArgNames({"G", "R"})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
