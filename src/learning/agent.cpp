@@ -338,7 +338,7 @@ struct Agent::State {
         const auto& colour_of = UsesColour() ? colours : decoded;
         // distance[f][j] = shape distance from row flat[f] to instance j of its category.
         std::vector<std::vector<double>> distance(flat.size());
-        ParallelForDynamic(flat.size(), params.method.threads, [&](std::size_t f) {
+        ParallelForDynamic(flat.size(), method->Threads(), [&](std::size_t f) {
             const auto [c, r] = flat[f];
             const int i = rows[c][r];
             const int n = method->NumInstances(c);
@@ -805,6 +805,11 @@ void Agent::AttachFeatures(int category, std::vector<features::ViewFeatures> vie
 bool Agent::HasFeatures(int category) const {
     std::shared_lock guard(state_->lock);
     return state_->method->HasFeatures(category);
+}
+
+void Agent::SetThreads(int threads) {
+    std::unique_lock guard(state_->lock);
+    state_->method->SetThreads(threads);
 }
 
 }  // namespace oe3d::learning

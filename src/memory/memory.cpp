@@ -106,6 +106,7 @@ struct Memory::State {
     // known): a change hands them to the store, which reuses the chunks of what did not change.
     SharedBytes state_content{};
     SharedBytes caches_content{};
+    int threads = 0;  // Memory::SetThreads: every core unless told otherwise
 
     std::string Name() const { return store.path().string(); }
 
@@ -183,6 +184,7 @@ struct Memory::State {
                               "category table");
         }
         agent.emplace(std::move(*loaded));
+        agent->SetThreads(threads);
         loaded_generation = generation;
         state_content = SharedBytes(*state_blob, state_blob);
         if (caches_kept) caches_content = SharedBytes(*caches_kept, caches_kept);
@@ -397,6 +399,7 @@ Memory Memory::Create(const std::filesystem::path& path, const learning::AgentPa
     detail::Store::CreateFile(path, meta, params.Fields(), out.bytes(), caches.bytes());
     Memory memory = Open(path, Mode::kWrite, timeout);
     memory.state_->agent.emplace(std::move(agent));
+    memory.state_->agent->SetThreads(memory.state_->threads);
     memory.state_->loaded_generation = 0;
     return memory;
 }
@@ -564,6 +567,12 @@ const learning::Agent& Memory::agent() {
 
 bool Memory::Refresh() {
     return state_->Read([&] { return state_->EnsureCurrent(false); });
+}
+
+void Memory::SetThreads(int threads) {
+    if (threads < -1) throw InvalidArgument("memory: threads must be -1, 0 or more");
+    state_->threads = threads;
+    if (state_->agent) state_->agent->SetThreads(threads);
 }
 
 const std::filesystem::path& Memory::path() const { return state_->store.path(); }

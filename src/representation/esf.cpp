@@ -48,7 +48,7 @@ class Esf final : public Method {
     std::vector<std::vector<double>> Compare(const features::ViewFeatures& target) const override {
         CheckEsf(target.esf, "the target");
         std::vector<std::vector<double>> result(histograms_.size());
-        ParallelFor(histograms_.size(), params().threads, [&](std::size_t c) {
+        ParallelFor(histograms_.size(), Threads(), [&](std::size_t c) {
             result[c].resize(histograms_[c].size());
             for (std::size_t i = 0; i < histograms_[c].size(); ++i) {
                 result[c][i] =

@@ -43,7 +43,7 @@ class Race final : public Method {
             }
         }
         const Vector target_norms = target.rowwise().squaredNorm();
-        ParallelFor(flat.size(), params().threads, [&](std::size_t f) {
+        ParallelFor(flat.size(), Threads(), [&](std::size_t f) {
             const auto [c, i] = flat[f];
             result[c][i] =
                 SetDistance(target, target_norms, objects[c][i].spin_images, norms_[c][i]);

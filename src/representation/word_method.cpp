@@ -70,7 +70,7 @@ void WordMethod::Learn(int category, std::span<const features::ViewFeatures> vie
     EnsureTopicModel();
     std::vector<std::vector<int>> words(views.size());
     for (std::size_t v = 0; v < views.size(); ++v) {
-        words[v] = WordsOf(words_, views[v].spin_images, params().threads);
+        words[v] = WordsOf(words_, views[v].spin_images, Threads());
     }
     if (category == NumCategories()) {
         words_of_.emplace_back();
@@ -125,7 +125,7 @@ std::vector<std::vector<double>> WordMethod::Compare(const features::ViewFeature
     const Vector shared = DescribeShared(target, words);
     const int categories = NumCategories();
     std::vector<std::vector<double>> result(categories);
-    ParallelFor(static_cast<std::size_t>(categories), params().threads, [&](std::size_t c) {
+    ParallelFor(static_cast<std::size_t>(categories), Threads(), [&](std::size_t c) {
         result[c].resize(instances()[c].size());
         CompareCategory(static_cast<int>(c), shared, target, words, result[c]);
     });
@@ -218,7 +218,7 @@ void WordMethod::LoadState(ByteReader& in) {
             const FeatureMatrix& spins = view.spin_images;
             if (spins.rows() > 0 && spins.cols() != bins_) in.Fail("instance width mismatch");
             if (!spins.allFinite()) in.Fail("an instance is not finite");
-            words_of_[c].push_back(WordsOf(words_, spins, params().threads));
+            words_of_[c].push_back(WordsOf(words_, spins, Threads()));
         }
     }
     stored_.Reset(views.size());
@@ -410,7 +410,7 @@ void WordMethod::Refresh() const {
         if (specific_dirty) stored_.specific[c].Reset(count, std::size_t(SpecificSize(c)));
         for (int i = 0; i < static_cast<int>(count); ++i) work.emplace_back(c, i);
     }
-    ParallelFor(work.size(), params().threads, [&](std::size_t w) {
+    ParallelFor(work.size(), Threads(), [&](std::size_t w) {
         const auto [c, i] = work[w];
         if (stored_.whole_dirty[c]) stored_.whole[c].SetRow(i, Represent(c, i));
         if (specific && stored_.specific_dirty[c]) {

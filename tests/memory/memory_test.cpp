@@ -162,6 +162,53 @@ TEST_P(RoundTrip, ReopenedMemoryRecognizesBitForBit) {
     }
 }
 
+// The threads a memory runs with (Memory::SetThreads) change no answer and nothing it stores.
+TEST_P(RoundTrip, ThreadsChangeNoAnswerAndNothingStored) {
+    oe3d::testing::TempDir dir;
+    struct Run {
+        std::vector<learning::Recognition> answers;
+        std::vector<std::uint8_t> state;
+        std::vector<std::uint8_t> caches;
+    };
+    std::vector<Run> runs;
+    for (const int threads : {-1, 1, 2, 0}) {
+        const auto path = dir / ("threads" + std::to_string(threads + 1) + ".oe3d");
+        Run run;
+        {
+            Memory memory =
+                Memory::Create(path, SmallParams(GetParam()), SyntheticPool(3, 3), "synthetic");
+            memory.SetThreads(threads);
+            const char* names[] = {"cup", "bowl", "fork"};
+            for (int c = 0; c < 3; ++c) {
+                const std::vector views = {SyntheticView(c, 0), SyntheticView(c, 1)};
+                memory.Teach(names[c], views);
+            }
+            memory.Teach("cup", std::vector{SyntheticView(0, 2)});
+            for (int q = 0; q < 4; ++q) {
+                run.answers.push_back(memory.Recognize(SyntheticView(q % 3, 50 + q)));
+            }
+        }
+        auto store = detail::Store::Open(path, false, 1000);
+        store.BeginRead();
+        const auto state = store.State();
+        const auto caches = store.Caches(store.Generation());
+        ASSERT_TRUE(caches.has_value());
+        run.state.assign(state.begin(), state.end());
+        run.caches.assign(caches->begin(), caches->end());
+        store.Commit();
+        runs.push_back(std::move(run));
+    }
+    for (std::size_t r = 1; r < runs.size(); ++r) {
+        for (std::size_t q = 0; q < runs[0].answers.size(); ++q) {
+            ExpectSameRecognition(runs[0].answers[q], runs[r].answers[q]);
+        }
+        EXPECT_TRUE(runs[r].state == runs[0].state) << "run " << r;
+        EXPECT_TRUE(runs[r].caches == runs[0].caches) << "run " << r;
+    }
+    Memory memory = Memory::Open(dir / "threads0.oe3d", Mode::kRead);
+    EXPECT_THROW(memory.SetThreads(-2), InvalidArgument);
+}
+
 INSTANTIATE_TEST_SUITE_P(EveryMethod, RoundTrip, ::testing::ValuesIn(representation::MethodNames()),
                          [](const auto& param_info) {
                              std::string name = param_info.param;

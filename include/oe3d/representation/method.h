@@ -123,6 +123,12 @@ class Method {
 
     std::string_view name() const { return params_.method; }
     const MethodParams& params() const { return params_; }
+    // The threads that recognition and the recomputation of stored representations use: -1
+    // (the default) params().threads, 0 every core. Not saved, and no result depends on it
+    // (the work is split by category or instance, each written alone): a memory sets it for the
+    // machine it runs on (memory::Memory::SetThreads).
+    void SetThreads(int threads) { threads_ = threads; }
+    int Threads() const { return threads_ >= 0 ? threads_ : params_.threads; }
 
     // Stores each view as a new instance of `category` and updates what the method learns from
     // them. category == NumCategories() creates a new category (its dictionary, for hybrid, is
@@ -234,6 +240,7 @@ class Method {
     void RequireFeatures(const char* call) const;
 
     MethodParams params_;
+    int threads_ = -1;
     // Checks that `category` has every feature; FeaturesNotAttached naming `call` if not.
     void RequireFeatures(int category, const char* call) const;
 
