@@ -89,26 +89,33 @@ std::vector<std::uint8_t> Database::ReadBlob(const char* table, const char* colu
     return bytes;
 }
 
-void Database::ReadBlobInto(const char* table, const char* column, std::int64_t rowid,
-                            std::span<std::uint8_t> out, std::string_view what) {
-    sqlite3_blob* blob = nullptr;
-    int rc = sqlite3_blob_open(db_, "main", table, column, rowid, 0, &blob);
+BlobReader::~BlobReader() {
+    if (blob_ != nullptr) sqlite3_blob_close(blob_);
+}
+
+void BlobReader::ReadInto(std::int64_t rowid, std::span<std::uint8_t> out,
+                          std::string_view what) {
+    const int rc = blob_ == nullptr
+                       ? sqlite3_blob_open(db_->handle(), "main", table_, column_, rowid, 0, &blob_)
+                       : sqlite3_blob_reopen(blob_, rowid);
     if (rc != SQLITE_OK) {
-        sqlite3_blob_close(blob);
+        // A failed open may leave a handle to close; a failed reopen leaves it aborted.
+        sqlite3_blob_close(blob_);
+        blob_ = nullptr;
         if (rc == SQLITE_ERROR) {
-            throw FormatError(path_.string() + ": corrupted memory file: " + std::string(what) +
-                              " is missing");
+            throw FormatError(db_->path().string() + ": corrupted memory file: " +
+                              std::string(what) + " is missing");
         }
-        Fail(rc, "blob open");
+        db_->Fail(rc, "blob open");
     }
-    if (static_cast<std::size_t>(sqlite3_blob_bytes(blob)) != out.size()) {
-        sqlite3_blob_close(blob);
-        throw FormatError(path_.string() + ": corrupted memory file: " + std::string(what) +
+    if (static_cast<std::size_t>(sqlite3_blob_bytes(blob_)) != out.size()) {
+        throw FormatError(db_->path().string() + ": corrupted memory file: " + std::string(what) +
                           " has the wrong length");
     }
-    rc = sqlite3_blob_read(blob, out.data(), static_cast<int>(out.size()), 0);
-    sqlite3_blob_close(blob);
-    if (rc != SQLITE_OK) Fail(rc, "blob read");
+    if (const int read = sqlite3_blob_read(blob_, out.data(), static_cast<int>(out.size()), 0);
+        read != SQLITE_OK) {
+        db_->Fail(read, "blob read");
+    }
 }
 
 Statement::Statement(const Database& db, const std::string& sql) : db_(&db) {

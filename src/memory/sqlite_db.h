@@ -38,10 +38,6 @@ class Database {
     // is not read).
     std::vector<std::uint8_t> ReadBlob(const char* table, const char* column, std::int64_t rowid,
                                        int max_bytes = std::numeric_limits<int>::max());
-    // Reads the whole blob into `out`, which must be exactly its size (FormatError naming
-    // `what` otherwise).
-    void ReadBlobInto(const char* table, const char* column, std::int64_t rowid,
-                      std::span<std::uint8_t> out, std::string_view what);
     int Changes() const;
     // Throws the oe3d error matching SQLite result `code` (with `what` describing the step).
     [[noreturn]] void Fail(int code, std::string_view what) const;
@@ -54,6 +50,28 @@ class Database {
     sqlite3* db_ = nullptr;
     std::filesystem::path path_;
     int timeout_ms_ = 0;
+};
+
+// Reads whole blobs of one column, row after row, through one incremental-blob handle: the
+// first row opens it, the next ones move it (sqlite3_blob_reopen), so no statement is compiled
+// per row as sqlite3_blob_open does (a recognition at 10,000 instances reads ~280 chunks).
+// Close (or destroy) it before the transaction ends.
+class BlobReader {
+  public:
+    BlobReader(Database& db, const char* table, const char* column)
+        : db_(&db), table_(table), column_(column) {}
+    ~BlobReader();
+    BlobReader(const BlobReader&) = delete;
+    BlobReader& operator=(const BlobReader&) = delete;
+    // Reads the blob of row `rowid` into `out`, which must be exactly its size (FormatError
+    // naming `what` otherwise; a missing row too).
+    void ReadInto(std::int64_t rowid, std::span<std::uint8_t> out, std::string_view what);
+
+  private:
+    Database* db_;
+    const char* table_;
+    const char* column_;
+    sqlite3_blob* blob_ = nullptr;
 };
 
 class Statement {

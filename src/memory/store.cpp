@@ -231,6 +231,7 @@ void ReleaseChunks(Database& db, const Manifest& old, std::initializer_list<cons
 Content ReadChunks(Database& db, const Manifest& manifest, const std::string& what) {
     Content content(manifest.length);
     auto lengths = db.Prepare("SELECT length FROM chunks WHERE id = ?");
+    BlobReader chunks(db, "chunks", "bytes");
     std::size_t at = 0;
     for (const std::int64_t id : manifest.chunks) {
         lengths.Reset();
@@ -244,8 +245,7 @@ Content ReadChunks(Database& db, const Manifest& manifest, const std::string& wh
             throw FormatError(db.path().string() + ": corrupted memory file: the chunks of " +
                               what + " are longer than it");
         }
-        db.ReadBlobInto("chunks", "bytes", id, std::span(content).subspan(at, length),
-                        "a chunk of " + what);
+        chunks.ReadInto(id, std::span(content).subspan(at, length), "a chunk of " + what);
         at += length;
     }
     if (at != content.size()) {
