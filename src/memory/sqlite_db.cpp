@@ -93,8 +93,7 @@ BlobReader::~BlobReader() {
     if (blob_ != nullptr) sqlite3_blob_close(blob_);
 }
 
-void BlobReader::ReadInto(std::int64_t rowid, std::span<std::uint8_t> out,
-                          std::string_view what) {
+void BlobReader::ReadInto(std::int64_t rowid, std::span<std::uint8_t> out, std::string_view what) {
     const int rc = blob_ == nullptr
                        ? sqlite3_blob_open(db_->handle(), "main", table_, column_, rowid, 0, &blob_)
                        : sqlite3_blob_reopen(blob_, rowid);
@@ -103,8 +102,8 @@ void BlobReader::ReadInto(std::int64_t rowid, std::span<std::uint8_t> out,
         sqlite3_blob_close(blob_);
         blob_ = nullptr;
         if (rc == SQLITE_ERROR) {
-            throw FormatError(db_->path().string() + ": corrupted memory file: " +
-                              std::string(what) + " is missing");
+            throw FormatError(db_->path().string() +
+                              ": corrupted memory file: " + std::string(what) + " is missing");
         }
         db_->Fail(rc, "blob open");
     }

@@ -623,9 +623,9 @@ Content Store::CheckedBlob(const char* table, std::int64_t checksum, const std::
     } else {
         blob.assign(row.begin(), row.end());
     }
-    PendingCheck check(static_cast<std::uint64_t>(checksum),
-                       path().string() + ": corrupted memory file: " + what +
-                           " fails its checksum");
+    PendingCheck check(
+        static_cast<std::uint64_t>(checksum),
+        path().string() + ": corrupted memory file: " + what + " fails its checksum");
     if (pending != nullptr) {
         *pending = std::move(check);
     } else {

@@ -54,7 +54,8 @@ class LocalLda final : public WordMethod {
                          std::vector<double>& out) const override {
         const Vector own = Target(category, target.spin_images, words);
         for (std::size_t i = 0; i < out.size(); ++i) {
-            out[i] = HistogramDistance(params().distance, Span(own), stored_.whole[category].Row(i));
+            out[i] =
+                HistogramDistance(params().distance, Span(own), stored_.whole[category].Row(i));
         }
     }
 

@@ -13,6 +13,7 @@
 namespace {
 
 using oe3d::testing::Cli;
+using oe3d::testing::Quote;
 using oe3d::testing::Slurp;
 
 TEST_F(Cli, EveryMemoryCommandHasHelpWithAnExample) {
@@ -71,6 +72,26 @@ TEST_F(Cli, TeachRecognizeAndEditARaceMemory) {
     EXPECT_EQ(info["method"], "race");
     EXPECT_EQ(info["instances"], 4);
     EXPECT_EQ(info["params"]["method"], "race");
+}
+
+// The answer is flushed before the program ends (it skips its teardown: FinishNow), and one
+// that cannot be written is an error, not a silent success.
+TEST_F(Cli, AnAnswerThatCannotBeWrittenExitsOne) {
+    const auto data = OE3D_DATA_OR_SKIP("restaurant20");
+    const auto memory = (dir_ / "kitchen.oe3d").string();
+    ASSERT_EQ(Run({"init", memory, "--method", "race"}).code, 0);
+    ASSERT_EQ(Run({"teach", memory, "--category", "cup", View(data, "cup", 0)}).code, 0);
+    const auto answered = Run({"recognize", memory, View(data, "cup", 1), "--json"});
+    ASSERT_EQ(answered.code, 0) << answered.err;
+    EXPECT_EQ(nlohmann::json::parse(answered.out)["results"][0]["category"], "cup");
+    const auto err = dir_ / "full.err";
+    const std::string command = Quote(OE3D_CLI_PATH) + " recognize " + Quote(memory) + " " +
+                                Quote(View(data, "cup", 1)) + " > /dev/full 2> " +
+                                Quote(err.string());
+    const int status = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    EXPECT_NE(Slurp(err).find("cannot write the output"), std::string::npos) << Slurp(err);
 }
 
 TEST_F(Cli, HybridMemoryWithAPoolAndParameterOptions) {

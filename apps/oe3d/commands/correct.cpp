@@ -29,7 +29,7 @@ int RunCorrect(const CorrectOptions& options) {
                     options.view.c_str(), before.category.c_str(), result.category.c_str(),
                     result.created ? " (new category)" : "", result.category_instances);
     }
-    return 0;
+    FinishNow(0);
 }
 
 std::function<int()> SetupCorrect(CLI::App& app) {

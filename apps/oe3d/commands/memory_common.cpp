@@ -1,7 +1,10 @@
 #include "memory_common.h"
 
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <mutex>
 
 #include "command.h"
@@ -96,6 +99,15 @@ nlohmann::json ToJson(const memory::TeachResult& result) {
 }
 
 void PrintJson(const nlohmann::json& json) { std::printf("%s\n", json.dump(2).c_str()); }
+
+void FinishNow(int code) {
+    if (std::fflush(stdout) != 0) {
+        std::fprintf(stderr, "oe3d: cannot write the output: %s\n", std::strerror(errno));
+        code = 1;
+    }
+    std::fflush(stderr);
+    std::_Exit(code);
+}
 
 std::string DistanceText(double distance) {
     char text[32];

@@ -58,6 +58,13 @@ nlohmann::json ToJson(const memory::TeachResult& result);
 // Prints `json` (one document, indented) to stdout.
 void PrintJson(const nlohmann::json& json);
 
+// Ends the program with `code` once stdout and stderr are flushed (exit code 1 and a line on
+// stderr when stdout cannot be written), without destroying what the command built: the kernel
+// takes back a loaded memory's tens of megabytes at once, where freeing them piece by piece took
+// about 5 ms of a recognition at 10,000 instances (docs/memory.md). Only once the command's work
+// is done: committed and printed.
+[[noreturn]] void FinishNow(int code);
+
 // "0.123456" style distance text for human-readable output.
 std::string DistanceText(double distance);
 

@@ -40,7 +40,7 @@ int RunRecognize(const RecognizeOptions& options) {
         }
     }
     if (options.common.json) PrintJson({{"memory", options.common.memory}, {"results", results}});
-    return 0;
+    FinishNow(0);
 }
 
 std::function<int()> SetupRecognize(CLI::App& app) {

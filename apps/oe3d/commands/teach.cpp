@@ -27,7 +27,7 @@ int RunTeach(const TeachOptions& options) {
                     views.size() == 1 ? "" : "s", result.category.c_str(),
                     result.created ? " (new category)" : "", result.category_instances);
     }
-    return 0;
+    FinishNow(0);
 }
 
 std::function<int()> SetupTeach(CLI::App& app) {
