@@ -9,6 +9,7 @@
 #include <string>
 
 #include "../../src/representation/methods.h"
+#include "../../src/representation/stored_representations.h"
 #include "oe3d/core/error.h"
 #include "oe3d/dictionary/kmeans.h"
 #include "oe3d/representation/distance.h"
@@ -628,6 +629,47 @@ TEST(StackPoolTest, StacksTheSpinImagesOfTheChosenViewsInOrder) {
     EXPECT_TRUE((chosen.topRows(4).array() == views[2].spin_images.array()).all());
     const auto mixed = AsViews({data.View(0, 3), FeatureMatrix::Constant(2, 7, 0.1f)});
     EXPECT_THROW(StackPool(mixed), InvalidInput);
+}
+
+// A block of stored representations owns its rows or views another owner's; copies and moves
+// (what the vector of a method's categories does) keep both kinds pointing at live rows.
+TEST(RowBlockTest, OwnedAndViewedBlocksSurviveCopiesAndMoves) {
+    using detail::RowBlock;
+    const auto row = [](float a, float b, float c) {
+        Vector v(3);
+        v << a, b, c;
+        return v;
+    };
+    RowBlock owned;
+    owned.Reset(2, 3);
+    owned.SetRow(0, row(1, 2, 3));
+    owned.SetRow(1, row(4, 5, 6));
+    EXPECT_THROW(owned.SetRow(2, row(0, 0, 0)), std::logic_error);
+    EXPECT_THROW(owned.SetRow(0, Vector::Zero(2)), std::logic_error);
+    auto arena = std::make_shared<std::vector<float>>(std::vector<float>{7, 8, 9, 10, 11, 12});
+    RowBlock viewed;
+    viewed.View(arena->data(), 2, 3, arena);
+    EXPECT_THROW(viewed.SetRow(0, row(0, 0, 0)), std::logic_error);  // not its own rows
+
+    RowBlock owned_copy = owned;
+    EXPECT_NE(owned_copy.Row(0).data(), owned.Row(0).data());  // its own floats
+    owned.SetRow(0, row(-1, -1, -1));
+    EXPECT_EQ(owned_copy.Row(0)[0], 1.0f);
+    RowBlock viewed_copy = viewed;
+    EXPECT_EQ(viewed_copy.Row(1).data(), arena->data() + 3);  // the same owner's floats
+
+    std::vector<RowBlock> blocks;
+    blocks.push_back(std::move(owned_copy));
+    blocks.push_back(std::move(viewed_copy));
+    arena.reset();                                                // the views keep the arena alive
+    for (int grow = 0; grow < 20; ++grow) blocks.emplace_back();  // reallocations move them
+    blocks.erase(blocks.begin() + 2);
+    ASSERT_EQ(blocks[0].rows(), 2u);
+    EXPECT_EQ(std::vector<float>(blocks[0].Floats().begin(), blocks[0].Floats().end()),
+              (std::vector<float>{1, 2, 3, 4, 5, 6}));
+    EXPECT_EQ(std::vector<float>(blocks[1].Floats().begin(), blocks[1].Floats().end()),
+              (std::vector<float>{7, 8, 9, 10, 11, 12}));
+    EXPECT_EQ(blocks[2].rows(), 0u);
 }
 
 }  // namespace
