@@ -33,17 +33,28 @@ AgentParams Small(const std::string& method, int shared_words) {
     return params;
 }
 
-// Two categories of two views; the first view of each has `colour` as its colour histogram.
-Agent Taught(const AgentParams& params, const Vector& colour) {
+// Two categories ("mug", "bowl") of two views of synthetic spin images; edit(view, c, i) sets
+// what a test needs on view i of category c.
+template <typename Edit>
+Agent TaughtEdited(const AgentParams& params, Edit edit) {
     SyntheticCategories data(2, 3, 5);
     Agent agent(params, data.Pool(4, 12));
     for (int c = 0; c < 2; ++c) {
         std::vector<features::ViewFeatures> views(2);
-        for (auto& view : views) view.spin_images = data.View(c, 12);
-        views[0].colour = colour;
+        for (int i = 0; i < 2; ++i) {
+            views[i].spin_images = data.View(c, 12);
+            edit(views[i], c, i);
+        }
         agent.Teach(c == 0 ? "mug" : "bowl", views);
     }
     return agent;
+}
+
+// The first view of each category has `colour` as its colour histogram.
+Agent Taught(const AgentParams& params, const Vector& colour) {
+    return TaughtEdited(params, [&](features::ViewFeatures& view, int, int i) {
+        if (i == 0) view.colour = colour;
+    });
 }
 
 std::vector<std::vector<features::ViewFeatures>> NoSpinImages(const Agent& agent) {
@@ -199,17 +210,12 @@ TEST(CorruptStateTest, ByteReaderBoundsEveryDimension) {
     in.ExpectEnd();
 }
 
-// Two categories of two views, each with an ESF histogram; the first view's is `esf`.
+// Every view with an ESF histogram (and a radius); the first view of each category's is `esf`.
 Agent TaughtWithEsf(const AgentParams& params, const Vector& esf) {
-    SyntheticCategories data(2, 3, 5);
-    Agent agent(params, data.Pool(4, 12));
-    for (int c = 0; c < 2; ++c) {
-        std::vector<features::ViewFeatures> views(2);
-        for (auto& view : views) view = oe3d::testing::AsView(data.View(c, 12));
-        views[0].esf = esf;
-        agent.Teach(c == 0 ? "mug" : "bowl", views);
-    }
-    return agent;
+    return TaughtEdited(params, [&](features::ViewFeatures& view, int, int i) {
+        view = oe3d::testing::AsView(std::move(view.spin_images));
+        if (i == 0) view.esf = esf;
+    });
 }
 
 // The ESF channel's histograms are checked as the colour ones are, and caches written for
@@ -249,17 +255,9 @@ TEST(CorruptStateTest, EsfOutsideTheUnitRangeAndCachesOfAnotherChannelAreRefused
 TEST(CorruptStateTest, RadiiThatAreNegativeOrNanAndCachesOfAnotherSizeSettingAreRefused) {
     constexpr float kMarker = 0.0712345f;  // the first view's radius, found in the state's bytes
     auto taught = [](const AgentParams& params) {
-        SyntheticCategories data(2, 3, 5);
-        Agent agent(params, data.Pool(4, 12));
-        for (int c = 0; c < 2; ++c) {
-            std::vector<features::ViewFeatures> views(2);
-            for (std::size_t i = 0; i < views.size(); ++i) {
-                views[i].spin_images = data.View(c, 12);
-                views[i].radius = c == 0 && i == 0 ? kMarker : 0.05f + 0.01f * float(c + i);
-            }
-            agent.Teach(c == 0 ? "mug" : "bowl", views);
-        }
-        return agent;
+        return TaughtEdited(params, [](features::ViewFeatures& view, int c, int i) {
+            view.radius = c == 0 && i == 0 ? kMarker : 0.05f + 0.01f * float(c + i);
+        });
     };
     AgentParams params = Small("bow", 6);
     params.size_weight = 0.25;

@@ -50,11 +50,8 @@ std::vector<std::vector<double>> LogSizes(const std::vector<oe3d::io::PointCloud
             sizes.push_back({std::log(r)});
             continue;
         }
-        if (measure == "radius") {
-            double r = 0.0;
-            for (const auto& p : cloud.points)
-                r = std::max(r, (p.cast<double>() - centroid).norm());
-            sizes.push_back({std::log(r)});
+        if (measure == "radius") {  // the size channel's own measure
+            sizes.push_back({std::log(double(oe3d::features::ViewRadius(cloud.points)))});
             continue;
         }
         Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
