@@ -17,7 +17,8 @@ bool BinsInUnitRange(std::span<const float> bins) {
         const std::size_t end = std::min(bins.size(), i + kBlock);
         int bad = 0;
         for (std::size_t j = i; j < end; ++j) {
-            bad |= static_cast<int>(!(bins[j] >= 0.0f && bins[j] <= 1.0f + 1e-4f));
+            // `&`, not `&&`: both comparisons without a branch (NaN fails both).
+            bad |= static_cast<int>(!((bins[j] >= 0.0f) & (bins[j] <= 1.0f + 1e-4f)));
         }
         if (bad != 0) return false;
     }

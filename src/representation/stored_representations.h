@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <span>
@@ -13,11 +14,12 @@
 
 namespace oe3d::representation::detail {
 
-// One category's stored representations of one kind: rows() vectors of cols() floats, row after
-// row in one block of memory, so that a recognition reads them as one stream and a restored
-// memory decodes them without an allocation each (20,000 of them at 10,000 hybrid instances).
-// A block either owns its floats (recomputed: Reset, SetRow) or views floats that another
-// owner keeps alive (restored: View, every category's block in one allocation of the load).
+// One category's stored representations of one kind: rows() vectors of cols() floats, one after
+// another in one block of memory (stride() floats from one row's start to the next), so that a
+// recognition reads them as one stream and a restored memory decodes them without an allocation
+// each (20,000 of them at 10,000 hybrid instances). A block either owns its floats (recomputed:
+// Reset, SetRow) or views floats that another owner keeps alive (restored: View, the rows where
+// they lie in the loaded caches, each after its length).
 class RowBlock {
   public:
     RowBlock() = default;
@@ -28,6 +30,7 @@ class RowBlock {
         owner_ = other.owner_;
         rows_ = other.rows_;
         cols_ = other.cols_;
+        stride_ = other.stride_;
         data_ = owner_ ? other.data_ : owned_.data();
         return *this;
     }
@@ -39,6 +42,7 @@ class RowBlock {
         owned_ = std::move(other.owned_);
         rows_ = other.rows_;
         cols_ = other.cols_;
+        stride_ = other.stride_;
         data_ = owned ? owned_.data() : viewed;
         other.rows_ = 0;
         other.data_ = nullptr;
@@ -47,9 +51,8 @@ class RowBlock {
 
     std::size_t rows() const { return rows_; }
     std::size_t cols() const { return cols_; }
-    std::span<const float> Row(std::size_t i) const { return {data_ + i * cols_, cols_}; }
-    // The whole block, row after row.
-    std::span<const float> Floats() const { return {data_, rows_ * cols_}; }
+    std::size_t stride() const { return stride_; }
+    std::span<const float> Row(std::size_t i) const { return {data_ + i * stride_, cols_}; }
 
     // `rows` zero rows of `cols` floats, owned.
     void Reset(std::size_t rows, std::size_t cols) {
@@ -57,6 +60,7 @@ class RowBlock {
         owned_.assign(rows * cols, 0.0f);
         rows_ = rows;
         cols_ = cols;
+        stride_ = cols;
         data_ = owned_.data();
     }
     // Row i of an owned block (Reset); concurrent calls for different rows are safe.
@@ -66,14 +70,32 @@ class RowBlock {
         }
         if (cols_ > 0) std::memcpy(owned_.data() + i * cols_, row.data(), cols_ * sizeof(float));
     }
-    // Views `rows` x `cols` floats at `data`, which `owner` keeps alive.
-    void View(const float* data, std::size_t rows, std::size_t cols,
+    // Views `rows` rows of `cols` floats, row i at data + i * stride, which `owner` keeps alive.
+    void View(const float* data, std::size_t rows, std::size_t cols, std::size_t stride,
               std::shared_ptr<const void> owner) {
+        if (stride < cols) throw std::logic_error("RowBlock::View: rows overlap");
         owned_.clear();
         owner_ = std::move(owner);
         rows_ = rows;
         cols_ = cols;
+        stride_ = stride;
         data_ = data;
+    }
+    // The rows as they lie in bytes `owner` keeps alive (row i's floats at bytes + i *
+    // stride_bytes): viewed where they are aligned and owned, else copied into an owned block.
+    void ViewOrCopy(const std::uint8_t* bytes, std::size_t rows, std::size_t cols,
+                    std::size_t stride_bytes, std::shared_ptr<const void> owner) {
+        const bool viewable = owner && stride_bytes % sizeof(float) == 0 &&
+                              reinterpret_cast<std::uintptr_t>(bytes) % alignof(float) == 0;
+        if (viewable) {
+            View(reinterpret_cast<const float*>(bytes), rows, cols, stride_bytes / sizeof(float),
+                 std::move(owner));
+            return;
+        }
+        Reset(rows, cols);
+        for (std::size_t i = 0; i < rows && cols > 0; ++i) {
+            std::memcpy(owned_.data() + i * cols, bytes + i * stride_bytes, cols * sizeof(float));
+        }
     }
 
   private:
@@ -81,6 +103,7 @@ class RowBlock {
     std::shared_ptr<const void> owner_;  // set while the block views another owner's floats
     std::size_t rows_ = 0;
     std::size_t cols_ = 0;
+    std::size_t stride_ = 0;
     const float* data_ = nullptr;
 };
 

@@ -14,8 +14,10 @@
 namespace oe3d::representation::detail {
 namespace {
 
-constexpr std::uint32_t kVersion = 1;       // SaveState, tag OEHM
-constexpr std::uint32_t kCacheVersion = 1;  // SaveDerived, tag OEHC
+constexpr std::uint32_t kVersion = 1;  // SaveState, tag OEHM
+// SaveDerived, tag OEHC. Version 2: padding before each block of stored representations
+// (PutRows), so that they are viewed where they lie; version 1 is read by copying them.
+constexpr std::uint32_t kCacheVersion = 2;
 
 }  // namespace
 
@@ -246,56 +248,53 @@ void WordMethod::SaveDerived(ByteWriter& out) const {
 }
 
 void WordMethod::ReadCaches(ByteReader& in, std::span<const int> counts) {
-    in.ExpectHeader("OEHC", kCacheVersion);
+    const std::uint32_t version = in.ExpectHeader("OEHC", kCacheVersion);
     if (in.Get<std::uint64_t>() != counts.size()) in.Fail("caches of other categories");
     const std::size_t categories = counts.size();
     words_of_.assign(categories, {});
     words_raw_.assign(categories, 1);
     raw_words_.assign(categories, {});
     stored_.Reset(categories);
-    // Every category's stored representations go into one allocation (huge pages from 4 MiB
-    // on), each category's block a view of it (RowBlock).
     const auto whole_size = static_cast<std::size_t>(RepresentationSize());
-    std::vector<std::size_t> specific_size(categories, 0);
-    std::size_t floats = 0;
-    for (std::size_t c = 0; c < categories; ++c) {
-        if (HasSpecificHalf()) specific_size[c] = static_cast<std::size_t>(SpecificSize(int(c)));
-        floats += static_cast<std::size_t>(counts[c]) * (whole_size + specific_size[c]);
-    }
-    const std::size_t arena_bytes = floats * sizeof(float);
-    const std::shared_ptr<float> arena(static_cast<float*>(AllocateLarge(arena_bytes)),
-                                       [arena_bytes](float* p) { FreeLarge(p, arena_bytes); });
-    float* next = arena.get();
-    // Reads the list of `count` vectors of `size` floats that PutRows wrote into block.
+    // Reads the `count` rows of `size` floats that PutRows wrote into block: a view of the
+    // caches where they are aligned and kept alive (RowBlock::ViewOrCopy), else a copy.
     const auto read_rows = [&](RowBlock& block, std::size_t count, std::size_t size,
                                const char* mismatch) {
+        if (version >= 2) {
+            for (const std::uint8_t pad : in.Take(RowsPadding(in.offset()))) {
+                if (pad != 0) in.Fail("caches padding is not zero");
+            }
+        }
         if (in.Get<std::uint64_t>() != count) in.Fail("caches of other instances");
+        const std::uint8_t* first = nullptr;
         for (std::size_t i = 0; i < count; ++i) {
             if (in.Get<std::uint64_t>() != size) in.Fail(mismatch);
             const auto row = in.Take(size * sizeof(float));
-            if (size > 0) std::memcpy(next + i * size, row.data(), row.size());
+            if (i == 0) first = row.data();
         }
-        block.View(next, count, size, arena);
-        if (!BinsInUnitRange(block.Floats())) in.Fail(mismatch);
-        next += count * size;
+        block.ViewOrCopy(first, count, size, sizeof(std::uint64_t) + size * sizeof(float),
+                         in.owner());
+        for (std::size_t i = 0; i < count; ++i) {
+            if (!BinsInUnitRange(block.Row(i))) in.Fail(mismatch);
+        }
     };
-    std::vector<std::int32_t> words;
     for (std::size_t c = 0; c < categories; ++c) {
         const auto count = static_cast<std::size_t>(counts[c]);
         if (in.Get<std::uint64_t>() != count) in.Fail("caches of other instances");
         // Checked here as GetArray and the range check would, kept encoded (DecodeWords).
         const std::size_t start = in.offset();
+        const std::int32_t shared_words = params().shared_words;
         for (std::size_t i = 0; i < count; ++i) {
             const auto n = in.Get<std::uint64_t>();
             if (n > (in.size() - in.offset()) / sizeof(std::int32_t)) {
                 in.Fail("array length past the end");
             }
             const auto bytes = in.Take(static_cast<std::size_t>(n) * sizeof(std::int32_t));
-            words.resize(static_cast<std::size_t>(n));
-            if (n > 0) std::memcpy(words.data(), bytes.data(), bytes.size());
             int bad = 0;
-            for (const std::int32_t word : words) {
-                bad |= static_cast<int>(word < 0 || word >= params().shared_words);
+            for (std::size_t j = 0; j < bytes.size(); j += sizeof(std::int32_t)) {
+                std::int32_t word;
+                std::memcpy(&word, bytes.data() + j, sizeof(word));
+                bad |= static_cast<int>(word < 0) | static_cast<int>(word >= shared_words);
             }
             if (bad != 0) in.Fail("word out of range");
         }
@@ -303,10 +302,10 @@ void WordMethod::ReadCaches(ByteReader& in, std::span<const int> counts) {
         read_rows(stored_.whole[c], count, whole_size,
                   "a stored representation does not match the parameters");
         if (HasSpecificHalf()) {
-            read_rows(stored_.specific[c], count, specific_size[c],
+            read_rows(stored_.specific[c], count, static_cast<std::size_t>(SpecificSize(int(c))),
                       "a stored specific representation does not match its dictionary");
-        } else if (in.Get<std::uint64_t>() != 0) {
-            in.Fail("caches of other instances");
+        } else {
+            read_rows(stored_.specific[c], 0, 0, "caches of other instances");
         }
     }
     ModelCaches models = GetModelCaches(in);

@@ -4,12 +4,16 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <limits>
 #include <map>
+#include <memory>
 #include <string>
 
 #include "../../src/representation/methods.h"
+#include "../../src/representation/persistence.h"
 #include "../../src/representation/stored_representations.h"
+#include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
 #include "oe3d/dictionary/kmeans.h"
 #include "oe3d/representation/distance.h"
@@ -616,6 +620,75 @@ TEST(MethodTest, RestoredWithoutFeaturesAMethodRefusesChangesWithATypedError) {
     EXPECT_EQ(race_light->NumCategories(), 0);
 }
 
+// What a method over shared words wrote as its caches before version 2 (OEHC 1: no padding
+// before each block of stored representations), made from the current bytes.
+std::vector<std::uint8_t> AsWordCachesVersion1(const std::vector<std::uint8_t>& current) {
+    ByteReader in(current, "current caches");
+    ByteWriter out;
+    EXPECT_EQ(in.ExpectHeader("OEHC", 2), 2u);
+    out.Header("OEHC", 1);
+    const auto categories = in.Get<std::uint64_t>();
+    out.Put<std::uint64_t>(categories);
+    for (std::uint64_t c = 0; c < categories; ++c) {
+        const auto count = in.Get<std::uint64_t>();
+        out.Put<std::uint64_t>(count);
+        for (std::uint64_t i = 0; i < count; ++i) {
+            out.PutArray<std::int32_t>(in.GetArray<std::int32_t>());
+        }
+        for (int block = 0; block < 2; ++block) {  // whole, then specific
+            for (const std::uint8_t pad : in.Take(detail::RowsPadding(in.offset()))) {
+                EXPECT_EQ(pad, 0);
+            }
+            const auto rows = in.Get<std::uint64_t>();
+            out.Put<std::uint64_t>(rows);
+            for (std::uint64_t i = 0; i < rows; ++i) out.PutArray<float>(in.GetArray<float>());
+        }
+    }
+    out.PutBytes(in.Take(in.size() - in.offset()));  // the derived models, unchanged
+    return out.Release();
+}
+
+// Caches of version 1 (rows copied) and of version 2 (rows viewed where they lie), in an aligned
+// buffer or one shifted by a byte (rows copied), restore the same method: the same distances,
+// and the same caches saved again.
+TEST(MethodTest, EveryCachesVersionAndAlignmentRestoresTheSameMethod) {
+    SyntheticCategories data(2, 3, 5);
+    const FeatureMatrix pool = data.Pool(4, kRows);
+    const ViewFeatures target = AsView(data.View(0, kRows));
+    for (const std::string name : {"bow", "lda", "local-lda", "generic", "hybrid"}) {
+        SCOPED_TRACE(name);
+        const auto params = SmallParams(name);
+        auto method = CreateMethod(params, pool);
+        for (int c = 0; c < 2; ++c) method->AddInstances(c, AsViews(data.Views(c, 3, kRows)));
+        ByteWriter state;
+        method->Save(state);
+        ByteWriter caches;
+        method->SaveCaches(caches);
+        const std::vector<std::uint8_t> version1 = AsWordCachesVersion1(caches.bytes());
+        ASSERT_LE(version1.size(), caches.size());
+        for (const auto* bytes : {&caches.bytes(), &version1}) {
+            for (const std::size_t shift : {0, 1}) {
+                SCOPED_TRACE("version " + std::string(bytes == &version1 ? "1" : "2") +
+                             ", shifted by " + std::to_string(shift));
+                auto buffer = std::make_shared<std::vector<std::uint8_t>>(shift);
+                buffer->insert(buffer->end(), bytes->begin(), bytes->end());
+                const std::span<const std::uint8_t> content(buffer->data() + shift, bytes->size());
+                auto restored = CreateEmptyMethod(params);
+                ByteReader state_in(state.bytes(), "state");
+                ByteReader caches_in(content, "caches", buffer);
+                buffer.reset();  // the restored method keeps what it views alive
+                ASSERT_TRUE(
+                    restored->LoadWithoutFeatures(state_in, caches_in, std::vector<int>{3, 3}));
+                EXPECT_TRUE(caches_in.AtEnd());
+                EXPECT_EQ(restored->Distances(target), method->Distances(target));
+                ByteWriter again;
+                restored->SaveCaches(again);
+                EXPECT_EQ(again.bytes(), caches.bytes());
+            }
+        }
+    }
+}
+
 TEST(StackPoolTest, StacksTheSpinImagesOfTheChosenViewsInOrder) {
     SyntheticCategories data(2, 3, 6);
     const auto views = AsViews({data.View(0, 3), data.View(1, 0), data.View(1, 4)});
@@ -648,7 +721,7 @@ TEST(RowBlockTest, OwnedAndViewedBlocksSurviveCopiesAndMoves) {
     EXPECT_THROW(owned.SetRow(0, Vector::Zero(2)), std::logic_error);
     auto arena = std::make_shared<std::vector<float>>(std::vector<float>{7, 8, 9, 10, 11, 12});
     RowBlock viewed;
-    viewed.View(arena->data(), 2, 3, arena);
+    viewed.View(arena->data(), 2, 3, 3, arena);
     EXPECT_THROW(viewed.SetRow(0, row(0, 0, 0)), std::logic_error);  // not its own rows
 
     RowBlock owned_copy = owned;
@@ -664,12 +737,66 @@ TEST(RowBlockTest, OwnedAndViewedBlocksSurviveCopiesAndMoves) {
     arena.reset();                                                // the views keep the arena alive
     for (int grow = 0; grow < 20; ++grow) blocks.emplace_back();  // reallocations move them
     blocks.erase(blocks.begin() + 2);
+    const auto rows_of = [](const RowBlock& block) {
+        std::vector<float> floats;
+        for (std::size_t i = 0; i < block.rows(); ++i) {
+            floats.insert(floats.end(), block.Row(i).begin(), block.Row(i).end());
+        }
+        return floats;
+    };
     ASSERT_EQ(blocks[0].rows(), 2u);
-    EXPECT_EQ(std::vector<float>(blocks[0].Floats().begin(), blocks[0].Floats().end()),
-              (std::vector<float>{1, 2, 3, 4, 5, 6}));
-    EXPECT_EQ(std::vector<float>(blocks[1].Floats().begin(), blocks[1].Floats().end()),
-              (std::vector<float>{7, 8, 9, 10, 11, 12}));
+    EXPECT_EQ(rows_of(blocks[0]), (std::vector<float>{1, 2, 3, 4, 5, 6}));
+    EXPECT_EQ(rows_of(blocks[1]), (std::vector<float>{7, 8, 9, 10, 11, 12}));
     EXPECT_EQ(blocks[2].rows(), 0u);
+}
+
+// Restored rows lie in the caches each after its length: viewed in place where they are aligned
+// and kept alive, copied otherwise (an older caches version, a reader without an owner); either
+// way the same rows.
+TEST(RowBlockTest, RowsAreViewedWhereTheyLieOrCopied) {
+    using detail::RowBlock;
+    // Two rows of three floats, each after a 64-bit length, as PutRows writes them.
+    ByteWriter out;
+    out.Put<std::uint64_t>(2);
+    out.PutArray<float>(std::vector<float>{0.1f, 0.2f, 0.3f});
+    out.PutArray<float>(std::vector<float>{0.4f, 0.5f, 0.6f});
+    const std::vector<float> expected{0.1f, 0.2f, 0.3f, 0.4f, 0.5f, 0.6f};
+    const auto rows_of = [](const RowBlock& block) {
+        std::vector<float> floats;
+        for (std::size_t i = 0; i < block.rows(); ++i) {
+            floats.insert(floats.end(), block.Row(i).begin(), block.Row(i).end());
+        }
+        return floats;
+    };
+    constexpr std::size_t kStride = sizeof(std::uint64_t) + 3 * sizeof(float);
+    // An 8-byte aligned copy, and one shifted by a byte.
+    auto aligned = std::make_shared<std::vector<std::uint64_t>>(out.size() / 8 + 1);
+    std::memcpy(aligned->data(), out.bytes().data(), out.size());
+    const auto* at = reinterpret_cast<const std::uint8_t*>(aligned->data()) + 16;
+    auto shifted = std::make_shared<std::vector<std::uint8_t>>(out.size() + 1);
+    std::memcpy(shifted->data() + 1, out.bytes().data(), out.size());
+
+    RowBlock viewed;
+    viewed.ViewOrCopy(at, 2, 3, kStride, aligned);
+    EXPECT_EQ(viewed.Row(0).data(), reinterpret_cast<const float*>(at));
+    EXPECT_EQ(viewed.stride(), kStride / sizeof(float));
+    EXPECT_EQ(rows_of(viewed), expected);
+    EXPECT_THROW(viewed.SetRow(0, Vector::Zero(3)), std::logic_error);
+
+    RowBlock unowned;
+    unowned.ViewOrCopy(at, 2, 3, kStride, nullptr);
+    EXPECT_NE(unowned.Row(0).data(), reinterpret_cast<const float*>(at));
+    EXPECT_EQ(unowned.stride(), 3u);
+    EXPECT_EQ(rows_of(unowned), expected);
+
+    RowBlock misaligned;
+    misaligned.ViewOrCopy(shifted->data() + 17, 2, 3, kStride, shifted);
+    EXPECT_EQ(misaligned.stride(), 3u);
+    EXPECT_EQ(rows_of(misaligned), expected);
+
+    aligned.reset();  // the view keeps its owner alive
+    EXPECT_EQ(rows_of(viewed), expected);
+    EXPECT_THROW(viewed.View(nullptr, 2, 3, 2, nullptr), std::logic_error);
 }
 
 }  // namespace

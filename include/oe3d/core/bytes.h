@@ -177,6 +177,8 @@ class ByteReader {
     SharedBytes KeepSince(std::size_t start) const {
         return SharedBytes(bytes_.subspan(start, offset_ - start), owner_);
     }
+    // What keeps the bytes alive (null when the reader was given none).
+    const std::shared_ptr<const void>& owner() const { return owner_; }
     const std::string& what() const { return what_; }
     std::size_t offset() const { return offset_; }
     std::size_t size() const { return bytes_.size(); }
