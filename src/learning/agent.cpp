@@ -753,32 +753,51 @@ void Agent::SaveCaches(ByteWriter& out) const {
 
 std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in, ByteReader& caches,
                                                 std::span<const int> counts) {
+    return LoadWithoutFeatures(
+        state_in, [&caches]() -> ByteReader& { return caches; }, counts);
+}
+
+std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in,
+                                                const representation::CachesSource& caches_source,
+                                                std::span<const int> counts) {
     auto state = ReadState(state_in, counts);
-    const std::uint32_t version = caches.ExpectHeader("OEAC", kCachesVersion);
-    if (version != state->Version()) caches.Fail("caches of another ESF or size channel setting");
-    if (caches.Get<std::uint8_t>() != 0) {
-        state->scales.shape = caches.Get<double>();
-        state->scales.colour = caches.Get<double>();
-        if (state->UsesEsf()) state->scales.esf = caches.Get<double>();
-        if (state->UsesSize()) state->scales.size = caches.Get<double>();
-        state->scales.category_spread = caches.GetArray<double>();
-        if (state->scales.category_spread.size() != counts.size()) {
-            caches.Fail("distance scales of other categories");
+    // The agent's part of the caches comes first: read when the method first asks for its part
+    // (after it decoded its state), or after the method when it asked for none.
+    ByteReader* reader = nullptr;
+    const auto agent_caches = [&]() -> ByteReader& {
+        if (reader != nullptr) return *reader;
+        reader = &caches_source();
+        ByteReader& caches = *reader;
+        const std::uint32_t version = caches.ExpectHeader("OEAC", kCachesVersion);
+        if (version != state->Version()) {
+            caches.Fail("caches of another ESF or size channel setting");
         }
-        // What CurrentScales makes: positive scales, finite non-negative spreads.
-        bool plausible = state->scales.shape > 0.0 && std::isfinite(state->scales.shape) &&
-                         state->scales.colour > 0.0 && std::isfinite(state->scales.colour) &&
-                         state->scales.esf > 0.0 && std::isfinite(state->scales.esf) &&
-                         state->scales.size > 0.0 && std::isfinite(state->scales.size);
-        for (const double spread : state->scales.category_spread) {
-            plausible = plausible && spread >= 0.0 && std::isfinite(spread);
+        if (caches.Get<std::uint8_t>() != 0) {
+            state->scales.shape = caches.Get<double>();
+            state->scales.colour = caches.Get<double>();
+            if (state->UsesEsf()) state->scales.esf = caches.Get<double>();
+            if (state->UsesSize()) state->scales.size = caches.Get<double>();
+            state->scales.category_spread = caches.GetArray<double>();
+            if (state->scales.category_spread.size() != counts.size()) {
+                caches.Fail("distance scales of other categories");
+            }
+            // What CurrentScales makes: positive scales, finite non-negative spreads.
+            bool plausible = state->scales.shape > 0.0 && std::isfinite(state->scales.shape) &&
+                             state->scales.colour > 0.0 && std::isfinite(state->scales.colour) &&
+                             state->scales.esf > 0.0 && std::isfinite(state->scales.esf) &&
+                             state->scales.size > 0.0 && std::isfinite(state->scales.size);
+            for (const double spread : state->scales.category_spread) {
+                plausible = plausible && spread >= 0.0 && std::isfinite(spread);
+            }
+            if (!plausible) caches.Fail("implausible distance scales");
+            state->dirty = false;
+        } else if (state->NeedsScales()) {
+            caches.Fail("the distance scales are missing");
         }
-        if (!plausible) caches.Fail("implausible distance scales");
-        state->dirty = false;
-    } else if (state->NeedsScales()) {
-        caches.Fail("the distance scales are missing");
-    }
-    if (!state->method->LoadWithoutFeatures(state_in, caches, counts)) return std::nullopt;
+        return caches;
+    };
+    if (!state->method->LoadWithoutFeatures(state_in, agent_caches, counts)) return std::nullopt;
+    agent_caches();
     return Agent(std::move(state));
 }
 

@@ -130,39 +130,61 @@ struct Memory::State {
         std::vector<int> counts;
         for (const auto& category : categories) counts.push_back(category.instances);
         // Shared with the agent, which keeps views of the parts it decodes only when needed
-        // (SharedBytes: the colour histograms with the channel off, the shared words).
-        // The contents' checksums are tested on a second core while this one reads and decodes
-        // them (PendingCheck): the agent is used only after both tests passed, and a failed
-        // test is the error even when decoding failed first (it explains why).
+        // (SharedBytes: the colour histograms with the channel off, the shared words, the
+        // stored representations).
+        // Two cores share the work: the second tests the state's checksum and reads the caches
+        // while the first decodes the state; then the second tests the caches' checksum while
+        // the first decodes them (PendingCheck). The agent is used only after both tests
+        // passed, and a failed test is the error even when decoding failed first (it explains
+        // why).
         detail::PendingCheck state_check;
         detail::PendingCheck caches_check;
         const auto state_blob = std::make_shared<const detail::Content>(store.State(&state_check));
+        state_bytes = state_blob->size();
         std::shared_ptr<const detail::Content> caches_kept;
-        std::future<void> state_tested =
-            std::async(std::launch::async, [&] { state_check.Run(*state_blob); });
+        std::optional<ByteReader> caches_in;
         std::future<void> caches_tested;
+        // The store is used by one thread at a time: by the second until it has read the
+        // caches (caches_read is ready), by this one after that.
+        std::promise<std::optional<detail::Content>> caches_promise;
+        std::future<std::optional<detail::Content>> caches_read = caches_promise.get_future();
+        std::future<void> state_tested = std::async(std::launch::async, [&] {
+            try {
+                caches_promise.set_value(store.Caches(generation, &caches_check));
+            } catch (...) {
+                caches_promise.set_exception(std::current_exception());
+            }
+            state_check.Run(*state_blob);
+        });
         const auto tested = [&] {
             state_tested.get();
             if (caches_tested.valid()) caches_tested.get();
         };
-        state_bytes = state_blob->size();
+        struct NoCaches {};  // race, or a version 1 file: the agent recomputes from the features
+        const auto caches = [&]() -> ByteReader& {
+            if (caches_in) return *caches_in;
+            auto read = caches_read.get();
+            if (!read) throw NoCaches{};
+            caches_kept = std::make_shared<const detail::Content>(std::move(*read));
+            caches_bytes = caches_kept->size();
+            caches_tested = std::async(std::launch::async, [&] { caches_check.Run(*caches_kept); });
+            return caches_in.emplace(*caches_kept, Name() + ": agent caches", caches_kept);
+        };
         std::optional<learning::Agent> loaded;
         try {
-            if (auto caches_read = store.Caches(generation, &caches_check)) {
-                caches_kept = std::make_shared<const detail::Content>(std::move(*caches_read));
-                caches_tested =
-                    std::async(std::launch::async, [&] { caches_check.Run(*caches_kept); });
-                caches_bytes = caches_kept->size();
+            try {
                 ByteReader in(*state_blob, Name() + ": agent state", state_blob);
-                ByteReader caches(*caches_kept, Name() + ": agent caches", caches_kept);
                 loaded = learning::Agent::LoadWithoutFeatures(in, caches, counts);
                 if (loaded) {
                     in.ExpectEnd();
-                    caches.ExpectEnd();
+                    caches().ExpectEnd();
                     if (need_features) loaded->AttachFeatures(ReadViews(categories));
                 }
+            } catch (const NoCaches&) {
+                loaded.reset();
             }
             if (!loaded) {  // race, or a version 1 file: the agent recomputes from the spin images
+                if (caches_read.valid()) caches_read.wait();  // the store is this thread's again
                 ByteReader in(*state_blob, Name() + ": agent state", state_blob);
                 loaded.emplace(learning::Agent::Load(in, ReadViews(categories)));
                 in.ExpectEnd();

@@ -81,8 +81,10 @@ class Esf final : public Method {
         for (const auto& category : histograms_) PutList(out, category);
     }
 
-    bool LoadDerived(ByteReader& state, ByteReader& caches, std::span<const int> counts) override {
+    bool LoadDerived(ByteReader& state, const CachesSource& caches_source,
+                     std::span<const int> counts) override {
         state.ExpectHeader("OEES", kEsfVersion);
+        ByteReader& caches = caches_source();
         caches.ExpectHeader("OEEC", kEsfCacheVersion);
         if (caches.Get<std::uint64_t>() != counts.size()) caches.Fail("caches of other categories");
         std::vector<std::vector<Vector>> histograms(counts.size());

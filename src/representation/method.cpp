@@ -412,6 +412,12 @@ void Method::Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures
 
 bool Method::LoadWithoutFeatures(ByteReader& state, ByteReader& caches,
                                  std::span<const int> counts) {
+    return LoadWithoutFeatures(
+        state, [&caches]() -> ByteReader& { return caches; }, counts);
+}
+
+bool Method::LoadWithoutFeatures(ByteReader& state, const CachesSource& caches,
+                                 std::span<const int> counts) {
     if (!LoadDerived(state, caches, counts)) return false;
     instances_.assign(counts.size(), {});
     missing_.assign(counts.begin(), counts.end());

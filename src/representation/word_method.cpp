@@ -316,9 +316,10 @@ void WordMethod::ReadCaches(ByteReader& in, std::span<const int> counts) {
     stored_.MarkClean();
 }
 
-bool WordMethod::LoadDerived(ByteReader& state, ByteReader& caches, std::span<const int> counts) {
+bool WordMethod::LoadDerived(ByteReader& state, const CachesSource& caches,
+                             std::span<const int> counts) {
     ReadState(state, counts, /*lazy_topics=*/true);
-    ReadCaches(caches, counts);
+    ReadCaches(caches(), counts);
     return true;
 }
 

@@ -114,7 +114,8 @@ class WordMethod : public Method {
     void SaveState(ByteWriter& out) const final;
     void LoadState(ByteReader& in) final;
     void SaveDerived(ByteWriter& out) const final;
-    bool LoadDerived(ByteReader& state, ByteReader& caches, std::span<const int> counts) final;
+    bool LoadDerived(ByteReader& state, const CachesSource& caches,
+                     std::span<const int> counts) final;
     bool Fits(const features::ViewFeatures& view) const final;
     std::vector<int> ReadsToLearn(int category) const final;
     bool ComparesStored() const final { return StoredIsDescription(); }

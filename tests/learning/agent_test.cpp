@@ -76,11 +76,20 @@ SavedAgent SaveForMemory(const Agent& agent) {
     return {state.Release(), caches.Release()};
 }
 
-// Agent::LoadWithoutFeatures of `saved`, which must read both to their end.
+// Agent::LoadWithoutFeatures of `saved`, which must read both to their end. It asks for the
+// caches once, after it read the whole state (a memory reads them meanwhile), and not at all
+// when its method cannot recognize without the features.
 std::optional<Agent> RestoreWithoutFeatures(const SavedAgent& saved, std::vector<int> counts) {
     ByteReader state(saved.state, "state");
     ByteReader caches(saved.caches, "caches");
-    auto agent = Agent::LoadWithoutFeatures(state, caches, counts);
+    int asked = 0;
+    const auto source = [&]() -> ByteReader& {
+        ++asked;
+        EXPECT_TRUE(state.AtEnd());
+        return caches;
+    };
+    auto agent = Agent::LoadWithoutFeatures(state, source, counts);
+    EXPECT_EQ(asked, agent.has_value() ? 1 : 0);
     if (agent.has_value()) {
         EXPECT_TRUE(state.AtEnd());
         EXPECT_TRUE(caches.AtEnd());

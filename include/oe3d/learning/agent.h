@@ -149,6 +149,11 @@ class Agent {
     // them (race): use Load.
     static std::optional<Agent> LoadWithoutFeatures(ByteReader& state, ByteReader& caches,
                                                     std::span<const int> counts);
+    // The same with the caches given when they are first needed, once the state is decoded
+    // (representation::CachesSource): a memory reads them on a second core meanwhile.
+    static std::optional<Agent> LoadWithoutFeatures(ByteReader& state,
+                                                    const representation::CachesSource& caches,
+                                                    std::span<const int> counts);
     // The instances' features, views[c][i] in Load's order. FeaturesNotAttached when the agent
     // has them already; InvalidArgument for features of other instances.
     void AttachFeatures(std::vector<std::vector<features::ViewFeatures>> views);

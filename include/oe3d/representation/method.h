@@ -24,6 +24,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -104,6 +105,10 @@ struct MethodParams {
     static MethodParams RecordBase();
 };
 
+// The reader of a method's (or an agent's) caches, for LoadWithoutFeatures to call when it
+// first needs them; it returns the same reader every time.
+using CachesSource = std::function<ByteReader&()>;
+
 // Thrown when a method (or an agent) restored by LoadWithoutFeatures is asked for what needs
 // its instances' features (a change, Instance) before AttachFeatures, and by AttachFeatures when
 // the features are there already. A misuse of the API, not of the data.
@@ -169,6 +174,11 @@ class Method {
     // FeaturesNotAttached until AttachFeatures gives it the features. Returns false (and
     // changes nothing) when the method cannot recognize without them (race): use Load.
     bool LoadWithoutFeatures(ByteReader& state, ByteReader& caches, std::span<const int> counts);
+    // The same with the caches given when the method first needs them, after it has decoded its
+    // state: the caller may still be reading them meanwhile (a memory reads the caches on a
+    // second core while the state is decoded).
+    bool LoadWithoutFeatures(ByteReader& state, const CachesSource& caches,
+                             std::span<const int> counts);
     // The features of a method restored by LoadWithoutFeatures, in Load's order: instances[c]
     // holds every instance of category c (also those added since, whose features the method
     // has). FeaturesNotAttached when it has them all already; InvalidArgument for features of
@@ -220,7 +230,8 @@ class Method {
     virtual void SaveDerived(ByteWriter& /*out*/) const {}
     // LoadWithoutFeatures: reads SaveState's and SaveDerived's bytes for categories of counts[c]
     // instances; false when the method needs the features to recognize.
-    virtual bool LoadDerived(ByteReader& /*state*/, ByteReader& /*caches*/,
+    // `caches` is called once the state is read, and at most once.
+    virtual bool LoadDerived(ByteReader& /*state*/, const CachesSource& /*caches*/,
                              std::span<const int> /*counts*/) {
         return false;
     }
