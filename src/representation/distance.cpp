@@ -45,6 +45,38 @@ double ChiSquared(std::span<const float> p, std::span<const float> q) {
     return 0.5 * sum;
 }
 
+void ChiSquaredToRows(std::span<const float> p, std::span<const std::span<const float>> rows,
+                      std::span<double> out) {
+    assert(rows.size() == out.size());
+    // Four rows at a time: each row's terms as ChiSquared computes them, and its sum in the same
+    // order, but four independent sums interleaved, so that the additions (each waits for the
+    // one before it in a single sum) overlap.
+    constexpr std::size_t kBlock = 64;
+    constexpr std::size_t kRows = 4;
+    float terms[kRows][kBlock];
+    std::size_t r = 0;
+    for (; r + kRows <= rows.size(); r += kRows) {
+        double sum[kRows] = {0.0, 0.0, 0.0, 0.0};
+        for (std::size_t k = 0; k < kRows; ++k) assert(rows[r + k].size() == p.size());
+        for (std::size_t i = 0; i < p.size(); i += kBlock) {
+            const std::size_t m = std::min(kBlock, p.size() - i);
+            for (std::size_t k = 0; k < kRows; ++k) {
+                const float* q = rows[r + k].data() + i;
+                for (std::size_t j = 0; j < m; ++j) {
+                    const float s = p[i + j] + q[j];
+                    const float d = p[i + j] - q[j];
+                    terms[k][j] = s != 0.0f ? d * d / s : 0.0f;
+                }
+            }
+            for (std::size_t j = 0; j < m; ++j) {
+                for (std::size_t k = 0; k < kRows; ++k) sum[k] += static_cast<double>(terms[k][j]);
+            }
+        }
+        for (std::size_t k = 0; k < kRows; ++k) out[r + k] = 0.5 * sum[k];
+    }
+    for (; r < rows.size(); ++r) out[r] = ChiSquared(p, rows[r]);
+}
+
 double JensenShannon(std::span<const float> p, std::span<const float> q) {
     assert(p.size() == q.size());
     double sum = 0.0;
@@ -100,6 +132,16 @@ double HistogramDistance(DistanceKind kind, std::span<const float> p, std::span<
             return Manhattan(p, q);
     }
     return ChiSquared(p, q);
+}
+
+void HistogramDistances(DistanceKind kind, std::span<const float> p,
+                        std::span<const std::span<const float>> rows, std::span<double> out) {
+    assert(rows.size() == out.size());
+    if (kind == DistanceKind::kChiSquared) {
+        ChiSquaredToRows(p, rows, out);
+        return;
+    }
+    for (std::size_t r = 0; r < rows.size(); ++r) out[r] = HistogramDistance(kind, p, rows[r]);
 }
 
 const char* DistanceKindName(DistanceKind kind) {

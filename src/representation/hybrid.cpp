@@ -5,6 +5,7 @@
 // that create c, then updated by every later view). With chi-squared (homogeneous of degree 1
 // and a sum over bins) the distance is (1 - w) chi2(shared halves) + w chi2(specific halves).
 #include <algorithm>
+#include <stdexcept>
 
 #include "methods.h"
 #include "oe3d/core/random.h"
@@ -92,19 +93,36 @@ class Hybrid final : public WordMethod {
                          std::vector<double>& out) const override {
         const Vector own = Specific(category, target.spin_images);
         std::vector<float> a;
-        std::vector<float> b;
         Concatenate(Span(shared), Span(own), a);
+        // Every stored instance concatenated, one after another, then compared at once
+        // (HistogramDistances).
+        const std::size_t width = a.size();
+        thread_local std::vector<float> all;
+        thread_local std::vector<std::span<const float>> rows;
+        all.resize(out.size() * width);
+        rows.resize(out.size());
         for (std::size_t i = 0; i < out.size(); ++i) {
-            Concatenate(stored_.whole[category].Row(i), stored_.specific[category].Row(i), b);
-            out[i] = HistogramDistance(params().distance, a, b);
+            const auto whole = stored_.whole[category].Row(i);
+            const auto specific = stored_.specific[category].Row(i);
+            if (whole.size() + specific.size() != width) {
+                throw std::logic_error("hybrid: a stored representation of another width");
+            }
+            ConcatenateInto(whole, specific, all.data() + i * width);
+            rows[i] = {all.data() + i * width, width};
         }
+        HistogramDistances(params().distance, a, rows, out);
     }
 
     // [(1 - w) shared, w specific], w = specific_weight.
     void Concatenate(std::span<const float> shared, std::span<const float> specific,
                      std::vector<float>& out) const {
-        const auto w = static_cast<float>(params().specific_weight);
         out.resize(shared.size() + specific.size());
+        ConcatenateInto(shared, specific, out.data());
+    }
+    // The same into out[0, shared.size() + specific.size()).
+    void ConcatenateInto(std::span<const float> shared, std::span<const float> specific,
+                         float* out) const {
+        const auto w = static_cast<float>(params().specific_weight);
         for (std::size_t j = 0; j < shared.size(); ++j) out[j] = (1.0f - w) * shared[j];
         for (std::size_t j = 0; j < specific.size(); ++j) out[shared.size() + j] = w * specific[j];
     }

@@ -61,9 +61,10 @@ void WordMethod::CompareCategory(int category, const Vector& shared,
                                  const features::ViewFeatures& /*target*/,
                                  const std::vector<int>& /*words*/,
                                  std::vector<double>& out) const {
-    for (std::size_t i = 0; i < out.size(); ++i) {
-        out[i] = HistogramDistance(params().distance, Span(shared), stored_.whole[category].Row(i));
-    }
+    thread_local std::vector<std::span<const float>> rows;
+    rows.resize(out.size());
+    for (std::size_t i = 0; i < out.size(); ++i) rows[i] = stored_.whole[category].Row(i);
+    HistogramDistances(params().distance, Span(shared), rows, out);
 }
 
 void WordMethod::Learn(int category, std::span<const features::ViewFeatures> views) {

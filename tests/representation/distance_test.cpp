@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <span>
 #include <vector>
 
 #include "oe3d/core/error.h"
@@ -56,6 +57,41 @@ TEST(DistanceTest, ChiSquaredIsBitForBitTheSequentialLoopAndBinChecksFindEveryBa
                 bad[at] = value;
                 EXPECT_FALSE(BinsInUnitRange(bad)) << n << " " << at << " " << value;
             }
+        }
+    }
+}
+
+// Many rows at once (four sums interleaved, then one at a time for the rest) give each row's
+// ChiSquared bit for bit, for every row count around the group of four and every length around
+// the block; HistogramDistances the same for every kind.
+TEST(DistanceTest, DistancesToManyRowsAreEachRowsDistanceBitForBit) {
+    Rng rng(5);
+    // Bins in [0, 1), a third of them empty (an all-empty pair is fine).
+    const auto bins = [&](int n) {
+        std::vector<float> h(static_cast<std::size_t>(n));
+        for (auto& v : h) v = rng.Uniform() < 0.3 ? 0.0f : static_cast<float>(rng.Uniform());
+        return h;
+    };
+    for (const int n : {1, 63, 64, 65, 160, 300}) {
+        for (const int count : {0, 1, 3, 4, 5, 8, 11}) {
+            const auto p = bins(n);
+            std::vector<std::vector<float>> stored;
+            std::vector<std::span<const float>> rows;
+            for (int r = 0; r < count; ++r) stored.push_back(bins(n));
+            if (count > 1) stored[1] = p;  // a distance of exactly 0
+            for (const auto& row : stored) rows.emplace_back(row);
+            for (const auto kind : {DistanceKind::kChiSquared, DistanceKind::kJensenShannon,
+                                    DistanceKind::kEuclidean, DistanceKind::kManhattan}) {
+                std::vector<double> out(static_cast<std::size_t>(count), -1.0);
+                HistogramDistances(kind, p, rows, out);
+                for (int r = 0; r < count; ++r) {
+                    EXPECT_EQ(out[r], HistogramDistance(kind, p, stored[r]))
+                        << DistanceKindName(kind) << " n=" << n << " row " << r << "/" << count;
+                }
+            }
+            std::vector<double> chi(static_cast<std::size_t>(count), -1.0);
+            ChiSquaredToRows(p, rows, chi);
+            for (int r = 0; r < count; ++r) EXPECT_EQ(chi[r], ChiSquared(p, stored[r]));
         }
     }
 }

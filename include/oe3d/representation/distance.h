@@ -17,6 +17,10 @@ namespace oe3d::representation {
 // bins with p+q = 0 skipped. For normalised histograms the value lies in [0, 1].
 double ChiSquared(std::span<const float> p, std::span<const float> q);
 
+// out[r] = ChiSquared(p, rows[r]) for every row, bit for bit, faster than one at a time.
+void ChiSquaredToRows(std::span<const float> p, std::span<const std::span<const float>> rows,
+                      std::span<double> out);
+
 // Jensen-Shannon divergence with natural logarithms:
 // 0.5 * sum p log(2p/(p+q)) + 0.5 * sum q log(2q/(p+q)), 0 log 0 = 0. In [0, ln 2].
 double JensenShannon(std::span<const float> p, std::span<const float> q);
@@ -37,6 +41,11 @@ bool BinsInUnitRange(std::span<const float> bins);
 
 // The distance `kind`.
 double HistogramDistance(DistanceKind kind, std::span<const float> p, std::span<const float> q);
+
+// out[r] = HistogramDistance(kind, p, rows[r]) for every row, bit for bit (ChiSquaredToRows for
+// chi-squared).
+void HistogramDistances(DistanceKind kind, std::span<const float> p,
+                        std::span<const std::span<const float>> rows, std::span<double> out);
 
 // Text names as MethodParams uses them: "chi-squared", "jensen-shannon", "euclidean",
 // "manhattan". ParseDistanceKind throws InvalidArgument for another name.
