@@ -50,11 +50,18 @@ void ByteWriter::PutString(std::string_view text) {
     bytes_.insert(bytes_.end(), text.begin(), text.end());
 }
 
-void ByteWriter::PutMatrix(const FeatureMatrix& matrix) {
+void ByteWriter::PutMatrix(FeatureMatrixRef matrix) {
     Put<std::uint64_t>(static_cast<std::uint64_t>(matrix.rows()));
     Put<std::uint64_t>(static_cast<std::uint64_t>(matrix.cols()));
-    const auto* p = reinterpret_cast<const std::uint8_t*>(matrix.data());
-    bytes_.insert(bytes_.end(), p, p + matrix.size() * sizeof(float));
+    if (matrix.outerStride() == matrix.cols()) {
+        const auto* p = reinterpret_cast<const std::uint8_t*>(matrix.data());
+        bytes_.insert(bytes_.end(), p, p + matrix.size() * sizeof(float));
+        return;
+    }
+    for (Eigen::Index r = 0; r < matrix.rows(); ++r) {
+        const auto* p = reinterpret_cast<const std::uint8_t*>(matrix.row(r).data());
+        bytes_.insert(bytes_.end(), p, p + matrix.cols() * sizeof(float));
+    }
 }
 
 void ByteWriter::PutVector(const Vector& vector) {
@@ -88,20 +95,28 @@ std::string ByteReader::GetString() {
     return text;
 }
 
-FeatureMatrix ByteReader::GetMatrix() {
-    const auto rows = Get<std::uint64_t>();
-    const auto cols = Get<std::uint64_t>();
+const std::uint8_t* ByteReader::TakeMatrix(Eigen::Index& rows, Eigen::Index& cols) {
+    const auto r = Get<std::uint64_t>();
+    const auto c = Get<std::uint64_t>();
     // No dimension exceeds the artefact's size either: an empty matrix must not claim 2^63
     // columns (a negative Eigen index) or 2^31 (a long loop over none).
     const std::size_t left = (bytes_.size() - offset_) / sizeof(float);
-    if (rows > bytes_.size() || cols > bytes_.size() || (cols != 0 && rows > left / cols)) {
+    if (r > bytes_.size() || c > bytes_.size() || (c != 0 && r > left / c)) {
         Fail("matrix size past the end");
     }
-    FeatureMatrix matrix(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
-    if (matrix.size() > 0) {
-        std::memcpy(matrix.data(), bytes_.data() + offset_, matrix.size() * sizeof(float));
-    }
-    offset_ += static_cast<std::size_t>(matrix.size()) * sizeof(float);
+    rows = static_cast<Eigen::Index>(r);
+    cols = static_cast<Eigen::Index>(c);
+    const std::uint8_t* floats = bytes_.data() + offset_;
+    offset_ += static_cast<std::size_t>(r * c) * sizeof(float);
+    return floats;
+}
+
+FeatureMatrix ByteReader::GetMatrix() {
+    Eigen::Index rows = 0;
+    Eigen::Index cols = 0;
+    const std::uint8_t* floats = TakeMatrix(rows, cols);
+    FeatureMatrix matrix(rows, cols);
+    if (matrix.size() > 0) std::memcpy(matrix.data(), floats, matrix.size() * sizeof(float));
     return matrix;
 }
 

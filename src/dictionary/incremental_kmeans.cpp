@@ -86,6 +86,7 @@ IncrementalKMeans::IncrementalKMeans(const IncrementalKMeansParams& params)
 
 void IncrementalKMeans::Create(std::span<const FeatureMatrix> views) {
     if (!empty()) throw InvalidArgument("category dictionary: already created");
+    OwnWords();
     const FeatureMatrix data = Stack(views, {}, -1);
     if (data.rows() == 0) throw InvalidInput("category dictionary: the views have no features");
     if (!data.allFinite()) throw InvalidInput("category dictionary: a feature is not finite");
@@ -95,8 +96,18 @@ void IncrementalKMeans::Create(std::span<const FeatureMatrix> views) {
     words_ = std::move(result.centres);
 }
 
+void IncrementalKMeans::OwnWords() {
+    if (view_ == nullptr) return;
+    words_ = words();
+    view_ = nullptr;
+    view_rows_ = 0;
+    view_cols_ = 0;
+    view_owner_.reset();
+}
+
 void IncrementalKMeans::Update(std::span<const FeatureMatrix> earlier,
                                std::span<const FeatureMatrix> added) {
+    OwnWords();
     if (empty()) {
         const FeatureMatrix data = Stack(earlier, added, -1);
         if (data.rows() == 0) return;
@@ -263,7 +274,7 @@ void IncrementalKMeans::Save(ByteWriter& out) const {
     out.Put<std::int32_t>(params_.threads);
     out.Put<std::int32_t>(params_.restarts);
     if (bounded) out.Put<std::int64_t>(params_.recluster_features);
-    out.PutMatrix(words_);
+    out.PutMatrix(words());
     out.PutArray<std::int64_t>(counts_);
     const auto state = rng_.State();
     out.PutArray<std::uint64_t>(state);
@@ -292,17 +303,30 @@ IncrementalKMeans IncrementalKMeans::Load(ByteReader& in) {
         in.Fail(error.what());
     }
     IncrementalKMeans dictionary(params);
-    dictionary.words_ = in.GetMatrix();
+    Eigen::Index rows = 0;
+    Eigen::Index cols = 0;
+    const std::uint8_t* floats = in.TakeMatrix(rows, cols);
+    if (rows * cols > 0 && in.owner() &&
+        reinterpret_cast<std::uintptr_t>(floats) % alignof(float) == 0) {
+        dictionary.view_ = reinterpret_cast<const float*>(floats);
+        dictionary.view_rows_ = rows;
+        dictionary.view_cols_ = cols;
+        dictionary.view_owner_ = in.owner();
+    } else {
+        dictionary.words_.resize(rows, cols);
+        if (rows * cols > 0) {
+            std::memcpy(dictionary.words_.data(), floats,
+                        static_cast<std::size_t>(rows * cols) * sizeof(float));
+        }
+    }
     dictionary.counts_ = in.GetArray<std::int64_t>();
     const auto state = in.GetArray<std::uint64_t>();
     if (state.size() != 4) in.Fail("category dictionary: generator state is not 4 words");
-    if (static_cast<Eigen::Index>(dictionary.counts_.size()) != dictionary.words_.rows()) {
+    if (static_cast<Eigen::Index>(dictionary.counts_.size()) != rows) {
         in.Fail("category dictionary: counts and words disagree");
     }
-    if (dictionary.words_.rows() > params.max_words) {
-        in.Fail("category dictionary: more words than max_words");
-    }
-    if (!dictionary.words_.allFinite()) in.Fail("category dictionary: a word is not finite");
+    if (rows > params.max_words) in.Fail("category dictionary: more words than max_words");
+    if (!dictionary.words().allFinite()) in.Fail("category dictionary: a word is not finite");
     dictionary.rng_.SetState({state[0], state[1], state[2], state[3]});
     return dictionary;
 }

@@ -45,7 +45,7 @@ double ExactDistance(const float* a, const float* b, Eigen::Index d) {
            ((partial[4] + partial[5]) + (partial[6] + partial[7]));
 }
 
-void CheckShapes(const FeatureMatrix& words, const FeatureMatrix& features) {
+void CheckShapes(FeatureMatrixRef words, const FeatureMatrix& features) {
     if (features.rows() > 0 && words.rows() == 0) {
         throw InvalidInput("nearest word: the dictionary has no words");
     }
@@ -71,7 +71,7 @@ struct PackedWords {
     std::vector<Lane> norms;  // Dim: (chunks): |c_j|^2 of the chunk's words; padding +infinity
 };
 
-PackedWords Pack(const FeatureMatrix& words) {
+PackedWords Pack(FeatureMatrixRef words) {
     PackedWords packed;
     packed.k = words.rows();
     packed.d = words.cols();
@@ -176,7 +176,7 @@ void ExactDistances(const float* const* a, const float* const* b, Eigen::Index d
 // float sums, so the products come from a kernel of our own (words packed once).
 class NearestSearch {
   public:
-    explicit NearestSearch(const FeatureMatrix& words) : words_(words), packed_(Pack(words)) {
+    explicit NearestSearch(FeatureMatrixRef words) : words_(words), packed_(Pack(words)) {
         for (Eigen::Index j = 0; j < words.rows(); ++j) {
             max_word_norm_ = std::max(
                 max_word_norm_, packed_.norms[static_cast<std::size_t>(j / kLane)][j % kLane]);
@@ -258,7 +258,7 @@ class NearestSearch {
     }
 
   private:
-    const FeatureMatrix& words_;
+    FeatureMatrixRef words_;
     PackedWords packed_;
     float max_word_norm_ = 0.0f;
 };
@@ -266,7 +266,7 @@ class NearestSearch {
 // For every row of `features`: the nearest word and the exact squared distance to it
 // (NearestSearch), and when `second` is given second[i], a lower bound of the squared distance
 // from row i to every word other than its nearest.
-void Assign(const FeatureMatrix& words, const FeatureMatrix& features, int threads,
+void Assign(FeatureMatrixRef words, const FeatureMatrix& features, int threads,
             std::vector<int>& nearest, std::vector<double>& distance,
             std::vector<double>* second = nullptr) {
     CheckShapes(words, features);
@@ -767,7 +767,7 @@ KMeansResult KMeans(const FeatureMatrix& data, const KMeansParams& params) {
     return result;
 }
 
-std::vector<int> NearestCentres(const FeatureMatrix& words, const FeatureMatrix& features,
+std::vector<int> NearestCentres(FeatureMatrixRef words, const FeatureMatrix& features,
                                 int threads) {
     std::vector<int> nearest;
     std::vector<double> distance;
@@ -775,7 +775,7 @@ std::vector<int> NearestCentres(const FeatureMatrix& words, const FeatureMatrix&
     return nearest;
 }
 
-double KMeansObjective(const FeatureMatrix& words, const FeatureMatrix& features, int threads) {
+double KMeansObjective(FeatureMatrixRef words, const FeatureMatrix& features, int threads) {
     std::vector<int> nearest;
     std::vector<double> distance;
     Assign(words, features, threads, nearest, distance);
@@ -797,7 +797,7 @@ Vector NormalisedHistogram(const std::vector<int>& indices, int words) {
     return histogram;
 }
 
-Vector WordHistogram(const FeatureMatrix& words, const FeatureMatrix& features) {
+Vector WordHistogram(FeatureMatrixRef words, const FeatureMatrix& features) {
     return NormalisedHistogram(NearestCentres(words, features), static_cast<int>(words.rows()));
 }
 

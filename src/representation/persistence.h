@@ -27,14 +27,12 @@ void PutList(ByteWriter& out, const std::vector<T>& values) {
     }
 }
 
-// Zero bytes up to the next offset that is a multiple of 4 (what PutRows writes first).
-inline std::size_t RowsPadding(std::size_t offset) { return (4 - offset % 4) % 4; }
-
-// A block's rows: zero padding (RowsPadding), then the rows as PutList writes a list of vectors.
+// A block's rows: zero padding to a multiple of 4 bytes (ByteWriter::PadTo), then the rows as
+// PutList writes a list of vectors.
 // In a content whose start is aligned every row's floats are then aligned where they lie, so that
 // a restored memory views them in place (RowBlock::ViewOrCopy) instead of copying them.
 inline void PutRows(ByteWriter& out, const RowBlock& block) {
-    for (std::size_t n = RowsPadding(out.size()); n > 0; --n) out.Put<std::uint8_t>(0);
+    out.PadTo(alignof(float));
     out.Put<std::uint64_t>(block.rows());
     for (std::size_t i = 0; i < block.rows(); ++i) out.PutArray(block.Row(i));
 }

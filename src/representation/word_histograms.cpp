@@ -28,7 +28,7 @@ Vector TopicVectorHistogram(const FeatureMatrix& vectors, const FeatureMatrix& f
                                            topics);
 }
 
-Vector SoftHistogram(const FeatureMatrix& words, const FeatureMatrix& features, int neighbours) {
+Vector SoftHistogram(FeatureMatrixRef words, const FeatureMatrix& features, int neighbours) {
     const int k = static_cast<int>(words.rows());
     const int m = std::min(neighbours, k);
     const Vector word_norms = words.rowwise().squaredNorm();

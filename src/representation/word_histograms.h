@@ -29,6 +29,6 @@ Vector TopicVectorHistogram(const FeatureMatrix& vectors, const FeatureMatrix& f
 
 // Each row of `features` votes 1 / m for each of its m nearest words (ties: lower index);
 // normalised to sum to 1. Dim: words (k, d), features (n, d) -> (k).
-Vector SoftHistogram(const FeatureMatrix& words, const FeatureMatrix& features, int neighbours);
+Vector SoftHistogram(FeatureMatrixRef words, const FeatureMatrix& features, int neighbours);
 
 }  // namespace oe3d::representation::detail

@@ -14,7 +14,10 @@
 namespace oe3d::representation::detail {
 namespace {
 
-constexpr std::uint32_t kVersion = 1;  // SaveState, tag OEHM
+// SaveState, tag OEHM. Version 2: padding before each category model, so that a hybrid's
+// category dictionaries are viewed where they lie (IncrementalKMeans::Load); version 1 is read
+// by copying them.
+constexpr std::uint32_t kVersion = 2;
 // SaveDerived, tag OEHC. Version 2: padding before each block of stored representations
 // (PutRows), so that they are viewed where they lie; version 1 is read by copying them.
 constexpr std::uint32_t kCacheVersion = 2;
@@ -145,6 +148,7 @@ void WordMethod::SaveState(ByteWriter& out) const {
     for (std::size_t c = 0; c < streams_.size(); ++c) {
         out.Put<std::int64_t>(streams_[c]);
         out.PutArray<std::int64_t>(documents_[c]);
+        out.PadTo(alignof(float));
         SaveCategoryModel(out, static_cast<int>(c));
     }
     if (lda_raw_) {
@@ -157,7 +161,7 @@ void WordMethod::SaveState(ByteWriter& out) const {
 }
 
 void WordMethod::ReadState(ByteReader& in, std::span<const int> counts, bool lazy_topics) {
-    in.ExpectHeader("OEHM", kVersion);
+    const std::uint32_t version = in.ExpectHeader("OEHM", kVersion);
     if (in.GetString() != params().method) in.Fail("saved for another method");
     bins_ = in.Get<std::int32_t>();
     words_ = in.GetMatrix();
@@ -183,6 +187,7 @@ void WordMethod::ReadState(ByteReader& in, std::span<const int> counts, bool laz
         if (documents_.back().size() != static_cast<std::size_t>(counts[c])) {
             in.Fail("category " + std::to_string(c) + ": instance count mismatch");
         }
+        if (version >= 2) in.SkipPadding(alignof(float));
         LoadCategoryModel(in, static_cast<int>(c));
     }
     shared_lda_.reset();
@@ -261,11 +266,7 @@ void WordMethod::ReadCaches(ByteReader& in, std::span<const int> counts) {
     // caches where they are aligned and kept alive (RowBlock::ViewOrCopy), else a copy.
     const auto read_rows = [&](RowBlock& block, std::size_t count, std::size_t size,
                                const char* mismatch) {
-        if (version >= 2) {
-            for (const std::uint8_t pad : in.Take(RowsPadding(in.offset()))) {
-                if (pad != 0) in.Fail("caches padding is not zero");
-            }
-        }
+        if (version >= 2) in.SkipPadding(alignof(float));
         if (in.Get<std::uint64_t>() != count) in.Fail("caches of other instances");
         const std::uint8_t* first = nullptr;
         for (std::size_t i = 0; i < count; ++i) {

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -156,6 +158,59 @@ TEST(IncrementalKMeans, SmallFirstViewGrowsTheDictionaryToMaxWords) {
         for (auto c : dictionary.counts()) total += c;
         EXPECT_EQ(total, 120);
     }
+}
+
+// Loaded from bytes that an owner keeps alive, the words are viewed where they lie (aligned) and
+// copied otherwise; a viewed dictionary is saved and learns exactly as the original, and its
+// first Update copies the words instead of changing the bytes it views.
+TEST(IncrementalKMeans, LoadedWordsAreViewedWhereTheyLieUntilAnUpdate) {
+    const auto stream = Stream(12, 30, 15, 6, 4, 15);
+    const std::span<const FeatureMatrix> all(stream);
+    IncrementalKMeansParams params;
+    params.max_words = 40;
+    params.rule = UpdateRule::kBounded;
+    IncrementalKMeans original(params);
+    original.Create(all.subspan(0, 2));
+    ByteWriter out;
+    original.Save(out);
+    for (const std::size_t shift : {0, 1, 4}) {
+        SCOPED_TRACE(shift);
+        auto buffer = std::make_shared<std::vector<std::uint8_t>>(shift);
+        buffer->insert(buffer->end(), out.bytes().begin(), out.bytes().end());
+        const std::span<const std::uint8_t> bytes(buffer->data() + shift, out.size());
+        ByteReader in(bytes, "test", buffer);
+        IncrementalKMeans loaded = IncrementalKMeans::Load(in);
+        in.ExpectEnd();
+        const auto* first = reinterpret_cast<const std::uint8_t*>(loaded.words().data());
+        const bool viewed = first >= bytes.data() && first < bytes.data() + bytes.size();
+        EXPECT_EQ(viewed, shift % alignof(float) == 0);
+        EXPECT_TRUE(loaded.words() == original.words());
+        const std::vector<std::uint8_t> before(bytes.begin(), bytes.end());
+        buffer.reset();  // the dictionary keeps what it views alive
+        IncrementalKMeans copy = loaded;
+        ByteWriter again;
+        copy.Save(again);
+        EXPECT_EQ(again.bytes(), out.bytes());
+        IncrementalKMeans learned = original;
+        learned.Update(all.subspan(0, 2), all.subspan(2, 3));
+        loaded.Update(all.subspan(0, 2), all.subspan(2, 3));
+        EXPECT_TRUE(loaded.words() == learned.words());
+        EXPECT_EQ(loaded.counts(), learned.counts());
+        EXPECT_TRUE(std::equal(before.begin(), before.end(), bytes.begin()));
+        EXPECT_TRUE(copy.words() == original.words());  // the copy still views the old words
+    }
+    // Without an owner the words are copied; an empty dictionary is created as a new one.
+    ByteReader in(out.bytes(), "test");
+    EXPECT_TRUE(IncrementalKMeans::Load(in).words() == original.words());
+    IncrementalKMeans empty(params);
+    ByteWriter empty_out;
+    empty.Save(empty_out);
+    auto empty_buffer = std::make_shared<std::vector<std::uint8_t>>(empty_out.bytes());
+    ByteReader empty_in(*empty_buffer, "test", empty_buffer);
+    IncrementalKMeans created = IncrementalKMeans::Load(empty_in);
+    EXPECT_TRUE(created.empty());
+    created.Create(all.subspan(0, 2));
+    EXPECT_TRUE(created.words() == original.words());
 }
 
 TEST(IncrementalKMeans, SameSeedSameWordsAndSaveLoadContinuesIdentically) {

@@ -15,8 +15,10 @@
 #include "../../src/representation/stored_representations.h"
 #include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
+#include "oe3d/dictionary/incremental_kmeans.h"
 #include "oe3d/dictionary/kmeans.h"
 #include "oe3d/representation/distance.h"
+#include "oe3d/topics/lda.h"
 #include "synthetic_data.h"
 
 namespace oe3d::representation {
@@ -636,9 +638,7 @@ std::vector<std::uint8_t> AsWordCachesVersion1(const std::vector<std::uint8_t>& 
             out.PutArray<std::int32_t>(in.GetArray<std::int32_t>());
         }
         for (int block = 0; block < 2; ++block) {  // whole, then specific
-            for (const std::uint8_t pad : in.Take(detail::RowsPadding(in.offset()))) {
-                EXPECT_EQ(pad, 0);
-            }
+            in.SkipPadding(alignof(float));
             const auto rows = in.Get<std::uint64_t>();
             out.Put<std::uint64_t>(rows);
             for (std::uint64_t i = 0; i < rows; ++i) out.PutArray<float>(in.GetArray<float>());
@@ -646,6 +646,91 @@ std::vector<std::uint8_t> AsWordCachesVersion1(const std::vector<std::uint8_t>& 
     }
     out.PutBytes(in.Take(in.size() - in.offset()));  // the derived models, unchanged
     return out.Release();
+}
+
+// What a method over shared words wrote as its state before version 2 (OEHM 1: no padding before
+// each category model), made from the current bytes.
+std::vector<std::uint8_t> AsWordStateVersion1(const std::vector<std::uint8_t>& current,
+                                              const std::string& method) {
+    ByteReader in(current, "current state");
+    ByteWriter out;
+    EXPECT_EQ(in.ExpectHeader("OEHM", 2), 2u);
+    out.Header("OEHM", 1);
+    out.PutString(in.GetString());
+    out.Put<std::int32_t>(in.Get<std::int32_t>());
+    out.PutMatrix(in.GetMatrix());
+    out.Put<std::int64_t>(in.Get<std::int64_t>());
+    const auto categories = in.Get<std::uint64_t>();
+    out.Put<std::uint64_t>(categories);
+    for (std::uint64_t c = 0; c < categories; ++c) {
+        out.Put<std::int64_t>(in.Get<std::int64_t>());
+        out.PutArray<std::int64_t>(in.GetArray<std::int64_t>());
+        in.SkipPadding(alignof(float));
+        const std::size_t start = in.offset();
+        if (method == "hybrid") (void)dictionary::IncrementalKMeans::Load(in);
+        if (method == "local-lda") (void)topics::Lda::Load(in);
+        out.PutBytes(std::span(current).subspan(start, in.offset() - start));
+    }
+    out.PutBytes(in.Take(in.size() - in.offset()));  // the shared LDA, unchanged
+    return out.Release();
+}
+
+// States of version 1 (category dictionaries copied) and 2 (viewed where they lie), aligned or
+// shifted by a byte (copied), restore the same method, which then learns as the original does.
+TEST(MethodTest, EveryStateVersionAndAlignmentRestoresTheSameMethod) {
+    SyntheticCategories data(2, 3, 5);
+    const FeatureMatrix pool = data.Pool(4, kRows);
+    const ViewFeatures target = AsView(data.View(0, kRows));
+    const auto more = AsViews(data.Views(1, 1, kRows));
+    for (const std::string name : {"bow", "local-lda", "hybrid"}) {
+        SCOPED_TRACE(name);
+        const auto params = SmallParams(name);
+        auto method = CreateMethod(params, pool);
+        for (int c = 0; c < 2; ++c) method->AddInstances(c, AsViews(data.Views(c, 3, kRows)));
+        std::vector<std::vector<ViewFeatures>> stored(2);
+        for (int c = 0; c < 2; ++c) {
+            for (int i = 0; i < 3; ++i) stored[c].push_back(method->Instance(c, i));
+        }
+        ByteWriter state;
+        method->Save(state);
+        ByteWriter caches;
+        method->SaveCaches(caches);
+        const std::vector<std::uint8_t> version1 = AsWordStateVersion1(state.bytes(), name);
+        if (name == "hybrid") {
+            EXPECT_LT(version1.size(), state.size());  // padded
+        }
+        auto changed = CreateMethod(params, pool);
+        {
+            ByteReader in(state.bytes(), "state");
+            changed->Load(in, stored);
+        }
+        changed->AddInstances(1, more);
+        for (const auto* bytes : {&state.bytes(), &version1}) {
+            for (const std::size_t shift : {0, 1}) {
+                SCOPED_TRACE("version " + std::string(bytes == &version1 ? "1" : "2") +
+                             ", shifted by " + std::to_string(shift));
+                auto buffer = std::make_shared<std::vector<std::uint8_t>>(shift);
+                buffer->insert(buffer->end(), bytes->begin(), bytes->end());
+                const std::span<const std::uint8_t> content(buffer->data() + shift, bytes->size());
+                const std::vector<std::uint8_t> before(content.begin(), content.end());
+                auto restored = CreateEmptyMethod(params);
+                ByteReader state_in(content, "state", buffer);
+                ByteReader caches_in(caches.bytes(), "caches");
+                ASSERT_TRUE(
+                    restored->LoadWithoutFeatures(state_in, caches_in, std::vector<int>{3, 3}));
+                EXPECT_TRUE(state_in.AtEnd());
+                EXPECT_EQ(restored->Distances(target), method->Distances(target));
+                ByteWriter again;
+                restored->Save(again);
+                EXPECT_EQ(again.bytes(), state.bytes());
+                // A change copies what it changes: the viewed bytes stay as they were.
+                restored->AttachFeatures(stored);
+                restored->AddInstances(1, more);
+                EXPECT_EQ(restored->Distances(target), changed->Distances(target));
+                EXPECT_TRUE(std::equal(before.begin(), before.end(), content.begin()));
+            }
+        }
+    }
 }
 
 // Caches of version 1 (rows copied) and of version 2 (rows viewed where they lie), in an aligned

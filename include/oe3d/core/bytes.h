@@ -102,13 +102,18 @@ class ByteWriter {
         bytes_.insert(bytes_.end(), p, p + values.size_bytes());
     }
     void PutString(std::string_view text);
-    void PutMatrix(const FeatureMatrix& matrix);
+    void PutMatrix(FeatureMatrixRef matrix);
     void PutVector(const Vector& vector);
     void PutBlob(std::span<const std::uint8_t> blob);
     // Appends bytes as they are (no length): a part copied verbatim from what a ByteReader took
     // (ByteReader::Take), so that re-saving an unchanged part costs a copy, not its decoding.
     void PutBytes(std::span<const std::uint8_t> bytes) {
         bytes_.insert(bytes_.end(), bytes.begin(), bytes.end());
+    }
+    // Zero bytes until size() is a multiple of `alignment` (ByteReader::SkipPadding reads them):
+    // what follows then lies aligned in a content whose start is.
+    void PadTo(std::size_t alignment) {
+        while (bytes_.size() % alignment != 0) bytes_.push_back(0);
     }
     // Room for `bytes` bytes; from 4 MiB on, advised as transparent huge pages
     // (AdviseHugePages): a saved state of megabytes is written into it in far fewer page faults.
@@ -156,6 +161,9 @@ class ByteReader {
     }
     std::string GetString();
     FeatureMatrix GetMatrix();
+    // What PutMatrix wrote, as it lies: sets rows and cols, returns the first float's byte
+    // (checked as GetMatrix checks; valid while the bytes are).
+    const std::uint8_t* TakeMatrix(Eigen::Index& rows, Eigen::Index& cols);
     Vector GetVector();
     std::vector<std::uint8_t> GetBlob();
     // The next n bytes as they are (FormatError past the end); valid while the bytes are.
@@ -164,6 +172,12 @@ class ByteReader {
         const auto taken = bytes_.subspan(offset_, n);
         offset_ += n;
         return taken;
+    }
+    // Skips what ByteWriter::PadTo(alignment) wrote here; FormatError unless they are zeros.
+    void SkipPadding(std::size_t alignment) {
+        while (offset_ % alignment != 0) {
+            if (Get<std::uint8_t>() != 0) Fail("padding is not zero");
+        }
     }
     // Skips what PutArray<T> wrote (checked like GetArray); returns the element count.
     template <typename T>

@@ -10,6 +10,10 @@ namespace oe3d {
 // Dim: (vectors, dimensions)
 using FeatureMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// A read-only view of a FeatureMatrix, or of floats laid out as one (a dictionary where it lies
+// in a loaded memory): binds to either without a copy.
+using FeatureMatrixRef = Eigen::Ref<const FeatureMatrix>;
+
 // One feature vector, e.g. a histogram representation of an object.
 using Vector = Eigen::VectorXf;
 

@@ -31,6 +31,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -83,10 +84,14 @@ class IncrementalKMeans {
     // absorbed (the sum of counts()), which are the earlier views' when calls are consistent.
     bool ReadsEarlier(std::int64_t added_rows) const;
 
-    bool empty() const { return words_.rows() == 0; }
-    int NumWords() const { return static_cast<int>(words_.rows()); }
+    bool empty() const { return words().rows() == 0; }
+    int NumWords() const { return static_cast<int>(words().rows()); }
     // Dim: (NumWords(), d); row j is word j.
-    const FeatureMatrix& words() const { return words_; }
+    Eigen::Map<const FeatureMatrix> words() const {
+        return view_ != nullptr
+                   ? Eigen::Map<const FeatureMatrix>(view_, view_rows_, view_cols_)
+                   : Eigen::Map<const FeatureMatrix>(words_.data(), words_.rows(), words_.cols());
+    }
     // Dim: (NumWords()); features each word has absorbed (cluster sizes after a re-clustering).
     const std::vector<std::int64_t>& counts() const { return counts_; }
     const IncrementalKMeansParams& params() const { return params_; }
@@ -94,17 +99,27 @@ class IncrementalKMeans {
     // Exact state (params, words, counts, generator), tag "OEIK", version 1 (version 2, which
     // adds recluster_features, for kBounded only).
     void Save(ByteWriter& out) const;
-    // Throws FormatError for another tag, a newer version or inconsistent contents.
+    // Throws FormatError for another tag, a newer version or inconsistent contents. The words
+    // stay where they lie in `in` when its owner keeps them alive and they are aligned (a
+    // memory's 100 category dictionaries are not copied to recognize); the first Update copies
+    // them.
     static IncrementalKMeans Load(ByteReader& in);
 
   private:
+    // Copies viewed words into words_ (before a change).
+    void OwnWords();
     std::int64_t Absorbed() const;
     void Recluster(std::span<const FeatureMatrix> earlier, std::span<const FeatureMatrix> added);
     void Sequential(std::span<const FeatureMatrix> added);
     void Summary(std::span<const FeatureMatrix> added);
 
     IncrementalKMeansParams params_;
-    FeatureMatrix words_;
+    FeatureMatrix words_;  // empty while the words are viewed
+    // Viewed words (Load): view_rows_ x view_cols_ floats at view_, kept alive by view_owner_.
+    const float* view_ = nullptr;
+    Eigen::Index view_rows_ = 0;
+    Eigen::Index view_cols_ = 0;
+    std::shared_ptr<const void> view_owner_;
     std::vector<std::int64_t> counts_;
     Rng rng_;
 };

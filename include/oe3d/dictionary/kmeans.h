@@ -96,15 +96,15 @@ FeatureMatrix KMeansPlusPlus(const FeatureMatrix& data, const FeatureMatrix& exi
 // every word within the products' rounding bound of the nearest exactly (double precision,
 // direct differences), so the result equals a brute-force loop's (ties: lowest word index).
 // k = 0 and n > 0 throws InvalidInput; d mismatch throws InvalidArgument.
-std::vector<int> NearestCentres(const FeatureMatrix& words, const FeatureMatrix& features,
+std::vector<int> NearestCentres(FeatureMatrixRef words, const FeatureMatrix& features,
                                 int threads = 1);
 
 // Sum over rows of the squared distance to the nearest word (double). Dim as NearestCentres.
-double KMeansObjective(const FeatureMatrix& words, const FeatureMatrix& features, int threads = 1);
+double KMeansObjective(FeatureMatrixRef words, const FeatureMatrix& features, int threads = 1);
 
 // The bag-of-words representation: h[j] = fraction of the rows of `features` whose nearest word
 // is j. Dim: (k), sums to 1; all zeros when features has no rows.
-Vector WordHistogram(const FeatureMatrix& words, const FeatureMatrix& features);
+Vector WordHistogram(FeatureMatrixRef words, const FeatureMatrix& features);
 
 // Word counts from indices (e.g. NearestCentres' result), normalised to sum to 1 (all zeros
 // for no indices). Dim: (words).
