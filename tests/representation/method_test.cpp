@@ -648,6 +648,14 @@ std::vector<std::uint8_t> AsWordCachesVersion1(const std::vector<std::uint8_t>& 
     return out.Release();
 }
 
+// `bytes` at offset `shift` of a new buffer (shift 1: every float in them misaligned).
+std::shared_ptr<std::vector<std::uint8_t>> CopyShifted(const std::vector<std::uint8_t>& bytes,
+                                                       std::size_t shift) {
+    auto buffer = std::make_shared<std::vector<std::uint8_t>>(shift);
+    buffer->insert(buffer->end(), bytes.begin(), bytes.end());
+    return buffer;
+}
+
 // What a method over shared words wrote as its state before version 2 (OEHM 1: no padding before
 // each category model), made from the current bytes.
 std::vector<std::uint8_t> AsWordStateVersion1(const std::vector<std::uint8_t>& current,
@@ -709,8 +717,7 @@ TEST(MethodTest, EveryStateVersionAndAlignmentRestoresTheSameMethod) {
             for (const std::size_t shift : {0, 1}) {
                 SCOPED_TRACE("version " + std::string(bytes == &version1 ? "1" : "2") +
                              ", shifted by " + std::to_string(shift));
-                auto buffer = std::make_shared<std::vector<std::uint8_t>>(shift);
-                buffer->insert(buffer->end(), bytes->begin(), bytes->end());
+                auto buffer = CopyShifted(*bytes, shift);
                 const std::span<const std::uint8_t> content(buffer->data() + shift, bytes->size());
                 const std::vector<std::uint8_t> before(content.begin(), content.end());
                 auto restored = CreateEmptyMethod(params);
@@ -755,8 +762,7 @@ TEST(MethodTest, EveryCachesVersionAndAlignmentRestoresTheSameMethod) {
             for (const std::size_t shift : {0, 1}) {
                 SCOPED_TRACE("version " + std::string(bytes == &version1 ? "1" : "2") +
                              ", shifted by " + std::to_string(shift));
-                auto buffer = std::make_shared<std::vector<std::uint8_t>>(shift);
-                buffer->insert(buffer->end(), bytes->begin(), bytes->end());
+                auto buffer = CopyShifted(*bytes, shift);
                 const std::span<const std::uint8_t> content(buffer->data() + shift, bytes->size());
                 auto restored = CreateEmptyMethod(params);
                 ByteReader state_in(state.bytes(), "state");
