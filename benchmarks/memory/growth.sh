@@ -6,7 +6,8 @@
 # open until ready to recognize (median of 10), and the file's bytes per instance.
 #
 #   benchmarks/memory/growth.sh [CONFIG...]     CONFIG: hybrid bow hybrid-colour bow-colour
-#                                               hybrid-lifetime (default the first four)
+#                                               hybrid-lifetime hybrid-lifetime-colour
+#                                               (default the first four)
 # Environment: BUILD (build folder, default build-memory), OE3D_DATA_DIR (../shared/data),
 # OUT (where the memories go, default ${XDG_CACHE_HOME:-~/.cache}/oe3d/growth; reused when
 # present: delete it after changing the file format), SIZES (200,1000,5000,10000),
@@ -44,6 +45,8 @@ params_of() {
         # category dictionary update.
         hybrid-lifetime)
             echo "--param method=hybrid --param bow_shared_half=true --param dictionary_update=bounded" ;;
+        hybrid-lifetime-colour)
+            echo "--param method=hybrid --param bow_shared_half=true --param dictionary_update=bounded --param colour_weight=0.1" ;;
         *) echo "unknown configuration $1" >&2; exit 2 ;;
     esac
 }

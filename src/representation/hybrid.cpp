@@ -51,12 +51,13 @@ class Hybrid final : public WordMethod {
     bool SpecificReadsSpinImages() const override { return true; }
     bool StoredIsDescription() const override { return true; }
     bool RecognizesWithoutTopicModel() const override { return true; }
-    double StoredDistance(int category, int i, int j) const override {
+    void StoredDistancesFrom(int category, int i, std::span<const int> others,
+                             std::span<double> out) const override {
         thread_local std::vector<float> a;
-        thread_local std::vector<float> b;
         Concatenate(stored_.whole[category].Row(i), stored_.specific[category].Row(i), a);
-        Concatenate(stored_.whole[category].Row(j), stored_.specific[category].Row(j), b);
-        return HistogramDistance(params().distance, a, b);
+        DistancesToStored(
+            category, a, others.size(),
+            [&](std::size_t k) { return static_cast<std::size_t>(others[k]); }, out);
     }
 
     Vector Shared(const FeatureMatrix& features, const std::vector<int>& words) const {
@@ -94,21 +95,28 @@ class Hybrid final : public WordMethod {
         const Vector own = Specific(category, target.spin_images);
         std::vector<float> a;
         Concatenate(Span(shared), Span(own), a);
-        // Every stored instance concatenated, one after another, then compared at once
-        // (HistogramDistances).
+        DistancesToStored(
+            category, a, out.size(), [](std::size_t k) { return k; }, out);
+    }
+
+    // out[k] = distance from `a` (concatenated) to stored instance instance(k) of `category`:
+    // the instances concatenated one after another, then compared at once (HistogramDistances).
+    template <typename Instance>
+    void DistancesToStored(int category, std::span<const float> a, std::size_t count,
+                           const Instance& instance, std::span<double> out) const {
         const std::size_t width = a.size();
         thread_local std::vector<float> all;
         thread_local std::vector<std::span<const float>> rows;
-        all.resize(out.size() * width);
-        rows.resize(out.size());
-        for (std::size_t i = 0; i < out.size(); ++i) {
-            const auto whole = stored_.whole[category].Row(i);
-            const auto specific = stored_.specific[category].Row(i);
+        all.resize(count * width);
+        rows.resize(count);
+        for (std::size_t k = 0; k < count; ++k) {
+            const auto whole = stored_.whole[category].Row(instance(k));
+            const auto specific = stored_.specific[category].Row(instance(k));
             if (whole.size() + specific.size() != width) {
                 throw std::logic_error("hybrid: a stored representation of another width");
             }
-            ConcatenateInto(whole, specific, all.data() + i * width);
-            rows[i] = {all.data() + i * width, width};
+            ConcatenateInto(whole, specific, all.data() + k * width);
+            rows[k] = {all.data() + k * width, width};
         }
         HistogramDistances(params().distance, a, rows, out);
     }

@@ -341,16 +341,30 @@ std::vector<int> WordMethod::ReadsToLearn(int category) const {
     return needed;
 }
 
-double WordMethod::StoredDistance(int category, int i, int j) const {
-    return HistogramDistance(params().distance, stored_.whole[category].Row(i),
-                             stored_.whole[category].Row(j));
+void WordMethod::StoredDistancesFrom(int category, int i, std::span<const int> others,
+                                     std::span<double> out) const {
+    thread_local std::vector<std::span<const float>> rows;
+    rows.resize(others.size());
+    for (std::size_t k = 0; k < others.size(); ++k) {
+        rows[k] = stored_.whole[category].Row(static_cast<std::size_t>(others[k]));
+    }
+    HistogramDistances(params().distance, stored_.whole[category].Row(i), rows, out);
 }
 
 void WordMethod::StoredPairDistances(int category, std::span<const std::pair<int, int>> pairs,
                                      std::span<double> out) const {
     Refresh();
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-        out[p] = StoredDistance(category, pairs[p].first, pairs[p].second);
+    // Each run of pairs from the same instance at once (the distance scales ask for an
+    // instance's distances to the others of its category).
+    std::vector<int> others;
+    for (std::size_t p = 0; p < pairs.size();) {
+        std::size_t end = p;
+        others.clear();
+        while (end < pairs.size() && pairs[end].first == pairs[p].first) {
+            others.push_back(pairs[end++].second);
+        }
+        StoredDistancesFrom(category, pairs[p].first, others, out.subspan(p, end - p));
+        p = end;
     }
 }
 

@@ -80,9 +80,11 @@ class WordMethod : public Method {
     // Represent, and for hybrid the specific half too), so stored instances compare with each
     // other from their stored representations (PairDistances) exactly as Distances would.
     virtual bool StoredIsDescription() const { return false; }
-    // d(i -> j) within `category` from the stored representations (fresh); the default compares
-    // the whole representations with params().distance, as CompareCategory does.
-    virtual double StoredDistance(int category, int i, int j) const;
+    // out[k] = d(i -> others[k]) within `category` from the stored representations (fresh); the
+    // default compares the whole representations with params().distance, as CompareCategory
+    // does.
+    virtual void StoredDistancesFrom(int category, int i, std::span<const int> others,
+                                     std::span<double> out) const;
     // True when recognition from clean caches never reads the shared LDA (generic, hybrid: the
     // topic vectors and most probable topics are cached): restored from the caches, the model
     // then stays encoded (raw_lda_) until a change needs it (EnsureTopicModel).
