@@ -25,21 +25,31 @@ bool BinsInUnitRange(std::span<const float> bins) {
     return true;
 }
 
+namespace {
+
+// Chi-squared's float terms of one block of bins, vectorised (the same IEEE operations as one
+// at a time): terms[j] = (p - q)^2 / (p + q) of bin j, 0 where p + q = 0.
+constexpr std::size_t kChiBlock = 64;
+inline void ChiSquaredTerms(const float* p, const float* q, std::size_t m, float* terms) {
+    for (std::size_t j = 0; j < m; ++j) {
+        const float s = p[j] + q[j];
+        const float d = p[j] - q[j];
+        terms[j] = s != 0.0f ? d * d / s : 0.0f;
+    }
+}
+
+}  // namespace
+
 double ChiSquared(std::span<const float> p, std::span<const float> q) {
     assert(p.size() == q.size());
     // The float terms of a block are computed vectorised (the same IEEE operations as one at a
     // time), then added in double in their order: bit for bit the sequential sum. A bin with
     // p + q = 0 adds +0, which leaves the (never -0) sum as it is.
-    constexpr std::size_t kBlock = 64;
-    float terms[kBlock];
+    float terms[kChiBlock];
     double sum = 0.0;
-    for (std::size_t i = 0; i < p.size(); i += kBlock) {
-        const std::size_t m = std::min(kBlock, p.size() - i);
-        for (std::size_t j = 0; j < m; ++j) {
-            const float s = p[i + j] + q[i + j];
-            const float d = p[i + j] - q[i + j];
-            terms[j] = s != 0.0f ? d * d / s : 0.0f;
-        }
+    for (std::size_t i = 0; i < p.size(); i += kChiBlock) {
+        const std::size_t m = std::min(kChiBlock, p.size() - i);
+        ChiSquaredTerms(p.data() + i, q.data() + i, m, terms);
         for (std::size_t j = 0; j < m; ++j) sum += static_cast<double>(terms[j]);
     }
     return 0.5 * sum;
@@ -51,22 +61,16 @@ void ChiSquaredToRows(std::span<const float> p, std::span<const std::span<const 
     // Four rows at a time: each row's terms as ChiSquared computes them, and its sum in the same
     // order, but four independent sums interleaved, so that the additions (each waits for the
     // one before it in a single sum) overlap.
-    constexpr std::size_t kBlock = 64;
     constexpr std::size_t kRows = 4;
-    float terms[kRows][kBlock];
+    float terms[kRows][kChiBlock];
     std::size_t r = 0;
     for (; r + kRows <= rows.size(); r += kRows) {
         double sum[kRows] = {0.0, 0.0, 0.0, 0.0};
         for (std::size_t k = 0; k < kRows; ++k) assert(rows[r + k].size() == p.size());
-        for (std::size_t i = 0; i < p.size(); i += kBlock) {
-            const std::size_t m = std::min(kBlock, p.size() - i);
+        for (std::size_t i = 0; i < p.size(); i += kChiBlock) {
+            const std::size_t m = std::min(kChiBlock, p.size() - i);
             for (std::size_t k = 0; k < kRows; ++k) {
-                const float* q = rows[r + k].data() + i;
-                for (std::size_t j = 0; j < m; ++j) {
-                    const float s = p[i + j] + q[j];
-                    const float d = p[i + j] - q[j];
-                    terms[k][j] = s != 0.0f ? d * d / s : 0.0f;
-                }
+                ChiSquaredTerms(p.data() + i, rows[r + k].data() + i, m, terms[k]);
             }
             for (std::size_t j = 0; j < m; ++j) {
                 for (std::size_t k = 0; k < kRows; ++k) sum[k] += static_cast<double>(terms[k][j]);
