@@ -7,6 +7,7 @@
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <string>
 
 #include "oe3d/core/error.h"
@@ -25,8 +26,8 @@ namespace {
 constexpr std::uint32_t kAgentVersion = 3;
 // SaveCaches. Version 2 adds the ESF channel's scale; version 3 (the size channel on) the size
 // scale after it, the ESF scale present when the ESF channel is on. Written in the oldest
-// version that holds them, as the state is.
-constexpr std::uint32_t kCachesVersion = 3;
+// version that holds them, as the state is; version 4 (kWithinVersion) when the scales are.
+constexpr std::uint32_t kCachesVersion = 4;
 
 // The version of the state and caches of an agent with these channels.
 std::uint32_t ChannelVersion(bool esf, bool size) { return size ? 3 : esf ? 2 : 1; }
@@ -57,6 +58,9 @@ T Number(std::string_view field, std::string_view text) {
 // CurrentScales compares every pair of instances of a category up to this many pairs in all,
 // and a seeded sample of them beyond (docs/memory.md measures the estimate).
 constexpr std::int64_t kScalePairBudget = std::int64_t{1} << 17;
+// SaveCaches version 4: version 3's scales, then each category's within-category distances
+// (State::WithinCategory); written whenever the scales are, with every category's distances.
+constexpr std::uint32_t kWithinVersion = 4;
 
 double Median(std::vector<double> values) {
     if (values.empty()) return 0.0;
@@ -70,6 +74,34 @@ double Median(std::vector<double> values) {
                                               values.begin() + static_cast<std::ptrdiff_t>(mid)));
     }
     return median;
+}
+
+// The smallest value whose cumulative weight (values in increasing order) reaches half of the
+// total weight; 0 for no values. Expected linear time (nth_element on halving ranges).
+double WeightedMedian(std::vector<std::pair<double, double>> values) {
+    if (values.empty()) return 0.0;
+    double total = 0.0;
+    for (const auto& [value, weight] : values) total += weight;
+    const double half = 0.5 * total;
+    const auto by_value = [](const auto& a, const auto& b) { return a.first < b.first; };
+    std::size_t lo = 0;
+    std::size_t hi = values.size();
+    double below = 0.0;  // the weight of the values before lo, each at most those in [lo, hi)
+    while (hi - lo > 1) {
+        const std::size_t mid = lo + (hi - lo) / 2;
+        std::nth_element(values.begin() + static_cast<std::ptrdiff_t>(lo),
+                         values.begin() + static_cast<std::ptrdiff_t>(mid),
+                         values.begin() + static_cast<std::ptrdiff_t>(hi), by_value);
+        double left = 0.0;
+        for (std::size_t k = lo; k < mid; ++k) left += values[k].second;
+        if (below + left >= half) {
+            hi = mid;
+        } else {
+            below += left;
+            lo = mid;
+        }
+    }
+    return values[lo].first;
 }
 
 // Mean of the k least values (k capped at the count); +inf for no values.
@@ -212,10 +244,28 @@ struct Agent::State {
         // the category has a single instance.
         std::vector<double> category_spread;
         bool sampled = false;  // from a sample of the pairs (beyond the budget)
+        int recomputed = 0;    // categories whose within-category distances were compared
     };
     mutable std::mutex cache_lock;
     mutable bool dirty = true;
     mutable Scales scales;
+
+    // One category's within-category distances, which the scales are the medians and means of:
+    // `rows` (sorted instance indices: every instance, or beyond the pair budget a seeded sample)
+    // each compared with every instance of the category. Kept (and saved in the caches) so that
+    // a change compares again only the categories it changed.
+    struct WithinCategory {
+        int instances = 0;
+        std::vector<int> rows;
+        // Dim: (rows x instances) each, row-major, d(rows[r] -> j); the diagonal unused. NaN where
+        // the channel is missing on either view. colour with any channel on (the colour scale
+        // is recorded then), esf and size with their channels; shape as PairDistances gives it.
+        std::vector<double> shape, colour, esf, size;
+    };
+    // within[c]: nullopt until compared (or after a change of category c); raw_within[c]: its
+    // encoding as read from the caches, decoded when a change needs it (recognition does not).
+    mutable std::vector<std::optional<WithinCategory>> within;
+    mutable std::vector<SharedBytes> raw_within;
 
     int Index(const std::string& name) const {
         const auto it = std::find(names.begin(), names.end(), name);
@@ -290,12 +340,101 @@ struct Agent::State {
     const Scales& CurrentScales() const {
         std::lock_guard guard(cache_lock);
         if (!dirty) return scales;
-        scales = ComputeScales(kScalePairBudget);
+        scales = ComputeScales(kScalePairBudget, /*kept=*/true);
         dirty = false;
         return scales;
     }
 
-    Scales ComputeScales(std::int64_t budget) const {
+    // The rows category c compares at sampling level `level` (State::ComputeScales): every
+    // instance at level 0, else ceil(n / 2^level) of them (at least 2), a seeded sample drawn
+    // from the category's size alone: the same instances give the same rows whatever came
+    // before, and a sample is the start of every larger one.
+    std::vector<int> RowsFor(int c, int level) const {
+        const int n = method->NumInstances(c);
+        if (n < 2) return {};
+        std::vector<int> all(n);
+        std::iota(all.begin(), all.end(), 0);
+        const std::int64_t share =
+            (static_cast<std::int64_t>(n) + (std::int64_t{1} << level) - 1) >> level;
+        const int count = static_cast<int>(std::clamp<std::int64_t>(share, 2, n));
+        if (count == n) return all;
+        Rng rng =
+            Rng(params.method.seed ^ 0x5ca1e5ca1e5ca1e5ull).Fork(static_cast<std::uint64_t>(n));
+        for (int r = 0; r < count; ++r) {
+            const int pick = r + static_cast<int>(rng.Below(static_cast<std::uint64_t>(n - r)));
+            std::swap(all[r], all[pick]);
+        }
+        all.resize(count);
+        std::sort(all.begin(), all.end());
+        return all;
+    }
+
+    // The within-category distances of `rows` of every category in `todo` (into out[c]).
+    void CompareWithin(std::span<const int> todo, const std::vector<std::vector<int>>& rows,
+                       std::vector<std::optional<WithinCategory>>& out) const {
+        // The colour scale is recorded with any channel on; with the colour channel off the
+        // compared categories' histograms are decoded for it here.
+        const bool colour_scale = UsesChannels();
+        std::vector<std::vector<Vector>> decoded(out.size());
+        std::vector<std::pair<int, int>> flat;  // (category, row)
+        for (const int c : todo) {
+            auto& entry = out[c].emplace();
+            const int n = method->NumInstances(c);
+            entry.instances = n;
+            entry.rows = rows[c];
+            const std::size_t cells = entry.rows.size() * static_cast<std::size_t>(n);
+            const double nan = std::numeric_limits<double>::quiet_NaN();
+            entry.shape.assign(cells, nan);
+            if (colour_scale) entry.colour.assign(cells, nan);
+            if (UsesEsf()) entry.esf.assign(cells, nan);
+            if (UsesSize()) entry.size.assign(cells, nan);
+            if (colour_scale && !UsesColour()) decoded[c] = DecodeColours(c);
+            for (std::size_t r = 0; r < entry.rows.size(); ++r) flat.emplace_back(c, int(r));
+        }
+        ParallelForDynamic(flat.size(), method->Threads(), [&](std::size_t f) {
+            const auto [c, r] = flat[f];
+            WithinCategory& entry = *out[c];
+            const int i = entry.rows[r];
+            const int n = entry.instances;
+            const auto& colour_of = UsesColour() ? colours[c] : decoded[c];
+            std::vector<std::pair<int, int>> pairs;
+            pairs.reserve(n - 1);
+            for (int j = 0; j < n; ++j) {
+                if (j != i) pairs.emplace_back(i, j);
+            }
+            const auto values = method->PairDistances(c, pairs);
+            const std::size_t at = static_cast<std::size_t>(r) * n;
+            for (std::size_t p = 0; p < pairs.size(); ++p) {
+                const int j = pairs[p].second;
+                entry.shape[at + j] = values[p];
+                if (colour_scale) {
+                    if (const auto chi2 = ChannelDistance(colour_of[i], colour_of[j])) {
+                        entry.colour[at + j] = *chi2;
+                    }
+                }
+                if (UsesEsf()) {
+                    if (const auto chi2 = ChannelDistance(esfs[c][i], esfs[c][j])) {
+                        entry.esf[at + j] = *chi2;
+                    }
+                }
+                if (UsesSize()) {
+                    if (const auto log_ratio = SizeDistance(radii[c][i], radii[c][j])) {
+                        entry.size[at + j] = *log_ratio;
+                    }
+                }
+            }
+        });
+    }
+
+    // The scales from the within-category distances of every category: up to `budget` ordered
+    // pairs in all, every pair, medians over all of them. Beyond, at the smallest level L with
+    // at most budget x 2^L pairs, each category compares the ceil(n / 2^L) rows RowsFor samples
+    // (so between budget / 2 and budget pairs in all), and each pair is weighted by how many
+    // pairs of its category its row stands for (n / rows). The level changes only when the
+    // pairs double or halve, so a change compares again only the categories it changed, except
+    // at those steps. `kept`: use and update the kept distances (within); else compare every
+    // category afresh and keep nothing.
+    Scales ComputeScales(std::int64_t budget, bool kept) const {
         Scales fresh;
         const int categories = method->NumCategories();
         std::int64_t total = 0;
@@ -303,113 +442,222 @@ struct Agent::State {
             const std::int64_t n = method->NumInstances(c);
             total += n * (n - 1);
         }
-        const bool exact = total <= budget;
+        int level = 0;
+        for (std::int64_t limit = std::max<std::int64_t>(budget, 1); total > limit; ++level) {
+            limit = limit > std::numeric_limits<std::int64_t>::max() / 2
+                        ? std::numeric_limits<std::int64_t>::max()
+                        : 2 * limit;
+        }
+        const bool exact = level == 0;
         std::vector<std::vector<int>> rows(categories);
-        std::vector<std::pair<int, int>> flat;  // (category, row)
+        for (int c = 0; c < categories; ++c) rows[c] = RowsFor(c, level);
+        std::vector<std::optional<WithinCategory>> scratch;
+        auto& entries = kept ? within : scratch;
+        entries.resize(categories);
+        if (kept) raw_within.resize(categories);
+        std::vector<int> todo;
         for (int c = 0; c < categories; ++c) {
-            const int n = method->NumInstances(c);
-            if (n < 2) continue;
-            std::vector<int> all(n);
-            std::iota(all.begin(), all.end(), 0);
-            if (exact) {
-                rows[c] = std::move(all);
-            } else {
-                const auto wanted = static_cast<int>(
-                    std::ceil(static_cast<double>(budget) * n / static_cast<double>(total)));
-                const int count = std::clamp(wanted, 2, n);
-                Rng rng = Rng(params.method.seed ^ 0x5ca1e5ca1e5ca1e5ull).Fork(c);
-                for (int r = 0; r < count; ++r) {
-                    const int pick =
-                        r + static_cast<int>(rng.Below(static_cast<std::uint64_t>(n - r)));
-                    std::swap(all[r], all[pick]);
-                }
-                rows[c].assign(all.begin(), all.begin() + count);
-                std::sort(rows[c].begin(), rows[c].end());
+            if (kept && !entries[c] && !raw_within[c].span().empty()) {
+                entries[c] = DecodeWithin(c);
+                raw_within[c] = SharedBytes();
             }
-            for (std::size_t r = 0; r < rows[c].size(); ++r) flat.emplace_back(c, int(r));
+            const bool current = entries[c] && entries[c]->instances == method->NumInstances(c) &&
+                                 entries[c]->rows == rows[c];
+            if (!current) todo.push_back(c);
         }
-        // The colour scale is recorded with any channel on; with the colour channel off its
-        // histograms are decoded for it here.
+        CompareWithin(todo, rows, entries);
+        fresh.recomputed = static_cast<int>(todo.size());
         const bool colour_scale = UsesChannels();
-        std::vector<std::vector<Vector>> decoded;
-        if (colour_scale && !UsesColour()) {
-            for (int c = 0; c < categories; ++c) decoded.push_back(DecodeColours(c));
-        }
-        const auto& colour_of = UsesColour() ? colours : decoded;
-        // distance[f][j] = shape distance from row flat[f] to instance j of its category.
-        std::vector<std::vector<double>> distance(flat.size());
-        ParallelForDynamic(flat.size(), method->Threads(), [&](std::size_t f) {
-            const auto [c, r] = flat[f];
-            const int i = rows[c][r];
-            const int n = method->NumInstances(c);
-            std::vector<std::pair<int, int>> pairs;
-            pairs.reserve(n - 1);
-            for (int j = 0; j < n; ++j) {
-                if (j != i) pairs.emplace_back(i, j);
+        // Every pair (exact), or the sampled rows' pairs weighted (n / rows of their category).
+        struct Pooled {
+            std::vector<double> values;
+            std::vector<std::pair<double, double>> weighted;
+            void Add(double value, double weight, bool exact) {
+                if (exact) {
+                    values.push_back(value);
+                } else {
+                    weighted.emplace_back(value, weight);
+                }
             }
-            const auto values = method->PairDistances(c, pairs);
-            distance[f].assign(n, 0.0);
-            for (std::size_t p = 0; p < pairs.size(); ++p) distance[f][pairs[p].second] = values[p];
-        });
-        std::vector<double> shape_pairs;
-        std::vector<double> colour_pairs;
-        std::vector<double> esf_pairs;
-        std::vector<double> size_pairs;
-        for (std::size_t f = 0; f < flat.size(); ++f) {
-            const auto [c, r] = flat[f];
-            const int i = rows[c][r];
-            for (std::size_t j = 0; j < distance[f].size(); ++j) {
-                if (static_cast<int>(j) == i) continue;
-                if (std::isfinite(distance[f][j])) shape_pairs.push_back(distance[f][j]);
-                if (colour_scale) {
-                    if (const auto chi2 = ChannelDistance(colour_of[c][i], colour_of[c][j])) {
-                        colour_pairs.push_back(*chi2);
+            double Median(bool exact) {
+                return exact ? learning::Median(std::move(values))
+                             : WeightedMedian(std::move(weighted));
+            }
+        };
+        Pooled shape_pairs;
+        Pooled colour_pairs;
+        Pooled esf_pairs;
+        Pooled size_pairs;
+        for (int c = 0; c < categories; ++c) {
+            const WithinCategory& entry = *entries[c];
+            if (entry.rows.empty()) continue;
+            const int n = entry.instances;
+            const double weight = static_cast<double>(n) / static_cast<double>(entry.rows.size());
+            for (std::size_t r = 0; r < entry.rows.size(); ++r) {
+                const std::size_t at = r * static_cast<std::size_t>(n);
+                for (int j = 0; j < n; ++j) {
+                    if (j == entry.rows[r]) continue;
+                    const double shape = entry.shape[at + j];
+                    if (std::isfinite(shape)) shape_pairs.Add(shape, weight, exact);
+                    if (colour_scale && !std::isnan(entry.colour[at + j])) {
+                        colour_pairs.Add(entry.colour[at + j], weight, exact);
                     }
-                }
-                if (UsesEsf()) {
-                    if (const auto chi2 = ChannelDistance(esfs[c][i], esfs[c][j])) {
-                        esf_pairs.push_back(*chi2);
+                    if (UsesEsf() && !std::isnan(entry.esf[at + j])) {
+                        esf_pairs.Add(entry.esf[at + j], weight, exact);
                     }
-                }
-                if (UsesSize()) {
-                    if (const auto log_ratio = SizeDistance(radii[c][i], radii[c][j])) {
-                        size_pairs.push_back(*log_ratio);
+                    if (UsesSize() && !std::isnan(entry.size[at + j])) {
+                        size_pairs.Add(entry.size[at + j], weight, exact);
                     }
                 }
             }
         }
         if (UsesChannels()) {
-            const double s_shape = Median(std::move(shape_pairs));
-            const double s_colour = Median(std::move(colour_pairs));
-            const double s_esf = Median(std::move(esf_pairs));
-            const double s_size = Median(std::move(size_pairs));
+            const double s_shape = shape_pairs.Median(exact);
+            const double s_colour = colour_pairs.Median(exact);
+            const double s_esf = esf_pairs.Median(exact);
+            const double s_size = size_pairs.Median(exact);
             fresh.shape = s_shape > 0.0 ? s_shape : 1.0;
             fresh.colour = s_colour > 0.0 ? s_colour : 1.0;
             fresh.esf = s_esf > 0.0 ? s_esf : 1.0;
             fresh.size = s_size > 0.0 ? s_size : 1.0;
         }
-        // Category spreads under the combined distance.
+        // Category spreads under the combined distance (as Combined combines them).
         fresh.category_spread.assign(categories, 0.0);
-        std::vector<double> sums(categories, 0.0);
-        for (std::size_t f = 0; f < flat.size(); ++f) {
-            const auto [c, r] = flat[f];
-            const int i = rows[c][r];
-            std::vector<std::vector<double>> one(categories);
-            one[c] = distance[f];
-            static const Vector kNone;
-            const auto combined = Combined(std::move(one), UsesColour() ? colours[c][i] : kNone,
-                                           esfs[c][i], UsesSize() ? radii[c][i] : 0.0f, fresh);
-            double best = std::numeric_limits<double>::infinity();
-            for (std::size_t j = 0; j < combined[c].size(); ++j) {
-                if (static_cast<int>(j) != i) best = std::min(best, combined[c][j]);
-            }
-            sums[c] += best;
-        }
         for (int c = 0; c < categories; ++c) {
-            if (!rows[c].empty()) fresh.category_spread[c] = sums[c] / double(rows[c].size());
+            const WithinCategory& entry = *entries[c];
+            if (entry.rows.empty()) continue;
+            const int n = entry.instances;
+            double sum = 0.0;
+            for (std::size_t r = 0; r < entry.rows.size(); ++r) {
+                const std::size_t at = r * static_cast<std::size_t>(n);
+                double best = std::numeric_limits<double>::infinity();
+                for (int j = 0; j < n; ++j) {
+                    if (j == entry.rows[r]) continue;
+                    double d = entry.shape[at + j];
+                    if (UsesChannels()) {
+                        d = d / fresh.shape;
+                        if (UsesColour() && !std::isnan(entry.colour[at + j])) {
+                            d += params.colour_weight * entry.colour[at + j] / fresh.colour;
+                        }
+                        if (UsesEsf() && !std::isnan(entry.esf[at + j])) {
+                            d += params.esf_weight * entry.esf[at + j] / fresh.esf;
+                        }
+                        if (UsesSize() && !std::isnan(entry.size[at + j])) {
+                            d += params.size_weight * entry.size[at + j] / fresh.size;
+                        }
+                    }
+                    best = std::min(best, d);
+                }
+                sum += best;
+            }
+            fresh.category_spread[c] = sum / double(entry.rows.size());
         }
         fresh.sampled = !exact;
         return fresh;
+    }
+
+    // A category's within-category distances as SaveWithin wrote them (raw_within[c]; the
+    // layout was checked when read, the values are checked here).
+    WithinCategory DecodeWithin(int c) const {
+        ByteReader in(raw_within[c].span(), "within-category distances of " + names[c]);
+        WithinCategory entry;
+        entry.instances = static_cast<int>(in.Get<std::uint32_t>());
+        const auto rows = in.GetArray<std::int32_t>();
+        entry.rows.assign(rows.begin(), rows.end());
+        const std::size_t cells = entry.rows.size() * static_cast<std::size_t>(entry.instances);
+        const auto channel = [&](bool used, bool non_negative) {
+            if (!used) return std::vector<double>();
+            auto values = in.GetArray<double>();
+            if (values.size() != cells) in.Fail("distances of other instances");
+            for (const double value : values) {
+                if (non_negative && !std::isnan(value) && !(value >= 0.0 && std::isfinite(value))) {
+                    in.Fail("a channel distance that is negative or not finite");
+                }
+            }
+            return values;
+        };
+        entry.shape = channel(true, false);
+        entry.colour = channel(UsesChannels(), true);
+        entry.esf = channel(UsesEsf(), true);
+        entry.size = channel(UsesSize(), true);
+        in.ExpectEnd();
+        return entry;
+    }
+
+    // Category c's within-category distances as the caches hold them.
+    void SaveWithin(ByteWriter& out, int c) const {
+        if (c < static_cast<int>(within.size()) && within[c]) {
+            const WithinCategory& entry = *within[c];
+            out.Put<std::uint32_t>(static_cast<std::uint32_t>(entry.instances));
+            const std::vector<std::int32_t> rows(entry.rows.begin(), entry.rows.end());
+            out.PutArray<std::int32_t>(rows);
+            out.PutArray<double>(entry.shape);
+            if (UsesChannels()) out.PutArray<double>(entry.colour);
+            if (UsesEsf()) out.PutArray<double>(entry.esf);
+            if (UsesSize()) out.PutArray<double>(entry.size);
+        } else {
+            out.PutBytes(raw_within[c].span());
+        }
+    }
+
+    // True when SaveWithin has every category's distances (compared, or as read).
+    bool HasWithin() const {
+        const int categories = method->NumCategories();
+        for (int c = 0; c < categories; ++c) {
+            const bool compared = c < static_cast<int>(within.size()) && within[c];
+            const bool read =
+                c < static_cast<int>(raw_within.size()) && !raw_within[c].span().empty();
+            if (!compared && !read) return false;
+        }
+        return true;
+    }
+
+    // After a change of category c (a new one when c is the count so far): its distances
+    // are stale, and every category's when the method's change is not confined to c.
+    void WithinChanged(int c) {
+        const auto size = std::max(within.size(), static_cast<std::size_t>(c) + 1);
+        within.resize(size);
+        raw_within.resize(size);
+        if (!method->ChangesOnlyItsCategory()) {
+            AllWithinChanged();
+            return;
+        }
+        within[c].reset();
+        raw_within[c] = SharedBytes();
+    }
+    void AllWithinChanged() {
+        within.clear();
+        raw_within.clear();
+    }
+
+    // Reads what SaveWithin wrote for every category (of counts[c] instances), checking its
+    // layout and keeping the bytes (raw_within) for DecodeWithin.
+    void ReadWithin(ByteReader& in, std::span<const int> counts) {
+        within.assign(counts.size(), std::nullopt);
+        raw_within.clear();
+        const std::size_t channels =
+            1 + (UsesChannels() ? 1 : 0) + (UsesEsf() ? 1 : 0) + (UsesSize() ? 1 : 0);
+        for (std::size_t c = 0; c < counts.size(); ++c) {
+            const std::size_t start = in.offset();
+            const auto n = in.Get<std::uint32_t>();
+            if (n != static_cast<std::uint32_t>(counts[c])) {
+                in.Fail("within-category distances of other instances");
+            }
+            const auto rows = in.GetArray<std::int32_t>();
+            for (std::size_t r = 0; r < rows.size(); ++r) {
+                if (rows[r] < 0 || rows[r] >= counts[c] || (r > 0 && rows[r] <= rows[r - 1])) {
+                    in.Fail("within-category distances of rows out of order");
+                }
+            }
+            if (counts[c] < 2 && !rows.empty())
+                in.Fail("within-category distances of one instance");
+            for (std::size_t k = 0; k < channels; ++k) {
+                if (in.SkipArray<double>() != rows.size() * n) {
+                    in.Fail("within-category distances of other instances");
+                }
+            }
+            raw_within.push_back(in.KeepSince(start));
+        }
     }
 
     // The categories whose stored features teaching `category` reads.
@@ -445,6 +693,7 @@ struct Agent::State {
             const bool measured = features::RadiusMeasured(view.radius);
             if (UsesSize()) radii[category].push_back(measured ? view.radius : 0.0f);
         }
+        WithinChanged(category);
         dirty = true;
     }
 };
@@ -537,6 +786,7 @@ void Agent::UpdateTopics() {
     std::unique_lock guard(state_->lock);
     state_->RequireFeatures("update topics");
     state_->method->UpdateTopics();
+    state_->AllWithinChanged();
     state_->dirty = true;
 }
 
@@ -551,6 +801,12 @@ void Agent::Forget(const std::string& category) {
     state_->raw_colours.erase(state_->raw_colours.begin() + index);
     state_->esfs.erase(state_->esfs.begin() + index);
     state_->radii.erase(state_->radii.begin() + index);
+    if (!state_->method->ChangesOnlyItsCategory()) {
+        state_->AllWithinChanged();
+    } else if (index < static_cast<int>(state_->within.size())) {
+        state_->within.erase(state_->within.begin() + index);
+        state_->raw_within.erase(state_->raw_within.begin() + index);
+    }
     state_->dirty = true;
 }
 
@@ -582,15 +838,15 @@ std::vector<double> Agent::CategorySpreads() const {
 DistanceScales Agent::Scales() const {
     std::shared_lock guard(state_->lock);
     const auto& scales = state_->CurrentScales();
-    return {scales.shape, scales.colour,          scales.esf,
-            scales.size,  scales.category_spread, scales.sampled};
+    return {scales.shape,           scales.colour,  scales.esf,       scales.size,
+            scales.category_spread, scales.sampled, scales.recomputed};
 }
 
 DistanceScales Agent::ComputeScales(std::int64_t pair_budget) const {
     std::shared_lock guard(state_->lock);
-    const auto scales = state_->ComputeScales(pair_budget);
-    return {scales.shape, scales.colour,          scales.esf,
-            scales.size,  scales.category_spread, scales.sampled};
+    const auto scales = state_->ComputeScales(pair_budget, /*kept=*/false);
+    return {scales.shape,           scales.colour,  scales.esf,       scales.size,
+            scales.category_spread, scales.sampled, scales.recomputed};
 }
 
 int Agent::InstanceCount(const std::string& category) const {
@@ -737,16 +993,26 @@ Agent Agent::Load(ByteReader& in, std::vector<std::vector<features::ViewFeatures
 
 void Agent::SaveCaches(ByteWriter& out) const {
     std::shared_lock guard(state_->lock);
-    out.Header("OEAC", state_->Version());
     const bool with_scales = state_->NeedsScales();
-    out.Put<std::uint8_t>(with_scales ? 1 : 0);
+    const State::Scales* scales = with_scales ? &state_->CurrentScales() : nullptr;
+    // Scales restored from caches older than version 4 come without the distances they were
+    // taken from: written back as they were read until a change compares them.
+    const bool with_within = with_scales && state_->HasWithin();
+    out.Header("OEAC", with_within ? kWithinVersion : state_->Version());
+    if (with_within) {
+        out.Put<std::uint8_t>((state_->UsesEsf() ? 1 : 0) | (state_->UsesSize() ? 2 : 0));
+    } else {
+        out.Put<std::uint8_t>(with_scales ? 1 : 0);
+    }
     if (with_scales) {
-        const State::Scales& scales = state_->CurrentScales();
-        out.Put<double>(scales.shape);
-        out.Put<double>(scales.colour);
-        if (state_->UsesEsf()) out.Put<double>(scales.esf);
-        if (state_->UsesSize()) out.Put<double>(scales.size);
-        out.PutArray<double>(scales.category_spread);
+        out.Put<double>(scales->shape);
+        out.Put<double>(scales->colour);
+        if (state_->UsesEsf()) out.Put<double>(scales->esf);
+        if (state_->UsesSize()) out.Put<double>(scales->size);
+        out.PutArray<double>(scales->category_spread);
+    }
+    if (with_within) {
+        for (int c = 0; c < state_->method->NumCategories(); ++c) state_->SaveWithin(out, c);
     }
     state_->method->SaveCaches(out);
 }
@@ -769,10 +1035,22 @@ std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in,
         reader = &caches_source();
         ByteReader& caches = *reader;
         const std::uint32_t version = caches.ExpectHeader("OEAC", kCachesVersion);
-        if (version != state->Version()) {
-            caches.Fail("caches of another ESF or size channel setting");
+        const bool with_within = version == kWithinVersion;
+        bool with_scales = false;
+        if (with_within) {
+            const auto channels = caches.Get<std::uint8_t>();
+            if (channels != ((state->UsesEsf() ? 1 : 0) | (state->UsesSize() ? 2 : 0))) {
+                caches.Fail("caches of another ESF or size channel setting");
+            }
+            if (!state->NeedsScales()) caches.Fail("distance scales the agent does not use");
+            with_scales = true;
+        } else {
+            if (version != state->Version()) {
+                caches.Fail("caches of another ESF or size channel setting");
+            }
+            with_scales = caches.Get<std::uint8_t>() != 0;
         }
-        if (caches.Get<std::uint8_t>() != 0) {
+        if (with_scales) {
             state->scales.shape = caches.Get<double>();
             state->scales.colour = caches.Get<double>();
             if (state->UsesEsf()) state->scales.esf = caches.Get<double>();
@@ -790,6 +1068,7 @@ std::optional<Agent> Agent::LoadWithoutFeatures(ByteReader& state_in,
                 plausible = plausible && spread >= 0.0 && std::isfinite(spread);
             }
             if (!plausible) caches.Fail("implausible distance scales");
+            if (with_within) state->ReadWithin(caches, counts);
             state->dirty = false;
         } else if (state->NeedsScales()) {
             caches.Fail("the distance scales are missing");

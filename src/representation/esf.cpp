@@ -109,6 +109,7 @@ class Esf final : public Method {
     // Learning reads only the new views; a stored histogram is its view's description.
     std::vector<int> ReadsToLearn(int /*category*/) const override { return {}; }
     bool ComparesStored() const override { return true; }
+    bool LearnsLocally() const override { return true; }
     void StoredPairDistances(int category, std::span<const std::pair<int, int>> pairs,
                              std::span<double> out) const override {
         const auto& stored = histograms_[category];

@@ -80,6 +80,7 @@ class LocalLda final : public WordMethod {
         if (phi_.size() > cached) phi_.erase(phi_.begin() + category);
         if (topic_vectors_.size() > cached) topic_vectors_.erase(topic_vectors_.begin() + category);
     }
+    bool SweepsEveryCategoryModel() const override { return true; }
     void SweepCategoryModels() override {
         for (std::size_t c = 0; c < models_.size(); ++c) {
             models_[c].Sweep(params().gibbs_iterations);

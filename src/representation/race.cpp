@@ -29,6 +29,8 @@ class Race final : public Method {
     }
 
     void Unlearn(int category) override { norms_.erase(norms_.begin() + category); }
+    // A category's spin images are all that its instances' distances read.
+    bool LearnsLocally() const override { return true; }
 
     std::vector<std::vector<double>> Compare(const features::ViewFeatures& view) const override {
         const FeatureMatrix& target = view.spin_images;

@@ -56,6 +56,9 @@ class WordMethod : public Method {
                                     std::span<const features::ViewFeatures> /*views*/) {}
     virtual void EraseCategoryModel(int /*category*/) {}
     virtual void SweepCategoryModels() {}
+    // True when SweepCategoryModels changes the models of other categories than the one that
+    // learned (local-lda sweeps every category's topics at every change).
+    virtual bool SweepsEveryCategoryModel() const { return false; }
     virtual void SaveCategoryModel(ByteWriter& /*out*/, int /*category*/) const {}
     virtual void LoadCategoryModel(ByteReader& /*in*/, int /*category*/) {}
     virtual void ClearModels() {}
@@ -121,6 +124,7 @@ class WordMethod : public Method {
     bool Fits(const features::ViewFeatures& view) const final;
     std::vector<int> ReadsToLearn(int category) const final;
     bool ComparesStored() const final { return StoredIsDescription(); }
+    bool LearnsLocally() const final { return !shared_topics_ && !SweepsEveryCategoryModel(); }
     void StoredPairDistances(int category, std::span<const std::pair<int, int>> pairs,
                              std::span<double> out) const final;
 

@@ -272,8 +272,9 @@ TEST_F(AgentTest, ColourScalesMatchADirectComputation) {
 }
 
 // Beyond 2^17 within-category pairs the scales come from a seeded sample of each category's
-// instances: deterministic, close to the exact medians, the same recognition distances as an
-// agent built the same way; below it, exactly every pair (ComputeScales(budget) both ways).
+// instances (half of them here, 2 x 145,260 pairs being within 2^18): deterministic, close to
+// the exact medians, the same recognition distances as an agent built the same way; below it,
+// exactly every pair (ComputeScales(budget) both ways).
 TEST_F(AgentTest, ScalesBeyondThePairBudgetAreASeededSampleCloseToTheExactOnes) {
     auto params = SmallParams("bow");
     params.colour_weight = 0.3;
@@ -309,6 +310,21 @@ TEST_F(AgentTest, ScalesBeyondThePairBudgetAreASeededSampleCloseToTheExactOnes) 
     EXPECT_EQ(again.shape, sampled.shape);
     EXPECT_EQ(again.colour, sampled.colour);
     EXPECT_EQ(again.category_spread, sampled.category_spread);
+    // One more view of "a" keeps the sampling level: only "a" is compared again, and the scales
+    // are those of a fresh computation.
+    Agent grown = build();
+    EXPECT_EQ(grown.Scales().recomputed, 2);
+    Vector h = Vector::Ones(12) / 12.0f;
+    const auto extra = ToView(SyntheticCategories(2, 4, 31).View(0, kRows), h);
+    grown.Teach("a", std::span(&extra, 1));
+    const auto kept = grown.Scales();
+    EXPECT_TRUE(kept.sampled);
+    EXPECT_EQ(kept.recomputed, 1);
+    const auto fresh = grown.ComputeScales(std::int64_t{1} << 17);
+    EXPECT_EQ(kept.shape, fresh.shape);
+    EXPECT_EQ(kept.colour, fresh.colour);
+    EXPECT_EQ(kept.category_spread, fresh.category_spread);
+
     const Agent twin = build();
     Vector colour = Vector::Ones(12) / 12.0f;
     const auto target = ToView(data_.View(0, kRows), colour);
@@ -318,6 +334,115 @@ TEST_F(AgentTest, ScalesBeyondThePairBudgetAreASeededSampleCloseToTheExactOnes) 
     for (std::size_t r = 0; r < x.ranking.size(); ++r) {
         EXPECT_EQ(x.ranking[r].distance, y.ranking[r].distance);
     }
+}
+
+// The scales' within-category distances are kept (and saved in the caches): a change compares
+// again only the categories it changed when the method's changes stay within a category (bow,
+// esf, race), every category when they move something shared (generic's topics), and the
+// scales are bit for bit those of a fresh computation either way.
+TEST_F(AgentTest, AChangeComparesAgainOnlyTheCategoriesItChanged) {
+    auto coloured = [](std::vector<FeatureMatrix> spins, int category) {
+        return ColouredViews(std::move(spins), category, 5, 7);
+    };
+    const auto expect_fresh = [](const Agent& agent) {
+        const auto kept = agent.Scales();
+        const auto fresh = agent.ComputeScales(std::int64_t{1} << 17);
+        EXPECT_EQ(kept.shape, fresh.shape);
+        EXPECT_EQ(kept.colour, fresh.colour);
+        EXPECT_EQ(kept.category_spread, fresh.category_spread);
+        EXPECT_EQ(fresh.recomputed, static_cast<int>(fresh.category_spread.size()));
+    };
+    for (const std::string method : {"bow", "esf", "race", "generic"}) {
+        SCOPED_TRACE(method);
+        const bool local = method != "generic";
+        auto params = SmallParams(method);
+        params.colour_weight = 0.3;
+        params.unknown_threshold = 2.0;
+        Agent agent(params, pool_);
+        SyntheticCategories views(3, 4, 29);
+        const char* names[] = {"mug", "bowl", "plate"};
+        for (int c = 0; c < 3; ++c) agent.Teach(names[c], coloured(views.Views(c, 3, kRows), c));
+        EXPECT_EQ(agent.Scales().recomputed, 3);
+        EXPECT_EQ(agent.Scales().recomputed, 3);  // the same scales, not computed again
+        agent.Teach("bowl", coloured(views.Views(1, 2, kRows), 1));
+        EXPECT_EQ(agent.Scales().recomputed, local ? 1 : 3);
+        expect_fresh(agent);
+        agent.Teach("cup", coloured(views.Views(0, 2, kRows), 0));
+        EXPECT_EQ(agent.Scales().recomputed, local ? 1 : 4);
+        expect_fresh(agent);
+        agent.Forget("mug");
+        EXPECT_EQ(agent.Scales().recomputed, local ? 0 : 3);
+        expect_fresh(agent);
+        if (method == "race") continue;  // restored from its spin images, not its caches
+
+        // Restored from what a memory keeps, the kept distances come back with the scales.
+        const SavedAgent saved = SaveForMemory(agent);
+        auto light = RestoreWithoutFeatures(saved, {5, 3, 2});
+        ASSERT_TRUE(light.has_value());
+        for (const int c : light->FeaturesNeededToTeach("plate")) {
+            std::vector<features::ViewFeatures> stored;
+            for (int i = 0; i < agent.method().NumInstances(c); ++i) {
+                stored.push_back(agent.method().Instance(c, i));
+            }
+            light->AttachFeatures(c, std::move(stored));
+        }
+        const auto more = coloured(views.Views(2, 1, kRows), 2);
+        agent.Teach("plate", more);
+        light->Teach("plate", more);
+        EXPECT_EQ(light->Scales().recomputed, local ? 1 : 3);
+        EXPECT_EQ(light->Scales().category_spread, agent.Scales().category_spread);
+        expect_fresh(*light);
+    }
+}
+
+// Caches of version 3 (scales without the distances they were taken from) restore as they were
+// and are written back as they were read; the first change compares every category and writes
+// version 4, the same bytes as an agent that was never restored.
+TEST_F(AgentTest, ScalesCachedWithoutTheirDistancesAreComparedAtTheFirstChange) {
+    auto params = SmallParams("bow");
+    params.colour_weight = 0.3;
+    Agent agent(params, pool_);
+    SyntheticCategories views(3, 4, 29);
+    const char* names[] = {"mug", "bowl", "plate"};
+    for (int c = 0; c < 3; ++c) {
+        agent.Teach(names[c], ColouredViews(views.Views(c, 3, kRows), c, 5, 7));
+    }
+    const SavedAgent saved = SaveForMemory(agent);
+    // Version 3 bytes from version 4's: version 1's header (no ESF or size channel), the scales,
+    // and the method's caches after the within-category distances.
+    SavedAgent old = saved;
+    {
+        ByteReader in(saved.caches, "caches");
+        ASSERT_EQ(in.ExpectHeader("OEAC", 4), 4u);
+        ASSERT_EQ(in.Get<std::uint8_t>(), 0);
+        const auto shape = in.Get<double>();
+        const auto colour = in.Get<double>();
+        const auto spreads = in.GetArray<double>();
+        for (int c = 0; c < 3; ++c) {
+            in.Get<std::uint32_t>();
+            in.GetArray<std::int32_t>();
+            in.SkipArray<double>();  // shape
+            in.SkipArray<double>();  // colour
+        }
+        ByteWriter out;
+        out.Header("OEAC", 1);
+        out.Put<std::uint8_t>(1);
+        out.Put<double>(shape);
+        out.Put<double>(colour);
+        out.PutArray<double>(spreads);
+        out.PutBytes(std::span(saved.caches).subspan(in.offset()));
+        old.caches = out.Release();
+    }
+    auto light = RestoreWithoutFeatures(old, {3, 3, 3});
+    ASSERT_TRUE(light.has_value());
+    EXPECT_EQ(light->Scales().recomputed, 0);
+    EXPECT_EQ(light->Scales().category_spread, agent.Scales().category_spread);
+    EXPECT_EQ(SaveForMemory(*light).caches, old.caches);
+    const auto more = ColouredViews(views.Views(1, 2, kRows), 1, 5, 7);
+    agent.Teach("bowl", more);
+    light->Teach("bowl", more);
+    EXPECT_EQ(light->Scales().recomputed, 3);
+    EXPECT_EQ(SaveForMemory(*light).caches, SaveForMemory(agent).caches);
 }
 
 TEST_F(AgentTest, UnknownThresholdRejectsFarTargets) {

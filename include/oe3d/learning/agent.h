@@ -95,6 +95,10 @@ struct DistanceScales {
     double size = 1.0;    // and the size channel's |log r_a - log r_b|
     std::vector<double> category_spread;  // Agent::CategorySpreads
     bool sampled = false;  // estimated from a sample of the pairs (more than 2^17 of them)
+    // The categories whose within-category distances the computation compared; the others'
+    // were kept from before (a change compares again only the categories it changed, for the
+    // methods whose changes stay within a category: Method::ChangesOnlyItsCategory).
+    int recomputed = 0;
 };
 
 class Agent {
@@ -124,7 +128,8 @@ class Agent {
     // The current scales (computed as Recognize uses them, and cached).
     DistanceScales Scales() const;
     // The scales computed afresh comparing every pair up to `pair_budget` pairs and a sample
-    // beyond (the agent uses 2^17): for measuring the sampled estimate against the exact one.
+    // beyond (the agent uses 2^17), keeping nothing: for measuring the sampled estimate against
+    // the exact one, and the kept distances against fresh ones.
     DistanceScales ComputeScales(std::int64_t pair_budget) const;
     int InstanceCount(const std::string& category) const;
     int TotalInstances() const;

@@ -206,6 +206,12 @@ class Method {
     std::vector<double> PairDistances(int category,
                                       std::span<const std::pair<int, int>> pairs) const;
     bool PairDistancesNeedFeatures() const { return !ComparesStored(); }
+    // True when AddInstances(c, ...) and RemoveCategory(c) leave every other category's stored
+    // representations, and so its PairDistances, as they were: bow, esf, race, hybrid with the
+    // bag of shared words as its shared half. False where the change moves something shared
+    // (topics) or every category's model (local-lda's sweeps): the agent then recomputes every
+    // category's within-category distances after a change, not only the changed category's.
+    bool ChangesOnlyItsCategory() const { return LearnsLocally(); }
 
   protected:
     explicit Method(const MethodParams& params) : params_(params) {}
@@ -242,6 +248,8 @@ class Method {
     // True when a stored instance is compared as a target described the same way would be, so
     // that StoredPairDistances gives Distances' values from the stored representations alone.
     virtual bool ComparesStored() const { return false; }
+    // ChangesOnlyItsCategory.
+    virtual bool LearnsLocally() const { return false; }
     // out[p] = d(pairs[p].first -> pairs[p].second) within `category`, from what is stored.
     virtual void StoredPairDistances(int /*category*/,
                                      std::span<const std::pair<int, int>> /*pairs*/,
