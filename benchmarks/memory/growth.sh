@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # The memory growth benchmark (issue 14): memories of 200, 1,000, 5,000 and 10,000 instances in
 # 100 categories (restaurant20 views taught under 100 category names, built through the library
-# by oe3d_memory_growth), and at each size: `oe3d teach` of one view and `oe3d recognize` of one
-# view through the command line (process start-up included; median of REPEAT runs), the library
-# open until ready to recognize (median of 10), and the file's bytes per instance.
+# by oe3d_memory_growth), and at each size: `oe3d teach` of one view into a category of the
+# memory (bowl_0: it holds 2 views at 200 instances, 100 at 10,000, and the category's own
+# dictionary and representations are recomputed), `oe3d teach` of the view as a new category
+# (what a teach costs beside its category's own work), and `oe3d recognize` of one view, through
+# the command line (process start-up included; median of REPEAT runs), the library open until
+# ready to recognize (median of 10), and the file's bytes per instance.
 #
 #   benchmarks/memory/growth.sh [CONFIG...]     CONFIG: hybrid bow hybrid-colour bow-colour
 #                                               hybrid-lifetime hybrid-lifetime-colour
@@ -55,7 +58,7 @@ now_ns() { date +%s%N; }
 
 median() { sort -n | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
 
-printf 'config\tinstances\tteach_ms\trecognize_ms\topen_ms\tkb_per_instance\tfile_mb\n'
+printf 'config\tinstances\tteach_ms\tteach_new_ms\trecognize_ms\topen_ms\tkb_per_instance\tfile_mb\n'
 for config in "${configs[@]}"; do
     last=${sizes##*,}
     if [ ! -f "$out/${config}_${last}.oe3d" ]; then
@@ -65,7 +68,7 @@ for config in "${configs[@]}"; do
     fi
     for size in ${sizes//,/ }; do
         memory=$out/${config}_${size}.oe3d
-        bytes=$(stat -c %s "$memory")
+        bytes=$(stat -L -c %s "$memory")
         copy=$scratch/teach.oe3d
         cp "$memory" "$copy"
         # The copy's own writeback is not part of a teach: without this, the first teach's
@@ -77,6 +80,11 @@ for config in "${configs[@]}"; do
             "$oe3d" teach "$copy" --category bowl_0 "$teach_view" >/dev/null
             echo $((($(now_ns) - t0) / 1000000))
         done | median)
+        teach_new=$(for k in $(seq "$repeat"); do
+            t0=$(now_ns)
+            "$oe3d" teach "$copy" --category "new_$k" "$teach_view" >/dev/null
+            echo $((($(now_ns) - t0) / 1000000))
+        done | median)
         rm -f "$copy"
         recognize=$(for _ in $(seq "$repeat"); do
             t0=$(now_ns)
@@ -84,7 +92,7 @@ for config in "${configs[@]}"; do
             echo $((($(now_ns) - t0) / 1000000))
         done | median)
         open=$("$growth" open "$memory" --repeat 10)
-        printf '%s\t%d\t%d\t%d\t%s\t%.1f\t%.1f\n' "$config" "$size" "$teach" "$recognize" \
+        printf '%s\t%d\t%d\t%d\t%d\t%s\t%.1f\t%.1f\n' "$config" "$size" "$teach" "$teach_new" "$recognize" \
             "$open" "$(echo "$bytes / $size / 1024" | bc -l)" "$(echo "$bytes / 1048576" | bc -l)"
     done
 done

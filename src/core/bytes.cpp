@@ -39,6 +39,55 @@ void ByteWriter::Reserve(std::size_t bytes) {
     if (grows) AdviseHugePages(bytes_.data(), bytes_.capacity());
 }
 
+void ByteWriter::PutShared(std::span<const std::uint8_t> bytes,
+                           const std::shared_ptr<const void>& owner) {
+    if (!owner || bytes.size() < kSharedFrom) {
+        PutBytes(bytes);
+        return;
+    }
+    shared_.push_back({bytes_.size(), bytes, owner});
+    shared_bytes_ += bytes.size();
+}
+
+void ByteWriter::Append(const void* data, std::size_t size) {
+    const auto* p = static_cast<const std::uint8_t*>(data);
+    bytes_.insert(bytes_.end(), p, p + size);
+}
+
+std::vector<std::span<const std::uint8_t>> ByteWriter::Pieces() const {
+    std::vector<std::span<const std::uint8_t>> pieces;
+    pieces.reserve(2 * shared_.size() + 1);
+    std::size_t from = 0;
+    for (const Shared& shared : shared_) {
+        if (shared.at > from) pieces.emplace_back(bytes_.data() + from, shared.at - from);
+        pieces.push_back(shared.bytes);
+        from = shared.at;
+    }
+    if (bytes_.size() > from) pieces.emplace_back(bytes_.data() + from, bytes_.size() - from);
+    return pieces;
+}
+
+void ByteWriter::Flatten() const {
+    if (shared_.empty()) return;
+    std::vector<std::uint8_t> flat;
+    flat.reserve(size());
+    AdviseHugePages(flat.data(), flat.capacity());
+    for (const auto piece : Pieces()) flat.insert(flat.end(), piece.begin(), piece.end());
+    bytes_ = std::move(flat);
+    shared_.clear();
+    shared_bytes_ = 0;
+}
+
+const std::vector<std::uint8_t>& ByteWriter::bytes() const {
+    Flatten();
+    return bytes_;
+}
+
+std::vector<std::uint8_t> ByteWriter::Release() {
+    Flatten();
+    return std::move(bytes_);
+}
+
 void ByteWriter::Header(std::string_view tag, std::uint32_t version) {
     if (tag.size() != 4) throw InvalidInput("ByteWriter: tag must have four characters");
     bytes_.insert(bytes_.end(), tag.begin(), tag.end());

@@ -274,7 +274,16 @@ void IncrementalKMeans::Save(ByteWriter& out) const {
     out.Put<std::int32_t>(params_.threads);
     out.Put<std::int32_t>(params_.restarts);
     if (bounded) out.Put<std::int64_t>(params_.recluster_features);
-    out.PutMatrix(words());
+    if (view_ != nullptr) {
+        // The words where Load found them: held, not copied (ByteWriter::PutShared).
+        out.Put<std::uint64_t>(static_cast<std::uint64_t>(view_rows_));
+        out.Put<std::uint64_t>(static_cast<std::uint64_t>(view_cols_));
+        out.PutShared({reinterpret_cast<const std::uint8_t*>(view_),
+                       static_cast<std::size_t>(view_rows_ * view_cols_) * sizeof(float)},
+                      view_owner_);
+    } else {
+        out.PutMatrix(words());
+    }
     out.PutArray<std::int64_t>(counts_);
     const auto state = rng_.State();
     out.PutArray<std::uint64_t>(state);

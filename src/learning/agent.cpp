@@ -223,11 +223,11 @@ struct Agent::State {
     std::unique_ptr<representation::Method> method;
     std::vector<std::string> names;            // index = the method's category index
     std::vector<std::vector<Vector>> colours;  // colours[c][i], empty when the view had none
-    // With the colour channel off nothing reads the colour histograms but Save (and the colour
-    // scale that the ESF channel records beside its own): each category's are then kept as
-    // Save writes them (PutVector encodings in order, checked when read) in raw_colours[c],
-    // colours[c] stays empty, and a memory open decodes none of them (2.9 MB at 10,000
-    // instances).
+    // Each category's colour histograms as Save writes them (PutVector encodings in order,
+    // checked when read), which Save writes back as they are (held where a loaded content has
+    // them: ByteWriter::PutShared). With the colour channel off nothing else reads them but the
+    // colour scale that the ESF channel records beside its own: colours[c] then stays empty,
+    // and a memory open decodes none of them (2.9 MB at 10,000 instances).
     std::vector<SharedBytes> raw_colours;
     std::vector<std::vector<Vector>> esfs;  // esfs[c][i], empty unless UsesEsf()
     // radii[c][i] (ViewFeatures::radius; 0 for a view without one), empty unless UsesSize().
@@ -458,12 +458,14 @@ struct Agent::State {
         std::vector<int> todo;
         for (int c = 0; c < categories; ++c) {
             if (kept && !entries[c] && !raw_within[c].span().empty()) {
-                entries[c] = DecodeWithin(c);
-                raw_within[c] = SharedBytes();
+                entries[c] = DecodeWithin(c);  // raw_within[c] still what SaveWithin writes
             }
             const bool current = entries[c] && entries[c]->instances == method->NumInstances(c) &&
                                  entries[c]->rows == rows[c];
-            if (!current) todo.push_back(c);
+            if (!current) {
+                todo.push_back(c);
+                if (kept) raw_within[c] = SharedBytes();
+            }
         }
         CompareWithin(todo, rows, entries);
         fresh.recomputed = static_cast<int>(todo.size());
@@ -584,9 +586,12 @@ struct Agent::State {
         return entry;
     }
 
-    // Category c's within-category distances as the caches hold them.
+    // Category c's within-category distances as the caches hold them (as read, when they are
+    // still current).
     void SaveWithin(ByteWriter& out, int c) const {
-        if (c < static_cast<int>(within.size()) && within[c]) {
+        if (c < static_cast<int>(raw_within.size()) && !raw_within[c].span().empty()) {
+            out.PutShared(raw_within[c]);
+        } else {
             const WithinCategory& entry = *within[c];
             out.Put<std::uint32_t>(static_cast<std::uint32_t>(entry.instances));
             const std::vector<std::int32_t> rows(entry.rows.begin(), entry.rows.end());
@@ -595,8 +600,6 @@ struct Agent::State {
             if (UsesChannels()) out.PutArray<double>(entry.colour);
             if (UsesEsf()) out.PutArray<double>(entry.esf);
             if (UsesSize()) out.PutArray<double>(entry.size);
-        } else {
-            out.PutBytes(raw_within[c].span());
         }
     }
 
@@ -681,13 +684,10 @@ struct Agent::State {
             radii.emplace_back();
         }
         for (const auto& view : views) {
-            if (UsesColour()) {
-                colours[category].push_back(view.colour);
-            } else {
-                ByteWriter encoded;
-                encoded.PutVector(view.colour);
-                raw_colours[category].Append(encoded.bytes());
-            }
+            if (UsesColour()) colours[category].push_back(view.colour);
+            ByteWriter encoded;
+            encoded.PutVector(view.colour);
+            raw_colours[category].Append(encoded.bytes());
             esfs[category].push_back(UsesEsf() ? view.esf : Vector());
             // A radius not measured is kept as 0, which Save writes and ReadState accepts.
             const bool measured = features::RadiusMeasured(view.radius);
@@ -880,14 +880,9 @@ void Agent::Save(ByteWriter& out) const {
     out.Put<std::uint64_t>(state_->names.size());
     for (std::size_t c = 0; c < state_->names.size(); ++c) {
         out.PutString(state_->names[c]);
-        if (state_->UsesColour()) {
-            out.Put<std::uint64_t>(state_->colours[c].size());
-            for (const auto& colour : state_->colours[c]) out.PutVector(colour);
-        } else {
-            out.Put<std::uint64_t>(
-                static_cast<std::uint64_t>(state_->method->NumInstances(static_cast<int>(c))));
-            out.PutBytes(state_->raw_colours[c].span());
-        }
+        out.Put<std::uint64_t>(
+            static_cast<std::uint64_t>(state_->method->NumInstances(static_cast<int>(c))));
+        out.PutShared(state_->raw_colours[c]);
         if (esf) {
             for (const auto& histogram : state_->esfs[c]) out.PutVector(histogram);
         }
@@ -945,8 +940,9 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
             return channel_of;
         };
         if (state->UsesColour()) {
+            const std::size_t start = in.offset();
             state->colours.push_back(histograms("colour"));
-            state->raw_colours.emplace_back();
+            state->raw_colours.push_back(in.KeepSince(start));
         } else {
             // Checked as histograms() checks them, kept as they are (State::raw_colours).
             const std::size_t start = in.offset();

@@ -98,14 +98,25 @@ struct Memory::State {
     learning::AgentParams params;
     std::optional<learning::Agent> agent;
     std::int64_t loaded_generation = -1;
-    // The sizes of the state and caches contents last read or written: a change reserves them
-    // for its new contents (no reallocation while the megabytes are written).
+    // The bytes of its own that the last save of the state and of the caches wrote (what a
+    // change reserves for its new contents: the rest it holds where the contents lie).
     std::size_t state_bytes = 0;
     std::size_t caches_bytes = 0;
-    // The state and caches contents of loaded_generation as the file holds them (empty when not
-    // known): a change hands them to the store, which reuses the chunks of what did not change.
-    SharedBytes state_content{};
-    SharedBytes caches_content{};
+    // A content of loaded_generation as the file holds it, in the pieces it was read or written
+    // in, and what keeps them alive. A change hands them to the store, which reuses the chunks
+    // of what did not change (ByteWriter::PutShared pieces found within them).
+    struct KnownContent {
+        std::vector<std::span<const std::uint8_t>> pieces;
+        std::shared_ptr<const void> keep;
+
+        KnownContent() = default;
+        explicit KnownContent(std::shared_ptr<const detail::Content> read)
+            : pieces{std::span<const std::uint8_t>(*read)}, keep(std::move(read)) {}
+        explicit KnownContent(std::shared_ptr<const ByteWriter> written)
+            : pieces(written->Pieces()), keep(std::move(written)) {}
+    };
+    KnownContent state_content{};
+    KnownContent caches_content{};
     int threads = 0;  // Memory::SetThreads: every core unless told otherwise
 
     std::string Name() const { return store.path().string(); }
@@ -124,8 +135,8 @@ struct Memory::State {
         }
         agent.reset();
         loaded_generation = -1;
-        state_content = SharedBytes();
-        caches_content = SharedBytes();
+        state_content = KnownContent();
+        caches_content = KnownContent();
         const auto categories = store.Categories();
         std::vector<int> counts;
         for (const auto& category : categories) counts.push_back(category.instances);
@@ -140,7 +151,7 @@ struct Memory::State {
         detail::PendingCheck state_check;
         detail::PendingCheck caches_check;
         const auto state_blob = std::make_shared<const detail::Content>(store.State(&state_check));
-        state_bytes = state_blob->size();
+        state_bytes = state_blob->size() / 8;
         std::shared_ptr<const detail::Content> caches_kept;
         std::optional<ByteReader> caches_in;
         std::future<void> caches_tested;
@@ -166,7 +177,7 @@ struct Memory::State {
             auto read = caches_read.get();
             if (!read) throw NoCaches{};
             caches_kept = std::make_shared<const detail::Content>(std::move(*read));
-            caches_bytes = caches_kept->size();
+            caches_bytes = caches_kept->size() / 8;
             caches_tested = std::async(std::launch::async, [&] { caches_check.Run(*caches_kept); });
             return caches_in.emplace(*caches_kept, Name() + ": agent caches", caches_kept);
         };
@@ -208,8 +219,8 @@ struct Memory::State {
         agent.emplace(std::move(*loaded));
         agent->SetThreads(threads);
         loaded_generation = generation;
-        state_content = SharedBytes(*state_blob, state_blob);
-        if (caches_kept) caches_content = SharedBytes(*caches_kept, caches_kept);
+        state_content = KnownContent(state_blob);
+        if (caches_kept) caches_content = KnownContent(caches_kept);
         return true;
     }
 
@@ -286,33 +297,32 @@ struct Memory::State {
             EnsureCurrent(all_features);
             store.UpgradeSchema();
             change();
-            ByteWriter out;
-            out.Reserve(state_bytes + state_bytes / 8 + 4096);
-            agent->Save(out);
-            store.SetState(out.bytes(), state_content.span());
-            state_bytes = out.size();
-            ByteWriter caches;
-            caches.Reserve(caches_bytes + caches_bytes / 8 + 4096);
-            agent->SaveCaches(caches);
-            caches_bytes = caches.size();
+            // The contents are written as the pieces the saves made: what the agent holds where
+            // the loaded contents have it is neither copied nor hashed again.
+            auto out = std::make_shared<ByteWriter>();
+            out->Reserve(state_bytes + state_bytes / 8 + 4096);
+            agent->Save(*out);
+            store.SetState(out->Pieces(), state_content.pieces);
+            state_bytes = out->OwnSize();
+            auto caches = std::make_shared<ByteWriter>();
+            caches->Reserve(caches_bytes + caches_bytes / 8 + 4096);
+            agent->SaveCaches(*caches);
+            caches_bytes = caches->OwnSize();
             const std::int64_t generation = store.BumpGeneration();
             // The caches row's previous content is that of loaded_generation only (a version 1
             // or 2 file's caches, or stale ones, are not what the chunks hold: no reuse).
-            store.SetCaches(generation, caches.bytes(), caches_content.span());
+            store.SetCaches(generation, caches->Pieces(), caches_content.pieces);
             store.Commit();
             loaded_generation = generation;
-            auto written_state = std::make_shared<const std::vector<std::uint8_t>>(out.Release());
-            state_content = SharedBytes(*written_state, written_state);
-            auto written_caches =
-                std::make_shared<const std::vector<std::uint8_t>>(caches.Release());
-            caches_content = SharedBytes(*written_caches, written_caches);
+            state_content = KnownContent(std::shared_ptr<const ByteWriter>(std::move(out)));
+            caches_content = KnownContent(std::shared_ptr<const ByteWriter>(std::move(caches)));
         } catch (...) {
             store.Rollback();
             // The agent may hold the change that was not committed: read it again next time.
             agent.reset();
             loaded_generation = -1;
-            state_content = SharedBytes();
-            caches_content = SharedBytes();
+            state_content = KnownContent();
+            caches_content = KnownContent();
             throw;
         }
     }

@@ -124,92 +124,340 @@ Manifest DecodeManifest(std::span<const std::uint8_t> bytes, const std::string& 
     return manifest;
 }
 
+// Where a stretch of a new content is known to hold the bytes of the previous one.
+struct Same {
+    std::size_t at;      // in the new content
+    std::size_t was_at;  // in the previous content
+    std::size_t length;
+};
+
+// A content in pieces read by offset.
+class Joined {
+  public:
+    explicit Joined(Pieces pieces) {
+        std::size_t at = 0;
+        for (const auto piece : pieces) {
+            if (piece.empty()) continue;
+            pieces_.push_back(piece);
+            starts_.push_back(at);
+            at += piece.size();
+        }
+        size_ = at;
+    }
+    std::size_t size() const { return size_; }
+    // The longest run of bytes from `offset` that lies in one piece (empty at the end).
+    std::span<const std::uint8_t> RunAt(std::size_t offset) const {
+        if (offset >= size_) return {};
+        const auto k = static_cast<std::size_t>(
+            std::upper_bound(starts_.begin(), starts_.end(), offset) - starts_.begin() - 1);
+        return pieces_[k].subspan(offset - starts_[k]);
+    }
+    // How many first bytes of `bytes` equal this content's from `offset` on.
+    std::size_t CommonPrefix(std::size_t offset, std::span<const std::uint8_t> bytes) const {
+        std::size_t matched = 0;
+        while (matched < bytes.size()) {
+            const auto run = RunAt(offset + matched);
+            const std::size_t step = std::min(run.size(), bytes.size() - matched);
+            if (step == 0) break;
+            if (std::memcmp(run.data(), bytes.data() + matched, step) != 0) {
+                std::size_t i = 0;
+                while (run[i] == bytes[matched + i]) ++i;
+                return matched + i;
+            }
+            matched += step;
+        }
+        return matched;
+    }
+    // How many last bytes of `bytes` equal this content's before `end`.
+    std::size_t CommonSuffix(std::size_t end, std::span<const std::uint8_t> bytes) const {
+        std::size_t matched = 0;
+        while (matched < bytes.size() && matched < end) {
+            // The bytes of the piece that holds byte end - matched - 1, up to it.
+            const std::size_t last = end - matched - 1;
+            const auto k = static_cast<std::size_t>(
+                std::upper_bound(starts_.begin(), starts_.end(), last) - starts_.begin() - 1);
+            const auto run = pieces_[k].first(last - starts_[k] + 1);
+            const std::size_t step = std::min(run.size(), bytes.size() - matched);
+            const auto* mine = bytes.data() + bytes.size() - matched - step;
+            if (std::memcmp(run.data() + run.size() - step, mine, step) != 0) {
+                std::size_t i = 0;
+                while (run[run.size() - 1 - i] == bytes[bytes.size() - 1 - matched - i]) ++i;
+                return matched + i;
+            }
+            matched += step;
+        }
+        return matched;
+    }
+
+    // True when bytes [at, at + size) equal `other`'s [other_at, other_at + size).
+    bool Equal(std::size_t at, const Joined& other, std::size_t other_at, std::size_t size) const {
+        if (at + size > size_ || other_at + size > other.size_) return false;
+        std::size_t done = 0;
+        while (done < size) {
+            const auto mine = RunAt(at + done);
+            const auto theirs = other.RunAt(other_at + done);
+            const std::size_t step = std::min({mine.size(), theirs.size(), size - done});
+            if (std::memcmp(mine.data(), theirs.data(), step) != 0) return false;
+            done += step;
+        }
+        return true;
+    }
+
+  private:
+    std::vector<std::span<const std::uint8_t>> pieces_;
+    std::vector<std::size_t> starts_;
+    std::size_t size_ = 0;
+};
+
+// The stretches of `content` that hold `previous`'s bytes: each piece that lies within a piece
+// of `previous` (the same memory, so the same bytes, at the offset that piece had); each other
+// piece that equals `previous` byte for byte where its neighbour's stretch leads (the start of
+// the content leads to the start of `previous`, the end to its end); and of a piece that does
+// not, its first bytes that equal what its left neighbour leads to and its last bytes that
+// equal what its right neighbour leads to. In increasing order, not overlapping.
+std::vector<Same> SameStretches(Pieces content, Pieces previous) {
+    struct Known {
+        const std::uint8_t* data;
+        std::size_t size;
+        std::size_t at;
+    };
+    std::vector<Known> known;  // previous's pieces by address
+    std::size_t at = 0;
+    for (const auto piece : previous) {
+        if (!piece.empty()) known.push_back({piece.data(), piece.size(), at});
+        at += piece.size();
+    }
+    const auto less = std::less<const std::uint8_t*>();
+    std::sort(known.begin(), known.end(),
+              [&](const Known& a, const Known& b) { return less(a.data, b.data); });
+    const auto locate = [&](std::span<const std::uint8_t> piece) -> std::optional<std::size_t> {
+        auto it = std::upper_bound(
+            known.begin(), known.end(), piece.data(),
+            [&](const std::uint8_t* p, const Known& k) { return less(p, k.data); });
+        if (piece.empty() || it == known.begin()) return std::nullopt;
+        --it;
+        const auto offset = static_cast<std::size_t>(piece.data() - it->data);
+        if (offset > it->size || piece.size() > it->size - offset) return std::nullopt;
+        return it->at + offset;
+    };
+    const Joined old(previous);
+    const std::size_t n = content.size();
+    // Per piece: where in `previous` the whole piece is (held or equal), else how many first
+    // and last bytes are (prefix from prefix_at, suffix up to suffix_end).
+    std::vector<std::optional<std::size_t>> whole(n);
+    std::vector<std::size_t> prefix(n, 0), prefix_at(n, 0), suffix(n, 0), suffix_end(n, 0);
+    for (std::size_t k = 0; k < n; ++k) whole[k] = locate(content[k]);
+    std::optional<std::size_t> leads = 0;  // where the next piece would continue in `previous`
+    for (std::size_t k = 0; k < n; ++k) {
+        const auto piece = content[k];
+        if (whole[k]) {
+            leads = *whole[k] + piece.size();
+            continue;
+        }
+        if (!leads) continue;
+        const std::size_t matched = old.CommonPrefix(*leads, piece);
+        if (matched == piece.size()) {
+            whole[k] = *leads;
+            *leads += piece.size();
+            continue;
+        }
+        prefix[k] = matched;
+        prefix_at[k] = *leads;
+        leads.reset();
+    }
+    std::optional<std::size_t> trails = old.size();  // where the piece before would end
+    for (std::size_t k = n; k-- > 0;) {
+        const auto piece = content[k];
+        if (whole[k]) {
+            trails = *whole[k];
+            continue;
+        }
+        if (!trails) continue;
+        const std::size_t most = piece.size() - prefix[k];
+        const std::size_t matched = old.CommonSuffix(*trails, piece.subspan(prefix[k], most));
+        if (matched == piece.size()) {
+            whole[k] = *trails - piece.size();
+            trails = whole[k];
+            continue;
+        }
+        suffix[k] = matched;
+        suffix_end[k] = *trails;
+        trails.reset();
+    }
+    std::vector<Same> same;
+    const auto add = [&](Same stretch) {
+        if (stretch.length == 0) return;
+        if (!same.empty() && same.back().at + same.back().length == stretch.at &&
+            same.back().was_at + same.back().length == stretch.was_at) {
+            same.back().length += stretch.length;
+        } else {
+            same.push_back(stretch);
+        }
+    };
+    at = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t size = content[k].size();
+        if (whole[k]) {
+            add({at, *whole[k], size});
+        } else {
+            add({at, prefix_at[k], prefix[k]});
+            add({at + size - suffix[k], suffix_end[k] - suffix[k], suffix[k]});
+        }
+        at += size;
+    }
+    return same;
+}
+
 // Stores `content` as chunks, reusing those already stored with the same bytes (found by hash
 // and length; a stored chunk is never updated in place: SQLite would rewrite its whole row).
 // With `previous` (the content that the manifest `old` holds): the chunks of `old` that lie
-// wholly within the bytes the two contents share at their start, or at their end, are taken
-// as they are, without hashing them again (a teach changes a part in the middle: bow, one
-// category's); only the rest is chunked. Returns the new manifest.
-Manifest WriteChunks(Database& db, std::span<const std::uint8_t> content,
-                     const Manifest* old = nullptr, std::span<const std::uint8_t> previous = {}) {
+// wholly within a stretch the two contents share (SameStretches: the parts a save held where
+// the previous content has them, and what equals it at the start and the end) are taken as
+// they are, without hashing them again (a teach changes a few parts: bow, one category's);
+// only the rest is put together and chunked. Returns the new manifest.
+Manifest WriteChunks(Database& db, Pieces content, const Manifest* old = nullptr,
+                     Pieces previous = {}) {
     Manifest manifest;
-    manifest.length = content.size();
-    std::vector<std::int64_t> head;  // old chunks reused at the start, in order
-    std::vector<std::int64_t> tail;  // and at the end, in order
-    std::size_t head_bytes = 0;
-    std::size_t tail_bytes = 0;
-    if (old != nullptr && !old->chunks.empty() && old->length == previous.size()) {
-        const std::size_t shorter = std::min(content.size(), previous.size());
-        std::size_t prefix = 0;
-        while (prefix < shorter) {
-            const std::size_t step = std::min<std::size_t>(4096, shorter - prefix);
-            if (std::memcmp(content.data() + prefix, previous.data() + prefix, step) != 0) {
-                while (content[prefix] == previous[prefix]) ++prefix;
-                break;
-            }
-            prefix += step;
-        }
-        std::size_t suffix = 0;
-        const std::size_t most = shorter - prefix;
-        while (suffix < most) {
-            const std::size_t step = std::min<std::size_t>(4096, most - suffix);
-            if (std::memcmp(content.data() + content.size() - suffix - step,
-                            previous.data() + previous.size() - suffix - step, step) != 0) {
-                while (content[content.size() - 1 - suffix] ==
-                       previous[previous.size() - 1 - suffix]) {
-                    ++suffix;
-                }
-                break;
-            }
-            suffix += step;
-        }
-        std::vector<std::size_t> lengths;
+    std::size_t length = 0;
+    for (const auto piece : content) length += piece.size();
+    manifest.length = length;
+    std::size_t previous_length = 0;
+    for (const auto piece : previous) previous_length += piece.size();
+    // (offset in the new content, old chunk id, length) of every chunk reused as it is.
+    struct Reused {
+        std::size_t at;
+        std::int64_t id;
+        std::size_t length;
+    };
+    std::vector<Reused> reused;
+    if (old != nullptr && !old->chunks.empty() && old->length == previous_length) {
+        std::vector<std::size_t> starts;  // of old's chunks, and its end
         auto length_of = db.Prepare("SELECT length FROM chunks WHERE id = ?");
+        std::size_t at = 0;
+        bool known = true;
         for (const std::int64_t id : old->chunks) {
             length_of.Reset();
             length_of.Bind(1, id);
-            lengths.push_back(length_of.Step() ? static_cast<std::size_t>(length_of.Int(0))
-                                               : previous.size() + 1);  // never reused
+            if (!length_of.Step()) {
+                known = false;  // never reused
+                break;
+            }
+            starts.push_back(at);
+            at += static_cast<std::size_t>(length_of.Int(0));
         }
-        std::size_t k = 0;
-        while (k < lengths.size() && head_bytes + lengths[k] <= prefix) {
-            head.push_back(old->chunks[k]);
-            head_bytes += lengths[k++];
-        }
-        std::size_t j = lengths.size();
-        while (j > k && tail_bytes + lengths[j - 1] <= suffix &&
-               head_bytes + tail_bytes + lengths[j - 1] <= content.size()) {
-            tail_bytes += lengths[--j];
-            tail.insert(tail.begin(), old->chunks[j]);
+        starts.push_back(at);
+        if (known && at == previous_length) {
+            std::vector<std::size_t> index;  // of each reused chunk in old
+            for (const Same& stretch : SameStretches(content, previous)) {
+                auto k = static_cast<std::size_t>(
+                    std::lower_bound(starts.begin(), starts.end() - 1, stretch.was_at) -
+                    starts.begin());
+                for (; k + 1 < starts.size() && starts[k + 1] <= stretch.was_at + stretch.length;
+                     ++k) {
+                    reused.push_back({stretch.at + (starts[k] - stretch.was_at), old->chunks[k],
+                                      starts[k + 1] - starts[k]});
+                    index.push_back(k);
+                }
+            }
+            // Between two reused chunks (or before the first, after the last) the old chunks
+            // between theirs are tried where either neighbour's shift would put them, and the
+            // whole content's (an insertion earlier, a change later): each is compared byte for
+            // byte there (a mismatch costs a few bytes), and taken when equal. So a change at
+            // the end (a counter) does not make the whole stretch after an insertion new.
+            const Joined now(content);
+            const Joined was(previous);
+            std::vector<Reused> filled;
+            const auto shift_of = [&](std::size_t r) {
+                return static_cast<std::ptrdiff_t>(reused[r].at) -
+                       static_cast<std::ptrdiff_t>(starts[index[r]]);
+            };
+            const auto overall =
+                static_cast<std::ptrdiff_t>(length) - static_cast<std::ptrdiff_t>(previous_length);
+            for (std::size_t r = 0; r <= reused.size(); ++r) {
+                const std::size_t gap_from = r == 0 ? 0 : reused[r - 1].at + reused[r - 1].length;
+                const std::size_t gap_to = r == reused.size() ? length : reused[r].at;
+                const std::size_t first = r == 0 ? 0 : index[r - 1] + 1;
+                const std::size_t last = r == reused.size() ? old->chunks.size() : index[r];
+                if (r > 0) filled.push_back(reused[r - 1]);
+                if (gap_to <= gap_from || last <= first) continue;
+                std::vector<std::ptrdiff_t> shifts{overall, 0};
+                if (r > 0) shifts.push_back(shift_of(r - 1));
+                if (r < reused.size()) shifts.push_back(shift_of(r));
+                std::size_t free_from = gap_from;
+                for (std::size_t k = first; k < last; ++k) {
+                    const std::size_t size = starts[k + 1] - starts[k];
+                    for (const std::ptrdiff_t shift : shifts) {
+                        const std::ptrdiff_t place = static_cast<std::ptrdiff_t>(starts[k]) + shift;
+                        if (place < static_cast<std::ptrdiff_t>(free_from) ||
+                            static_cast<std::size_t>(place) + size > gap_to) {
+                            continue;
+                        }
+                        if (now.Equal(static_cast<std::size_t>(place), was, starts[k], size)) {
+                            filled.push_back(
+                                {static_cast<std::size_t>(place), old->chunks[k], size});
+                            free_from = static_cast<std::size_t>(place) + size;
+                            break;
+                        }
+                    }
+                }
+            }
+            reused = std::move(filled);
         }
     }
-    manifest.chunks = head;
     auto find = db.Prepare("SELECT id FROM chunks WHERE hash = ? AND length = ?");
     auto add = db.Prepare("INSERT INTO chunks(hash, length, refs, bytes) VALUES(?, ?, 1, ?)");
-    const auto middle = content.subspan(head_bytes, content.size() - head_bytes - tail_bytes);
-    std::size_t start = 0;
-    for (const std::size_t end : ChunkEnds(middle)) {
-        const auto chunk = middle.subspan(start, end - start);
-        start = end;
-        const auto hash = static_cast<std::int64_t>(Checksum(chunk) * 0xff51afd7ed558ccdull);
-        const auto length = static_cast<std::int64_t>(chunk.size());
-        find.Reset();
-        find.Bind(1, hash).Bind(2, length);
-        if (find.Step()) {
-            manifest.chunks.push_back(find.Int(0));
-        } else {
-            add.Reset();
-            add.Bind(1, hash).Bind(2, length).Bind(3, chunk).Run();
-            manifest.chunks.push_back(db.LastInsertId());
+    // Bytes [from, to) of the content put together (only the stretches chunked afresh).
+    std::vector<std::uint8_t> gather;
+    const auto chunk_afresh = [&](std::size_t from, std::size_t to) {
+        if (to <= from) return;
+        std::span<const std::uint8_t> middle;
+        gather.clear();
+        std::size_t at = 0;
+        for (const auto piece : content) {
+            const std::size_t end = at + piece.size();
+            if (end > from && at < to) {
+                const std::size_t first = std::max(from, at) - at;
+                const std::size_t last = std::min(to, end) - at;
+                if (at <= from && end >= to) {
+                    middle = piece.subspan(first, last - first);  // within one piece: no copy
+                    break;
+                }
+                gather.insert(gather.end(), piece.begin() + static_cast<std::ptrdiff_t>(first),
+                              piece.begin() + static_cast<std::ptrdiff_t>(last));
+            }
+            at = end;
         }
+        if (middle.empty()) middle = gather;
+        std::size_t start = 0;
+        for (const std::size_t end : ChunkEnds(middle)) {
+            const auto chunk = middle.subspan(start, end - start);
+            start = end;
+            const auto hash = static_cast<std::int64_t>(Checksum(chunk) * 0xff51afd7ed558ccdull);
+            const auto chunk_length = static_cast<std::int64_t>(chunk.size());
+            find.Reset();
+            find.Bind(1, hash).Bind(2, chunk_length);
+            if (find.Step()) {
+                manifest.chunks.push_back(find.Int(0));
+            } else {
+                add.Reset();
+                add.Bind(1, hash).Bind(2, chunk_length).Bind(3, chunk).Run();
+                manifest.chunks.push_back(db.LastInsertId());
+            }
+        }
+    };
+    std::size_t done = 0;
+    for (const Reused& chunk : reused) {
+        chunk_afresh(done, chunk.at);
+        manifest.chunks.push_back(chunk.id);
+        done = chunk.at + chunk.length;
     }
-    manifest.chunks.insert(manifest.chunks.end(), tail.begin(), tail.end());
+    chunk_afresh(done, length);
     return manifest;
 }
 
 // The checksum of a content about to be written, computed on a second core while this one
 // writes its chunks (a teach at 10,000 instances writes 16 MB of state and caches).
-std::future<std::uint64_t> ChecksumOnAnotherCore(std::span<const std::uint8_t> content) {
+std::future<std::uint64_t> ChecksumOnAnotherCore(Pieces content) {
     return std::async(std::launch::async, [content] { return Checksum(content); });
 }
 
@@ -288,18 +536,48 @@ void FsyncDirectory(const std::filesystem::path& dir) {
 
 }  // namespace
 
-std::uint64_t Checksum(std::span<const std::uint8_t> bytes) {
-    std::uint64_t h = 0x9E3779B97F4A7C15ull ^ bytes.size();
-    std::size_t i = 0;
-    for (; i + 8 <= bytes.size(); i += 8) {
-        std::uint64_t word;
-        std::memcpy(&word, bytes.data() + i, 8);
+std::uint64_t Checksum(std::span<const std::uint8_t> bytes) { return Checksum(Pieces(&bytes, 1)); }
+
+std::uint64_t Checksum(Pieces pieces) {
+    std::size_t length = 0;
+    for (const auto piece : pieces) length += piece.size();
+    std::uint64_t h = 0x9E3779B97F4A7C15ull ^ length;
+    const auto mix_word = [&h](std::uint64_t word) {
         h ^= word;
         h *= 0xBF58476D1CE4E5B9ull;
         h ^= h >> 29;
+    };
+    // The words of the concatenation: a word that spans two pieces is put together in `carry`.
+    std::array<std::uint8_t, 8> carry{};
+    std::size_t carried = 0;
+    std::size_t words_left = length / 8;  // the last length % 8 bytes are mixed byte by byte
+    std::span<const std::uint8_t> rest;
+    for (const auto piece : pieces) {
+        std::size_t i = 0;
+        while (carried > 0 && carried < 8 && i < piece.size() && words_left > 0) {
+            carry[carried++] = piece[i++];
+        }
+        if (carried == 8) {
+            std::uint64_t word;
+            std::memcpy(&word, carry.data(), 8);
+            mix_word(word);
+            carried = 0;
+            --words_left;
+        }
+        for (; words_left > 0 && i + 8 <= piece.size(); i += 8, --words_left) {
+            std::uint64_t word;
+            std::memcpy(&word, piece.data() + i, 8);
+            mix_word(word);
+        }
+        if (words_left > 0) {
+            for (; i < piece.size(); ++i) carry[carried++] = piece[i];
+        } else if (i < piece.size()) {
+            // The tail: fewer than 8 bytes in all, possibly over several pieces.
+            for (; i < piece.size(); ++i) carry[carried++] = piece[i];
+        }
     }
-    for (; i < bytes.size(); ++i) {
-        h ^= bytes[i];
+    for (std::size_t i = 0; i < carried; ++i) {
+        h ^= carry[i];
         h *= 0x94D049BB133111EBull;
         h ^= h >> 31;
     }
@@ -414,11 +692,11 @@ void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, co
                 put_param.Bind(1, position++).Bind(2, key).Bind(3, value).Run();
             }
             db.Prepare("INSERT INTO state(id, blob, checksum) VALUES(1, ?, ?)")
-                .Bind(1, EncodeManifest(WriteChunks(db, state_blob)))
+                .Bind(1, EncodeManifest(WriteChunks(db, Pieces(&state_blob, 1))))
                 .Bind(2, static_cast<std::int64_t>(Checksum(state_blob)))
                 .Run();
             db.Prepare("INSERT INTO caches(id, generation, blob, checksum) VALUES(1, 0, ?, ?)")
-                .Bind(1, EncodeManifest(WriteChunks(db, caches_blob)))
+                .Bind(1, EncodeManifest(WriteChunks(db, Pieces(&caches_blob, 1))))
                 .Bind(2, static_cast<std::int64_t>(Checksum(caches_blob)))
                 .Run();
             db.Exec("COMMIT");
@@ -687,7 +965,7 @@ std::int64_t Store::InstanceCount() {
     return query.Step() ? query.Int(0) : 0;
 }
 
-void Store::SetState(std::span<const std::uint8_t> blob, std::span<const std::uint8_t> previous) {
+void Store::SetState(Pieces blob, Pieces previous) {
     if (SchemaVersion() < 3) throw std::logic_error("memory: SetState before UpgradeSchema");
     const Manifest old = StoredManifest("state");
     auto checksum = ChecksumOnAnotherCore(blob);
@@ -700,8 +978,7 @@ void Store::SetState(std::span<const std::uint8_t> blob, std::span<const std::ui
     ReleaseChunks(db_, old, {&fresh, &other});
 }
 
-void Store::SetCaches(std::int64_t generation, std::span<const std::uint8_t> blob,
-                      std::span<const std::uint8_t> previous) {
+void Store::SetCaches(std::int64_t generation, Pieces blob, Pieces previous) {
     if (SchemaVersion() < 3) throw std::logic_error("memory: SetCaches before UpgradeSchema");
     const Manifest old = StoredManifest("caches");
     auto checksum = ChecksumOnAnotherCore(blob);
@@ -729,8 +1006,9 @@ void Store::UpgradeSchema() {
         auto query = db_.Prepare(std::string("SELECT blob FROM ") + table + " WHERE id = 1");
         if (!query.Step()) continue;
         const auto blob = query.Blob(0);
+        const std::span<const std::uint8_t> whole(blob);
         db_.Prepare(std::string("UPDATE ") + table + " SET blob = ? WHERE id = 1")
-            .Bind(1, EncodeManifest(WriteChunks(db_, blob)))
+            .Bind(1, EncodeManifest(WriteChunks(db_, Pieces(&whole, 1))))
             .Run();
     }
     db_.Exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));

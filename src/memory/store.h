@@ -81,8 +81,14 @@ struct DefaultInit : std::allocator<T> {
 };
 using Content = std::vector<std::uint8_t, DefaultInit<std::uint8_t>>;
 
+// A content as the pieces it is made of, in order (ByteWriter::Pieces); a content read or
+// written whole is one piece.
+using Pieces = std::span<const std::span<const std::uint8_t>>;
+
 // 64-bit checksum of a blob (word-wise multiply-xorshift; not cryptographic).
 std::uint64_t Checksum(std::span<const std::uint8_t> bytes);
+// The same of the concatenation of `pieces` (without putting them together).
+std::uint64_t Checksum(Pieces pieces);
 
 // The checksum test of a state or caches content that was read without it, for the caller to
 // run (Run) before it uses the content: Memory runs the tests on a second core while it decodes
@@ -151,10 +157,19 @@ class Store {
 
     // `previous`: the content the row holds now, if the caller has it (else empty): the chunks
     // of the parts the new content leaves as they were are reused without hashing them. It
-    // must be exactly the stored content (a wrong one fails the next read's checksum).
-    void SetState(std::span<const std::uint8_t> blob, std::span<const std::uint8_t> previous = {});
+    // must be exactly the stored content (a wrong one fails the next read's checksum). A piece
+    // of `blob` that lies within a piece of `previous` (the same bytes in memory: a part a save
+    // held where the loaded content has it, ByteWriter::PutShared) is known unchanged without
+    // comparing it; the rest is compared at the start and the end, as a whole content is.
+    void SetState(Pieces blob, Pieces previous = {});
+    void SetCaches(std::int64_t generation, Pieces blob, Pieces previous = {});
+    void SetState(std::span<const std::uint8_t> blob, std::span<const std::uint8_t> previous = {}) {
+        SetState(Pieces(&blob, 1), previous.empty() ? Pieces() : Pieces(&previous, 1));
+    }
     void SetCaches(std::int64_t generation, std::span<const std::uint8_t> blob,
-                   std::span<const std::uint8_t> previous = {});
+                   std::span<const std::uint8_t> previous = {}) {
+        SetCaches(generation, Pieces(&blob, 1), previous.empty() ? Pieces() : Pieces(&previous, 1));
+    }
     // Inside a write transaction: brings an older file to kSchemaVersion (adds the caches
     // table). A no-op on a current file.
     void UpgradeSchema();

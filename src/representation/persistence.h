@@ -2,6 +2,7 @@
 // more than one method writes.
 #pragma once
 
+#include <cstring>
 #include <span>
 #include <type_traits>
 #include <vector>
@@ -31,9 +32,24 @@ void PutList(ByteWriter& out, const std::vector<T>& values) {
 // PutList writes a list of vectors.
 // In a content whose start is aligned every row's floats are then aligned where they lie, so that
 // a restored memory views them in place (RowBlock::ViewOrCopy) instead of copying them.
+// A block that views rows where a restored content holds them in this layout (each row's
+// length before its floats: stride cols + 2) is held there, not copied (ByteWriter::PutShared).
 inline void PutRows(ByteWriter& out, const RowBlock& block) {
     out.PadTo(alignof(float));
     out.Put<std::uint64_t>(block.rows());
+    constexpr std::size_t kLength = sizeof(std::uint64_t) / sizeof(float);
+    bool as_laid =
+        block.owner() != nullptr && block.rows() > 0 && block.stride() == block.cols() + kLength;
+    for (std::size_t i = 0; as_laid && i < block.rows(); ++i) {
+        std::uint64_t length = 0;
+        std::memcpy(&length, block.Row(i).data() - kLength, sizeof(length));
+        as_laid = length == block.cols();
+    }
+    if (as_laid) {
+        const auto* first = reinterpret_cast<const std::uint8_t*>(block.Row(0).data() - kLength);
+        out.PutShared({first, block.rows() * block.stride() * sizeof(float)}, block.owner());
+        return;
+    }
     for (std::size_t i = 0; i < block.rows(); ++i) out.PutArray(block.Row(i));
 }
 

@@ -52,6 +52,8 @@ class RowBlock {
     std::size_t rows() const { return rows_; }
     std::size_t cols() const { return cols_; }
     std::size_t stride() const { return stride_; }
+    // What keeps viewed rows alive (View); null for an owned block.
+    const std::shared_ptr<const void>& owner() const { return owner_; }
     std::span<const float> Row(std::size_t i) const { return {data_ + i * stride_, cols_}; }
 
     // `rows` zero rows of `cols` floats, owned.

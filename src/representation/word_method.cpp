@@ -153,7 +153,7 @@ void WordMethod::SaveState(ByteWriter& out) const {
     }
     if (lda_raw_) {
         out.Put<std::uint8_t>(1);
-        out.PutBytes(raw_lda_.span());  // unchanged since it was read
+        out.PutShared(raw_lda_);  // unchanged since it was read
     } else {
         out.Put<std::uint8_t>(shared_lda_ ? 1 : 0);
         if (shared_lda_) shared_lda_->Save(out);
@@ -240,7 +240,7 @@ void WordMethod::SaveDerived(ByteWriter& out) const {
     for (std::size_t c = 0; c < words_of_.size(); ++c) {
         if (words_raw_[c] != 0) {
             out.Put<std::uint64_t>(instances()[c].size());
-            out.PutBytes(raw_words_[c].span());
+            out.PutShared(raw_words_[c]);
         } else {
             out.Put<std::uint64_t>(words_of_[c].size());
             for (const auto& words : words_of_[c]) out.PutArray<std::int32_t>(words);

@@ -64,6 +64,46 @@ TEST(Bytes, EveryTruncationIsFormatErrorNeverACrash) {
     }
 }
 
+// Bytes put shared are held where they lie (a piece of their own) when an owner keeps them alive
+// and they are long enough, else copied; either way the content is what PutBytes would write,
+// in one piece (bytes, Release) or in pieces, and padding counts the held bytes.
+TEST(Bytes, SharedBytesAreHeldWhereTheyLieAndReadAsCopied) {
+    auto kept = std::make_shared<std::vector<std::uint8_t>>(5000);
+    for (std::size_t i = 0; i < kept->size(); ++i) kept->at(i) = static_cast<std::uint8_t>(i * 7);
+    const std::span<const std::uint8_t> all(*kept);
+    ByteWriter shared;
+    ByteWriter copied;
+    for (ByteWriter* out : {&shared, &copied}) {
+        out->Header("TEST", 1);
+        if (out == &shared) {
+            out->PutShared(all.subspan(3, 1001), kept);
+            out->PutShared(all.subspan(2000, 1000), kept);  // adjacent pieces, nothing between
+            out->PutShared(all.subspan(10, 100), kept);     // short: copied
+            out->PutShared(SharedBytes(all.subspan(4000, 999), nullptr));  // no owner: copied
+        } else {
+            out->PutBytes(all.subspan(3, 1001));
+            out->PutBytes(all.subspan(2000, 1000));
+            out->PutBytes(all.subspan(10, 100));
+            out->PutBytes(all.subspan(4000, 999));
+        }
+        out->PadTo(8);
+        out->Put<std::uint32_t>(77);
+    }
+    EXPECT_EQ(shared.size(), copied.size());
+    EXPECT_EQ(shared.size() % 4, 0u);
+    EXPECT_EQ(shared.OwnSize(), copied.size() - 2001);
+    const auto pieces = shared.Pieces();
+    ASSERT_EQ(pieces.size(), 4u);  // header, two held pieces, the rest
+    EXPECT_EQ(pieces[1].data(), kept->data() + 3);
+    EXPECT_EQ(pieces[2].data(), kept->data() + 2000);
+    std::vector<std::uint8_t> joined;
+    for (const auto piece : pieces) joined.insert(joined.end(), piece.begin(), piece.end());
+    EXPECT_EQ(joined, copied.bytes());
+    EXPECT_EQ(shared.bytes(), copied.bytes());
+    EXPECT_EQ(shared.Pieces().size(), 1u);  // put together once
+    EXPECT_EQ(shared.Release(), copied.Release());
+}
+
 TEST(Bytes, HugeLengthIsFormatError) {
     ByteWriter out;
     out.Put<std::uint64_t>(~0ULL);

@@ -841,5 +841,61 @@ TEST(StoreTest, ReusesTheChunksOfTheUnchangedStartAndEnd) {
     content = change(next, content, 0);  // unchanged: every chunk reused
 }
 
+// A content handed over in pieces: the checksum of the pieces is the whole content's however it
+// is cut; a piece that lies within the previous content's memory is known unchanged without
+// comparing or hashing it (the hash column made wrong again), the rest around it is compared at
+// the start and the end; and reading gives the content exactly.
+TEST(StoreTest, ReusesTheChunksOfPiecesHeldWhereThePreviousContentLies) {
+    Rng rng(6);
+    std::vector<std::uint8_t> sample(3001);
+    for (auto& byte : sample) byte = static_cast<std::uint8_t>(rng.Below(256));
+    for (const std::size_t cuts : {1u, 2u, 5u, 40u}) {
+        std::vector<std::span<const std::uint8_t>> pieces;
+        std::size_t at = 0;
+        for (std::size_t k = 0; k < cuts; ++k) {
+            const std::size_t end =
+                k + 1 == cuts ? sample.size() : at + rng.Below(sample.size() - at + 1);
+            pieces.emplace_back(sample.data() + at, end - at);
+            at = end;
+        }
+        EXPECT_EQ(detail::Checksum(pieces), detail::Checksum(sample)) << cuts;
+    }
+
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "store.oe3d";
+    auto content = std::make_shared<std::vector<std::uint8_t>>(2 << 20);
+    for (auto& byte : *content) byte = static_cast<std::uint8_t>(rng.Below(256));
+    detail::Store::CreateFile(path, {{"method", "bow"}, {"generation", "0"}}, {}, *content,
+                              std::vector<std::uint8_t>(100, 7));
+    auto store = detail::Store::Open(path, true, 1000);
+    const auto chunks = [&] { return ManifestChunks(path, "state"); };
+    ASSERT_GE(chunks().size(), 20u);
+    Exec(path, "UPDATE chunks SET hash = hash + 1");
+    const std::span<const std::uint8_t> old(*content);
+    // A new header, the first 700 KB held, 5,000 new bytes, the rest held but for its last 10
+    // bytes, which are copied (equal: found by comparing the end).
+    std::vector<std::uint8_t> header(64, 3);
+    std::vector<std::uint8_t> inserted(5000, 4);
+    std::vector<std::uint8_t> end(old.end() - 10, old.end());
+    const std::vector<std::span<const std::uint8_t>> next = {
+        header, old.subspan(0, 700000), inserted, old.subspan(700000, old.size() - 700010), end};
+    std::vector<std::uint8_t> expected;
+    for (const auto piece : next) expected.insert(expected.end(), piece.begin(), piece.end());
+    const auto before = chunks();
+    const std::span<const std::uint8_t> previous[] = {old};
+    store.BeginWrite();
+    store.SetState(next, previous);
+    store.Commit();
+    std::size_t added = 0;
+    for (const auto id : chunks()) {
+        added += std::find(before.begin(), before.end(), id) == before.end() ? 1 : 0;
+    }
+    EXPECT_LE(added, 4u);  // around the header and the insertion
+    store.BeginRead();
+    const auto read = store.State();
+    store.Commit();
+    EXPECT_TRUE(std::equal(read.begin(), read.end(), expected.begin(), expected.end()));
+}
+
 }  // namespace
 }  // namespace oe3d::memory

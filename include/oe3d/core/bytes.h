@@ -52,6 +52,8 @@ class SharedBytes {
     }
 
     std::span<const std::uint8_t> span() const { return view_; }
+    // What keeps the viewed bytes alive; null when the bytes are a copy of their own.
+    const std::shared_ptr<const void>& owner() const { return owner_; }
     void Append(std::span<const std::uint8_t> bytes) {
         if (owner_) {
             copy_.assign(view_.begin(), view_.end());
@@ -84,22 +86,28 @@ void AdviseHugePages(void* p, std::size_t bytes) noexcept;
 void* AllocateLarge(std::size_t bytes);
 void FreeLarge(void* p, std::size_t bytes) noexcept;
 
+// Writes a content. Besides its own bytes it can hold bytes that another owner keeps alive
+// (PutShared), without copying them: a save puts the parts of a content that did not change
+// this way (the parts a restored agent views where they lie in its loaded content), and a
+// memory then neither copies them nor re-hashes or rewrites their chunks (Pieces).
 class ByteWriter {
   public:
+    ByteWriter() = default;
+    ByteWriter(ByteWriter&&) noexcept = default;
+    ByteWriter& operator=(ByteWriter&&) noexcept = default;
+    ByteWriter(const ByteWriter&) = delete;
+    ByteWriter& operator=(const ByteWriter&) = delete;
+
     void Header(std::string_view tag, std::uint32_t version);
 
     template <typename T>
     requires std::is_arithmetic_v<T>
-    void Put(T value) {
-        const auto* p = reinterpret_cast<const std::uint8_t*>(&value);
-        bytes_.insert(bytes_.end(), p, p + sizeof(T));
-    }
+    void Put(T value) { Append(&value, sizeof(T)); }
     template <typename T>
     requires std::is_arithmetic_v<T>
     void PutArray(std::span<const T> values) {
         Put<std::uint64_t>(values.size());
-        const auto* p = reinterpret_cast<const std::uint8_t*>(values.data());
-        bytes_.insert(bytes_.end(), p, p + values.size_bytes());
+        Append(values.data(), values.size_bytes());
     }
     void PutString(std::string_view text);
     void PutMatrix(FeatureMatrixRef matrix);
@@ -107,24 +115,46 @@ class ByteWriter {
     void PutBlob(std::span<const std::uint8_t> blob);
     // Appends bytes as they are (no length): a part copied verbatim from what a ByteReader took
     // (ByteReader::Take), so that re-saving an unchanged part costs a copy, not its decoding.
-    void PutBytes(std::span<const std::uint8_t> bytes) {
-        bytes_.insert(bytes_.end(), bytes.begin(), bytes.end());
-    }
+    void PutBytes(std::span<const std::uint8_t> bytes) { Append(bytes.data(), bytes.size()); }
+    // Appends `bytes` as they are (no length), held where they lie when `owner` keeps them
+    // alive and they are at least kSharedFrom bytes, else copied. The same content as PutBytes.
+    void PutShared(std::span<const std::uint8_t> bytes, const std::shared_ptr<const void>& owner);
+    void PutShared(const SharedBytes& bytes) { PutShared(bytes.span(), bytes.owner()); }
     // Zero bytes until size() is a multiple of `alignment` (ByteReader::SkipPadding reads them):
     // what follows then lies aligned in a content whose start is.
     void PadTo(std::size_t alignment) {
-        while (bytes_.size() % alignment != 0) bytes_.push_back(0);
+        while (size() % alignment != 0) bytes_.push_back(0);
     }
-    // Room for `bytes` bytes; from 4 MiB on, advised as transparent huge pages
-    // (AdviseHugePages): a saved state of megabytes is written into it in far fewer page faults.
+    // Room for `bytes` bytes of the writer's own; from 4 MiB on, advised as transparent huge
+    // pages (AdviseHugePages): a saved state of megabytes is written into it in far fewer page
+    // faults.
     void Reserve(std::size_t bytes);
-    std::size_t size() const { return bytes_.size(); }
+    // The content's length, and how much of it are the writer's own bytes.
+    std::size_t size() const { return bytes_.size() + shared_bytes_; }
+    std::size_t OwnSize() const { return bytes_.size(); }
 
-    const std::vector<std::uint8_t>& bytes() const { return bytes_; }
-    std::vector<std::uint8_t> Release() { return std::move(bytes_); }
+    // The content in order: the writer's own bytes between the shared parts (valid while the
+    // writer lives and is not written to).
+    std::vector<std::span<const std::uint8_t>> Pieces() const;
+    // The content in one piece (the shared parts are copied in, once).
+    const std::vector<std::uint8_t>& bytes() const;
+    std::vector<std::uint8_t> Release();
+
+    // PutShared copies anything shorter (a piece costs more than copying a few bytes).
+    static constexpr std::size_t kSharedFrom = 512;
 
   private:
-    std::vector<std::uint8_t> bytes_;
+    struct Shared {
+        std::size_t at;  // its place: before bytes_[at]
+        std::span<const std::uint8_t> bytes;
+        std::shared_ptr<const void> owner;
+    };
+    void Flatten() const;
+    void Append(const void* data, std::size_t size);
+
+    mutable std::vector<std::uint8_t> bytes_;
+    mutable std::vector<Shared> shared_;
+    mutable std::size_t shared_bytes_ = 0;
 };
 
 class ByteReader {
