@@ -62,6 +62,14 @@ std::vector<features::ViewFeatures> ColouredViews(std::vector<FeatureMatrix> spi
     return views;
 }
 
+// Teaches mug, bowl and plate three coloured views each (ColouredViews(step, mod)).
+void TeachThreeColoured(Agent& agent, SyntheticCategories& views, int step, int mod) {
+    const char* names[] = {"mug", "bowl", "plate"};
+    for (int c = 0; c < 3; ++c) {
+        agent.Teach(names[c], ColouredViews(views.Views(c, 3, kRows), c, step, mod));
+    }
+}
+
 // What a memory keeps of an agent: Save's state and SaveCaches'.
 struct SavedAgent {
     std::vector<std::uint8_t> state;
@@ -360,8 +368,7 @@ TEST_F(AgentTest, AChangeComparesAgainOnlyTheCategoriesItChanged) {
         params.unknown_threshold = 2.0;
         Agent agent(params, pool_);
         SyntheticCategories views(3, 4, 29);
-        const char* names[] = {"mug", "bowl", "plate"};
-        for (int c = 0; c < 3; ++c) agent.Teach(names[c], coloured(views.Views(c, 3, kRows), c));
+        TeachThreeColoured(agent, views, 5, 7);
         EXPECT_EQ(agent.Scales().recomputed, 3);
         EXPECT_EQ(agent.Scales().recomputed, 3);  // the same scales, not computed again
         agent.Teach("bowl", coloured(views.Views(1, 2, kRows), 1));
@@ -508,7 +515,7 @@ TEST_F(AgentTest, LoadWithoutFeaturesRecognizesExactlyAndNeedsSpinImagesToChange
         Agent agent(params, pool_);
         SyntheticCategories views(3, 4, 23);
         const char* names[] = {"mug", "bowl", "plate"};
-        for (int c = 0; c < 3; ++c) agent.Teach(names[c], coloured(views.Views(c, 3, kRows), c));
+        TeachThreeColoured(agent, views, 7, 5);
         const SavedAgent saved = SaveForMemory(agent);
         const std::vector<int> counts = {3, 3, 3};
         auto light = RestoreWithoutFeatures(saved, counts);

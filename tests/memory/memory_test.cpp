@@ -346,6 +346,16 @@ std::vector<std::int64_t> ManifestChunks(const std::filesystem::path& path, cons
     return manifest.GetArray<std::int64_t>();
 }
 
+// How many of `after`'s chunks `before` does not hold.
+std::size_t AddedChunks(const std::vector<std::int64_t>& before,
+                        const std::vector<std::int64_t>& after) {
+    std::size_t added = 0;
+    for (const auto id : after) {
+        added += std::find(before.begin(), before.end(), id) == before.end() ? 1 : 0;
+    }
+    return added;
+}
+
 // A change hands the store the contents it read (or last wrote), and the chunks of what it left
 // as it was are reused without being hashed again (StoreTest below counts them); whether the
 // memory was just opened or taught before in the same process, what it stores (each content
@@ -803,11 +813,7 @@ TEST(StoreTest, ReusesTheChunksOfTheUnchangedStartAndEnd) {
         store.BeginWrite();
         store.SetState(next, previous);
         store.Commit();
-        std::size_t added = 0;
-        for (const auto id : chunks()) {
-            added += std::find(before.begin(), before.end(), id) == before.end() ? 1 : 0;
-        }
-        EXPECT_LE(added, most_added);
+        EXPECT_LE(AddedChunks(before, chunks()), most_added);
         store.BeginRead();
         const auto read = store.State();
         store.Commit();
@@ -886,11 +892,7 @@ TEST(StoreTest, ReusesTheChunksOfPiecesHeldWhereThePreviousContentLies) {
     store.BeginWrite();
     store.SetState(next, previous);
     store.Commit();
-    std::size_t added = 0;
-    for (const auto id : chunks()) {
-        added += std::find(before.begin(), before.end(), id) == before.end() ? 1 : 0;
-    }
-    EXPECT_LE(added, 4u);  // around the header and the insertion
+    EXPECT_LE(AddedChunks(before, chunks()), 4u);  // around the header and the insertion
     store.BeginRead();
     const auto read = store.State();
     store.Commit();
