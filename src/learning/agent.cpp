@@ -1,6 +1,7 @@
 #include "oe3d/learning/agent.h"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -62,46 +63,70 @@ constexpr std::int64_t kScalePairBudget = std::int64_t{1} << 17;
 // (State::WithinCategory); written whenever the scales are, with every category's distances.
 constexpr std::uint32_t kWithinVersion = 4;
 
-double Median(std::vector<double> values) {
-    if (values.empty()) return 0.0;
-    const std::size_t mid = values.size() / 2;
-    std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid),
-                     values.end());
-    double median = values[mid];
-    if (values.size() % 2 == 0) {
-        median =
-            0.5 * (median + *std::max_element(values.begin(),
-                                              values.begin() + static_cast<std::ptrdiff_t>(mid)));
-    }
-    return median;
+// A key per double that orders as the doubles do (for a search over the values of sorted lists).
+std::uint64_t OrderKey(double value) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &value, sizeof(bits));
+    return (bits >> 63) != 0 ? ~bits : bits | (std::uint64_t{1} << 63);
+}
+double FromOrderKey(std::uint64_t key) {
+    const std::uint64_t bits = (key >> 63) != 0 ? key & ~(std::uint64_t{1} << 63) : ~key;
+    double value;
+    std::memcpy(&value, &bits, sizeof(value));
+    return value;
 }
 
-// The smallest value whose cumulative weight (values in increasing order) reaches half of the
-// total weight; 0 for no values. Expected linear time (nth_element on halving ranges).
-double WeightedMedian(std::vector<std::pair<double, double>> values) {
-    if (values.empty()) return 0.0;
-    double total = 0.0;
-    for (const auto& [value, weight] : values) total += weight;
-    const double half = 0.5 * total;
-    const auto by_value = [](const auto& a, const auto& b) { return a.first < b.first; };
-    std::size_t lo = 0;
-    std::size_t hi = values.size();
-    double below = 0.0;  // the weight of the values before lo, each at most those in [lo, hi)
-    while (hi - lo > 1) {
-        const std::size_t mid = lo + (hi - lo) / 2;
-        std::nth_element(values.begin() + static_cast<std::ptrdiff_t>(lo),
-                         values.begin() + static_cast<std::ptrdiff_t>(mid),
-                         values.begin() + static_cast<std::ptrdiff_t>(hi), by_value);
-        double left = 0.0;
-        for (std::size_t k = lo; k < mid; ++k) left += values[k].second;
-        if (below + left >= half) {
+// The smallest value x of the sorted lists whose weight at or below it, sum over lists of
+// weight(list) x count(list <= x), is at least `target` (a binary search over the values'
+// order keys; every list sorted, non-empty, NaN-free).
+double SmallestReaching(std::span<const std::span<const double>> lists,
+                        std::span<const double> weights, double target) {
+    std::uint64_t lo = std::numeric_limits<std::uint64_t>::max();
+    std::uint64_t hi = 0;
+    for (const auto list : lists) {
+        lo = std::min(lo, OrderKey(list.front()));
+        hi = std::max(hi, OrderKey(list.back()));
+    }
+    while (lo < hi) {
+        const std::uint64_t mid = lo + (hi - lo) / 2;
+        const double x = FromOrderKey(mid);
+        double weight = 0.0;
+        for (std::size_t l = 0; l < lists.size(); ++l) {
+            const auto at_most = std::upper_bound(lists[l].begin(), lists[l].end(), x);
+            weight += weights[l] * static_cast<double>(at_most - lists[l].begin());
+        }
+        if (weight >= target) {
             hi = mid;
         } else {
-            below += left;
-            lo = mid;
+            lo = mid + 1;
         }
     }
-    return values[lo].first;
+    return FromOrderKey(lo);
+}
+
+// Median of the union of sorted lists, exactly as Median of all their values: the middle value,
+// or the mean of the two middle values for an even count; 0 for no values.
+double MedianOfSorted(std::span<const std::span<const double>> lists) {
+    std::size_t count = 0;
+    for (const auto list : lists) count += list.size();
+    if (count == 0) return 0.0;
+    const std::vector<double> ones(lists.size(), 1.0);
+    const std::size_t mid = count / 2;  // the (mid + 1)-th smallest, counting from 1
+    const double median = SmallestReaching(lists, ones, static_cast<double>(mid + 1));
+    if (count % 2 == 1) return median;
+    return 0.5 * (median + SmallestReaching(lists, ones, static_cast<double>(mid)));
+}
+
+// Weighted median of the union of sorted lists, list l's values each of weight weights[l]: the
+// smallest value whose weight at or below it reaches half of the total; 0 for no values.
+double WeightedMedianOfSorted(std::span<const std::span<const double>> lists,
+                              std::span<const double> weights) {
+    double total = 0.0;
+    for (std::size_t l = 0; l < lists.size(); ++l) {
+        total += weights[l] * static_cast<double>(lists[l].size());
+    }
+    if (lists.empty()) return 0.0;
+    return SmallestReaching(lists, weights, 0.5 * total);
 }
 
 // Mean of the k least values (k capped at the count); +inf for no values.
@@ -234,6 +259,9 @@ struct Agent::State {
     std::vector<std::vector<float>> radii;
     mutable std::shared_mutex lock;
 
+    // The channels of the within-category distances, in this order.
+    enum Channel { kShape, kColour, kEsf, kSize, kChannels };
+
     // Learned from the stored instances; recomputed when instances change (dirty).
     struct Scales {
         double shape = 1.0;   // median within-category nearest-neighbour shape distance
@@ -257,10 +285,17 @@ struct Agent::State {
     struct WithinCategory {
         int instances = 0;
         std::vector<int> rows;
-        // Dim: (rows x instances) each, row-major, d(rows[r] -> j); the diagonal unused. NaN where
-        // the channel is missing on either view. colour with any channel on (the colour scale
-        // is recorded then), esf and size with their channels; shape as PairDistances gives it.
-        std::vector<double> shape, colour, esf, size;
+        // Per channel (Channel; shape, colour with any channel on, esf and size with theirs):
+        // every row's distances to the other instances, sorted; shape the finite ones, a channel
+        // those where both views have it. The medians are order statistics of their union.
+        std::array<std::vector<double>, kChannels> sorted;
+        // Per row r: the distances to the instances that can be its nearest under the combined
+        // distance whatever the scales (none of them is at least as far in every channel, a
+        // channel missing on either view counting 0): front[front_start[r] .. front_start[r +
+        // 1]), kChannels values each (NaN: the channel missing or not combined). The spreads
+        // are the means over the rows of the least combined distance over these.
+        std::vector<std::uint32_t> front_start;
+        std::vector<double> front;
     };
     // within[c]: nullopt until compared (or after a change of category c); raw_within[c]: its
     // encoding as read from the caches, decoded when a change needs it (recognition does not).
@@ -379,21 +414,18 @@ struct Agent::State {
         std::vector<std::pair<int, int>> flat;  // (category, row)
         for (const int c : todo) {
             auto& entry = out[c].emplace();
-            const int n = method->NumInstances(c);
-            entry.instances = n;
+            entry.instances = method->NumInstances(c);
             entry.rows = rows[c];
-            const std::size_t cells = entry.rows.size() * static_cast<std::size_t>(n);
-            const double nan = std::numeric_limits<double>::quiet_NaN();
-            entry.shape.assign(cells, nan);
-            if (colour_scale) entry.colour.assign(cells, nan);
-            if (UsesEsf()) entry.esf.assign(cells, nan);
-            if (UsesSize()) entry.size.assign(cells, nan);
+            entry.front_start.assign(entry.rows.size() + 1, 0);
             if (colour_scale && !UsesColour()) decoded[c] = DecodeColours(c);
             for (std::size_t r = 0; r < entry.rows.size(); ++r) flat.emplace_back(c, int(r));
         }
+        // Per row: its distances in each channel (NaN: missing), and its front.
+        std::vector<std::array<std::vector<double>, kChannels>> row_values(flat.size());
+        std::vector<std::vector<double>> row_front(flat.size());
         ParallelForDynamic(flat.size(), method->Threads(), [&](std::size_t f) {
             const auto [c, r] = flat[f];
-            WithinCategory& entry = *out[c];
+            const WithinCategory& entry = *out[c];
             const int i = entry.rows[r];
             const int n = entry.instances;
             const auto& colour_of = UsesColour() ? colours[c] : decoded[c];
@@ -402,28 +434,127 @@ struct Agent::State {
             for (int j = 0; j < n; ++j) {
                 if (j != i) pairs.emplace_back(i, j);
             }
-            const auto values = method->PairDistances(c, pairs);
-            const std::size_t at = static_cast<std::size_t>(r) * n;
+            auto& values = row_values[f];
+            values[kShape] = method->PairDistances(c, pairs);
+            const double nan = std::numeric_limits<double>::quiet_NaN();
+            for (int channel = kColour; channel < kChannels; ++channel) {
+                values[channel].assign(pairs.size(), nan);
+            }
             for (std::size_t p = 0; p < pairs.size(); ++p) {
                 const int j = pairs[p].second;
-                entry.shape[at + j] = values[p];
                 if (colour_scale) {
                     if (const auto chi2 = ChannelDistance(colour_of[i], colour_of[j])) {
-                        entry.colour[at + j] = *chi2;
+                        values[kColour][p] = *chi2;
                     }
                 }
                 if (UsesEsf()) {
                     if (const auto chi2 = ChannelDistance(esfs[c][i], esfs[c][j])) {
-                        entry.esf[at + j] = *chi2;
+                        values[kEsf][p] = *chi2;
                     }
                 }
                 if (UsesSize()) {
                     if (const auto log_ratio = SizeDistance(radii[c][i], radii[c][j])) {
-                        entry.size[at + j] = *log_ratio;
+                        values[kSize][p] = *log_ratio;
                     }
                 }
             }
+            row_front[f] = Front(values);
         });
+        for (std::size_t f = 0; f < flat.size(); ++f) {
+            const auto [c, r] = flat[f];
+            WithinCategory& entry = *out[c];
+            for (int channel = 0; channel < kChannels; ++channel) {
+                if (!RecordsChannel(channel)) continue;
+                for (const double value : row_values[f][channel]) {
+                    const bool kept = channel == kShape ? std::isfinite(value) : !std::isnan(value);
+                    if (kept) entry.sorted[channel].push_back(value);
+                }
+            }
+            entry.front.insert(entry.front.end(), row_front[f].begin(), row_front[f].end());
+            entry.front_start[r + 1] = static_cast<std::uint32_t>(entry.front.size() / kChannels);
+        }
+        for (const int c : todo) {
+            for (auto& values : out[c]->sorted) std::sort(values.begin(), values.end());
+        }
+    }
+
+    // The channels whose within-category distances the scales record: shape always, colour
+    // with any channel on, ESF and size with theirs.
+    bool RecordsChannel(int channel) const {
+        switch (channel) {
+            case kShape:
+                return true;
+            case kColour:
+                return UsesChannels();
+            case kEsf:
+                return UsesEsf();
+            default:
+                return UsesSize();
+        }
+    }
+    // The channels the combined distance adds (Combined): colour only with its channel on.
+    bool CombinesChannel(int channel) const {
+        return channel == kShape || (channel == kColour ? UsesColour() : RecordsChannel(channel));
+    }
+
+    // One row's front (WithinCategory::front): of its pairs (values[channel][p]; a shape that is
+    // NaN can never be the nearest), those that no other pair matches or beats in every combined
+    // channel, a missing channel counting 0; kChannels values each, NaN where not combined. The
+    // combined distance grows with each channel's distance (floating-point division by a
+    // positive scale, multiplication by a positive weight and addition are monotonic), so its
+    // least value over the front is its least over every pair, bit for bit.
+    std::vector<double> Front(const std::array<std::vector<double>, kChannels>& values) const {
+        const std::size_t count = values[kShape].size();
+        std::vector<std::size_t> order;
+        order.reserve(count);
+        for (std::size_t p = 0; p < count; ++p) {
+            if (!std::isnan(values[kShape][p])) order.push_back(p);
+        }
+        const auto effective = [&](int channel, std::size_t p) {
+            const double value = values[channel][p];
+            return std::isnan(value) ? 0.0 : value;
+        };
+        std::vector<int> combined;
+        for (int channel = 0; channel < kChannels; ++channel) {
+            if (CombinesChannel(channel)) combined.push_back(channel);
+        }
+        // In increasing shape distance (ties by the other channels), each pair joins the front
+        // unless a pair already in it is at most as far in every combined channel.
+        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+            for (const int channel : combined) {
+                const double x = effective(channel, a);
+                const double y = effective(channel, b);
+                if (x != y) return x < y;
+            }
+            return a < b;
+        });
+        std::vector<std::size_t> front;
+        for (const std::size_t p : order) {
+            bool dominated = false;
+            for (const std::size_t q : front) {
+                bool all = true;
+                for (const int channel : combined) {
+                    if (effective(channel, q) > effective(channel, p)) {
+                        all = false;
+                        break;
+                    }
+                }
+                if (all) {
+                    dominated = true;
+                    break;
+                }
+            }
+            if (!dominated) front.push_back(p);
+        }
+        std::vector<double> out;
+        out.reserve(front.size() * kChannels);
+        for (const std::size_t p : front) {
+            for (int channel = 0; channel < kChannels; ++channel) {
+                out.push_back(CombinesChannel(channel) ? values[channel][p]
+                                                       : std::numeric_limits<double>::quiet_NaN());
+            }
+        }
+        return out;
     }
 
     // The scales from the within-category distances of every category: up to `budget` ordered
@@ -469,83 +600,52 @@ struct Agent::State {
         }
         CompareWithin(todo, rows, entries);
         fresh.recomputed = static_cast<int>(todo.size());
-        const bool colour_scale = UsesChannels();
-        // Every pair (exact), or the sampled rows' pairs weighted (n / rows of their category).
-        struct Pooled {
-            std::vector<double> values;
-            std::vector<std::pair<double, double>> weighted;
-            void Add(double value, double weight, bool exact) {
-                if (exact) {
-                    values.push_back(value);
-                } else {
-                    weighted.emplace_back(value, weight);
-                }
+        // Per channel: the median of every pair's distance (exact), or the weighted median of
+        // the sampled rows' pairs, each weighted n / rows of its category.
+        const auto median = [&](int channel) {
+            std::vector<std::span<const double>> lists;
+            std::vector<double> weights;
+            for (int c = 0; c < categories; ++c) {
+                const WithinCategory& entry = *entries[c];
+                if (entry.rows.empty() || entry.sorted[channel].empty()) continue;
+                lists.emplace_back(entry.sorted[channel]);
+                weights.push_back(static_cast<double>(entry.instances) /
+                                  static_cast<double>(entry.rows.size()));
             }
-            double Median(bool exact) {
-                return exact ? learning::Median(std::move(values))
-                             : WeightedMedian(std::move(weighted));
-            }
+            return exact ? MedianOfSorted(lists) : WeightedMedianOfSorted(lists, weights);
         };
-        Pooled shape_pairs;
-        Pooled colour_pairs;
-        Pooled esf_pairs;
-        Pooled size_pairs;
-        for (int c = 0; c < categories; ++c) {
-            const WithinCategory& entry = *entries[c];
-            if (entry.rows.empty()) continue;
-            const int n = entry.instances;
-            const double weight = static_cast<double>(n) / static_cast<double>(entry.rows.size());
-            for (std::size_t r = 0; r < entry.rows.size(); ++r) {
-                const std::size_t at = r * static_cast<std::size_t>(n);
-                for (int j = 0; j < n; ++j) {
-                    if (j == entry.rows[r]) continue;
-                    const double shape = entry.shape[at + j];
-                    if (std::isfinite(shape)) shape_pairs.Add(shape, weight, exact);
-                    if (colour_scale && !std::isnan(entry.colour[at + j])) {
-                        colour_pairs.Add(entry.colour[at + j], weight, exact);
-                    }
-                    if (UsesEsf() && !std::isnan(entry.esf[at + j])) {
-                        esf_pairs.Add(entry.esf[at + j], weight, exact);
-                    }
-                    if (UsesSize() && !std::isnan(entry.size[at + j])) {
-                        size_pairs.Add(entry.size[at + j], weight, exact);
-                    }
-                }
-            }
-        }
         if (UsesChannels()) {
-            const double s_shape = shape_pairs.Median(exact);
-            const double s_colour = colour_pairs.Median(exact);
-            const double s_esf = esf_pairs.Median(exact);
-            const double s_size = size_pairs.Median(exact);
+            const double s_shape = median(kShape);
+            const double s_colour = median(kColour);
+            const double s_esf = UsesEsf() ? median(kEsf) : 0.0;
+            const double s_size = UsesSize() ? median(kSize) : 0.0;
             fresh.shape = s_shape > 0.0 ? s_shape : 1.0;
             fresh.colour = s_colour > 0.0 ? s_colour : 1.0;
             fresh.esf = s_esf > 0.0 ? s_esf : 1.0;
             fresh.size = s_size > 0.0 ? s_size : 1.0;
         }
-        // Category spreads under the combined distance (as Combined combines them).
+        // Category spreads under the combined distance (as Combined combines them), each row's
+        // least over its front.
         fresh.category_spread.assign(categories, 0.0);
         for (int c = 0; c < categories; ++c) {
             const WithinCategory& entry = *entries[c];
             if (entry.rows.empty()) continue;
-            const int n = entry.instances;
             double sum = 0.0;
             for (std::size_t r = 0; r < entry.rows.size(); ++r) {
-                const std::size_t at = r * static_cast<std::size_t>(n);
                 double best = std::numeric_limits<double>::infinity();
-                for (int j = 0; j < n; ++j) {
-                    if (j == entry.rows[r]) continue;
-                    double d = entry.shape[at + j];
+                for (std::size_t p = entry.front_start[r]; p < entry.front_start[r + 1]; ++p) {
+                    const double* point = entry.front.data() + p * kChannels;
+                    double d = point[kShape];
                     if (UsesChannels()) {
                         d = d / fresh.shape;
-                        if (UsesColour() && !std::isnan(entry.colour[at + j])) {
-                            d += params.colour_weight * entry.colour[at + j] / fresh.colour;
+                        if (UsesColour() && !std::isnan(point[kColour])) {
+                            d += params.colour_weight * point[kColour] / fresh.colour;
                         }
-                        if (UsesEsf() && !std::isnan(entry.esf[at + j])) {
-                            d += params.esf_weight * entry.esf[at + j] / fresh.esf;
+                        if (UsesEsf() && !std::isnan(point[kEsf])) {
+                            d += params.esf_weight * point[kEsf] / fresh.esf;
                         }
-                        if (UsesSize() && !std::isnan(entry.size[at + j])) {
-                            d += params.size_weight * entry.size[at + j] / fresh.size;
+                        if (UsesSize() && !std::isnan(point[kSize])) {
+                            d += params.size_weight * point[kSize] / fresh.size;
                         }
                     }
                     best = std::min(best, d);
@@ -566,22 +666,27 @@ struct Agent::State {
         entry.instances = static_cast<int>(in.Get<std::uint32_t>());
         const auto rows = in.GetArray<std::int32_t>();
         entry.rows.assign(rows.begin(), rows.end());
-        const std::size_t cells = entry.rows.size() * static_cast<std::size_t>(entry.instances);
-        const auto channel = [&](bool used, bool non_negative) {
-            if (!used) return std::vector<double>();
-            auto values = in.GetArray<double>();
-            if (values.size() != cells) in.Fail("distances of other instances");
-            for (const double value : values) {
-                if (non_negative && !std::isnan(value) && !(value >= 0.0 && std::isfinite(value))) {
-                    in.Fail("a channel distance that is negative or not finite");
+        for (int channel = 0; channel < kChannels; ++channel) {
+            if (!RecordsChannel(channel)) continue;
+            entry.sorted[channel] = in.GetArray<double>();
+            const auto& values = entry.sorted[channel];
+            for (std::size_t k = 0; k < values.size(); ++k) {
+                const bool valid =
+                    std::isfinite(values[k]) && (channel == kShape || values[k] >= 0.0);
+                if (!valid || (k > 0 && values[k] < values[k - 1])) {
+                    in.Fail("within-category distances out of order or out of range");
                 }
             }
-            return values;
-        };
-        entry.shape = channel(true, false);
-        entry.colour = channel(UsesChannels(), true);
-        entry.esf = channel(UsesEsf(), true);
-        entry.size = channel(UsesSize(), true);
+        }
+        entry.front_start = in.GetArray<std::uint32_t>();
+        entry.front = in.GetArray<double>();
+        bool valid = entry.front_start.size() == entry.rows.size() + 1 &&
+                     entry.front_start.front() == 0 &&
+                     entry.front.size() == std::size_t{entry.front_start.back()} * kChannels;
+        for (std::size_t r = 0; valid && r < entry.rows.size(); ++r) {
+            valid = entry.front_start[r] <= entry.front_start[r + 1];
+        }
+        if (!valid) in.Fail("within-category nearest distances of other rows");
         in.ExpectEnd();
         return entry;
     }
@@ -591,16 +696,17 @@ struct Agent::State {
     void SaveWithin(ByteWriter& out, int c) const {
         if (c < static_cast<int>(raw_within.size()) && !raw_within[c].span().empty()) {
             out.PutShared(raw_within[c]);
-        } else {
-            const WithinCategory& entry = *within[c];
-            out.Put<std::uint32_t>(static_cast<std::uint32_t>(entry.instances));
-            const std::vector<std::int32_t> rows(entry.rows.begin(), entry.rows.end());
-            out.PutArray<std::int32_t>(rows);
-            out.PutArray<double>(entry.shape);
-            if (UsesChannels()) out.PutArray<double>(entry.colour);
-            if (UsesEsf()) out.PutArray<double>(entry.esf);
-            if (UsesSize()) out.PutArray<double>(entry.size);
+            return;
         }
+        const WithinCategory& entry = *within[c];
+        out.Put<std::uint32_t>(static_cast<std::uint32_t>(entry.instances));
+        const std::vector<std::int32_t> rows(entry.rows.begin(), entry.rows.end());
+        out.PutArray<std::int32_t>(rows);
+        for (int channel = 0; channel < kChannels; ++channel) {
+            if (RecordsChannel(channel)) out.PutArray<double>(entry.sorted[channel]);
+        }
+        out.PutArray<std::uint32_t>(entry.front_start);
+        out.PutArray<double>(entry.front);
     }
 
     // True when SaveWithin has every category's distances (compared, or as read).
@@ -655,10 +761,14 @@ struct Agent::State {
             if (counts[c] < 2 && !rows.empty())
                 in.Fail("within-category distances of one instance");
             for (std::size_t k = 0; k < channels; ++k) {
-                if (in.SkipArray<double>() != rows.size() * n) {
+                if (in.SkipArray<double>() > rows.size() * n) {
                     in.Fail("within-category distances of other instances");
                 }
             }
+            if (in.SkipArray<std::uint32_t>() != rows.size() + 1) {
+                in.Fail("within-category nearest distances of other rows");
+            }
+            in.SkipArray<double>();
             raw_within.push_back(in.KeepSince(start));
         }
     }

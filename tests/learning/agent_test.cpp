@@ -428,8 +428,10 @@ TEST_F(AgentTest, ScalesCachedWithoutTheirDistancesAreComparedAtTheFirstChange) 
         for (int c = 0; c < 3; ++c) {
             in.Get<std::uint32_t>();
             in.GetArray<std::int32_t>();
-            in.SkipArray<double>();  // shape
-            in.SkipArray<double>();  // colour
+            in.SkipArray<double>();         // shape, sorted
+            in.SkipArray<double>();         // colour, sorted
+            in.SkipArray<std::uint32_t>();  // each row's nearest
+            in.SkipArray<double>();
         }
         ByteWriter out;
         out.Header("OEAC", 1);
@@ -891,6 +893,70 @@ TEST_F(AgentTest, SizeChannelMatchesADirectComputation) {
     agent.Teach("b", std::vector{odd});
     const SavedAgent saved = SaveForMemory(agent);
     EXPECT_TRUE(RestoreWithoutFeatures(saved, {4, 5}).has_value());
+}
+
+// Each category's spread is the mean over its instances of the least combined distance (as
+// Recognize combines them, with the agent's scales) to another instance of it, bit for bit: with
+// every channel on (some views without a colour histogram or a radius), and with the unknown
+// threshold alone (shape distances as they are).
+TEST_F(AgentTest, SpreadsAreTheMeanLeastCombinedDistanceBitForBit) {
+    for (const bool channels : {true, false}) {
+        SCOPED_TRACE(channels ? "every channel" : "unknown threshold alone");
+        auto params = SmallParams("bow");
+        params.unknown_threshold = 2.0;
+        if (channels) {
+            params.colour_weight = 0.3;
+            params.esf_weight = 0.2;
+            params.size_weight = 0.5;
+        }
+        Agent agent(params, pool_);
+        Rng rng(17);
+        std::vector<std::vector<features::ViewFeatures>> stored(2);
+        for (int c = 0; c < 2; ++c) {
+            for (int i = 0; i < 7; ++i) {
+                Vector colour;
+                if (i != 3) {
+                    colour.resize(6);
+                    for (auto& v : colour) v = 0.05f + static_cast<float>(rng.Uniform());
+                    colour /= colour.sum();
+                }
+                stored[c].push_back(ToView(data_.View(c, kRows), colour));
+                stored[c].back().radius =
+                    i == 5 ? 0.0f : 0.02f + 0.1f * static_cast<float>(rng.Uniform());
+            }
+            agent.Teach(c == 0 ? "a" : "b", stored[c]);
+        }
+        const auto scales = agent.Scales();
+        std::vector<std::vector<double>> least(2, std::vector<double>(7, INFINITY));
+        ForEachWithinCategoryPair(agent, [&](int c, int i, int j, double shape) {
+            const auto& a = stored[c][i];
+            const auto& b = stored[c][j];
+            double d = shape;
+            if (channels) {
+                d = d / scales.shape;
+                if (a.colour.size() > 0 && b.colour.size() > 0) {
+                    d += 0.3 *
+                         representation::ChiSquared({a.colour.data(), 6}, {b.colour.data(), 6}) /
+                         scales.colour;
+                }
+                const auto bins = static_cast<std::size_t>(a.esf.size());
+                d += 0.2 * representation::ChiSquared({a.esf.data(), bins}, {b.esf.data(), bins}) /
+                     scales.esf;
+                if (a.radius > 0.0f && b.radius > 0.0f) {
+                    d += 0.5 *
+                         std::abs(std::log(static_cast<double>(a.radius)) -
+                                  std::log(static_cast<double>(b.radius))) /
+                         scales.size;
+                }
+            }
+            least[c][i] = std::min(least[c][i], d);
+        });
+        for (int c = 0; c < 2; ++c) {
+            double sum = 0.0;
+            for (const double value : least[c]) sum += value;
+            EXPECT_EQ(scales.category_spread[c], sum / 7.0) << c;
+        }
+    }
 }
 
 // The ESF and size channels survive Save/Load and LoadWithoutFeatures exactly.
