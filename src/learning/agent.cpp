@@ -301,6 +301,7 @@ struct Agent::State {
     // encoding as read from the caches, decoded when a change needs it (recognition does not).
     mutable std::vector<std::optional<WithinCategory>> within;
     mutable std::vector<SharedBytes> raw_within;
+    std::string within_what;  // what the caches were read as (the file, in error messages)
 
     int Index(const std::string& name) const {
         const auto it = std::find(names.begin(), names.end(), name);
@@ -661,7 +662,8 @@ struct Agent::State {
     // A category's within-category distances as SaveWithin wrote them (raw_within[c]; the
     // layout was checked when read, the values are checked here).
     WithinCategory DecodeWithin(int c) const {
-        ByteReader in(raw_within[c].span(), "within-category distances of " + names[c]);
+        ByteReader in(raw_within[c].span(),
+                      within_what + ": within-category distances of " + names[c]);
         WithinCategory entry;
         entry.instances = static_cast<int>(in.Get<std::uint32_t>());
         const auto rows = in.GetArray<std::int32_t>();
@@ -742,6 +744,7 @@ struct Agent::State {
     // Reads what SaveWithin wrote for every category (of counts[c] instances), checking its
     // layout and keeping the bytes (raw_within) for DecodeWithin.
     void ReadWithin(ByteReader& in, std::span<const int> counts) {
+        within_what = in.what();
         within.assign(counts.size(), std::nullopt);
         raw_within.clear();
         const std::size_t channels =

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <thread>
@@ -893,6 +894,43 @@ TEST_F(AgentTest, SizeChannelMatchesADirectComputation) {
     agent.Teach("b", std::vector{odd});
     const SavedAgent saved = SaveForMemory(agent);
     EXPECT_TRUE(RestoreWithoutFeatures(saved, {4, 5}).has_value());
+}
+
+// The kept distances are decoded when a change first needs them: a corrupted value is then a
+// FormatError naming the caches it was read from, not a wrong scale.
+TEST_F(AgentTest, CorruptedKeptDistancesAreAFormatErrorAtTheFirstChange) {
+    auto params = SmallParams("bow");
+    params.colour_weight = 0.3;
+    Agent agent(params, pool_);
+    SyntheticCategories views(3, 4, 29);
+    TeachThreeColoured(agent, views, 5, 7);
+    SavedAgent saved = SaveForMemory(agent);
+    // The first category's first sorted colour distance, made negative.
+    ByteReader in(saved.caches, "caches");
+    in.ExpectHeader("OEAC", 4);
+    in.Get<std::uint8_t>();
+    in.Get<double>();
+    in.Get<double>();
+    in.GetArray<double>();
+    in.Get<std::uint32_t>();
+    in.GetArray<std::int32_t>();
+    in.SkipArray<double>();
+    const std::size_t count_at = in.offset();
+    ASSERT_GT(in.Get<std::uint64_t>(), 0u);
+    const double negative = -1.0;
+    std::memcpy(saved.caches.data() + count_at + sizeof(std::uint64_t), &negative,
+                sizeof(negative));
+    auto light = RestoreWithoutFeatures(saved, {3, 3, 3});
+    ASSERT_TRUE(light.has_value());
+    light->Teach("bowl", ColouredViews(views.Views(1, 1, kRows), 1, 5, 7));
+    try {
+        (void)light->Scales();
+        FAIL() << "a corrupted distance was used";
+    } catch (const FormatError& error) {
+        EXPECT_NE(std::string(error.what()).find("caches: within-category distances of mug"),
+                  std::string::npos)
+            << error.what();
+    }
 }
 
 // Each category's spread is the mean over its instances of the least combined distance (as
