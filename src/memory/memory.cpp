@@ -151,6 +151,7 @@ struct Memory::State {
         detail::PendingCheck state_check;
         detail::PendingCheck caches_check;
         const auto state_blob = std::make_shared<const detail::Content>(store.State(&state_check));
+        // Before the first save, a guess of its own bytes: most of a content is held, not copied.
         state_bytes = state_blob->size() / 8;
         std::shared_ptr<const detail::Content> caches_kept;
         std::optional<ByteReader> caches_in;

@@ -215,7 +215,7 @@ class Joined {
 // the content leads to the start of `previous`, the end to its end); and of a piece that does
 // not, its first bytes that equal what its left neighbour leads to and its last bytes that
 // equal what its right neighbour leads to. In increasing order, not overlapping.
-std::vector<Same> SameStretches(Pieces content, Pieces previous) {
+std::vector<Same> SameStretches(Pieces content, Pieces previous, const Joined& old) {
     struct Known {
         const std::uint8_t* data;
         std::size_t size;
@@ -240,7 +240,6 @@ std::vector<Same> SameStretches(Pieces content, Pieces previous) {
         if (offset > it->size || piece.size() > it->size - offset) return std::nullopt;
         return it->at + offset;
     };
-    const Joined old(previous);
     const std::size_t n = content.size();
     // Per piece: where in `previous` the whole piece is (held or equal), else how many first
     // and last bytes are (prefix from prefix_at, suffix up to suffix_end).
@@ -347,8 +346,9 @@ Manifest WriteChunks(Database& db, Pieces content, const Manifest* old = nullptr
         }
         starts.push_back(at);
         if (known && at == previous_length) {
+            const Joined was(previous);
             std::vector<std::size_t> index;  // of each reused chunk in old
-            for (const Same& stretch : SameStretches(content, previous)) {
+            for (const Same& stretch : SameStretches(content, previous, was)) {
                 auto k = static_cast<std::size_t>(
                     std::lower_bound(starts.begin(), starts.end() - 1, stretch.was_at) -
                     starts.begin());
@@ -365,7 +365,6 @@ Manifest WriteChunks(Database& db, Pieces content, const Manifest* old = nullptr
             // byte there (a mismatch costs a few bytes), and taken when equal. So a change at
             // the end (a counter) does not make the whole stretch after an insertion new.
             const Joined now(content);
-            const Joined was(previous);
             std::vector<Reused> filled;
             const auto shift_of = [&](std::size_t r) {
                 return static_cast<std::ptrdiff_t>(reused[r].at) -
@@ -551,7 +550,6 @@ std::uint64_t Checksum(Pieces pieces) {
     std::array<std::uint8_t, 8> carry{};
     std::size_t carried = 0;
     std::size_t words_left = length / 8;  // the last length % 8 bytes are mixed byte by byte
-    std::span<const std::uint8_t> rest;
     for (const auto piece : pieces) {
         std::size_t i = 0;
         while (carried > 0 && carried < 8 && i < piece.size() && words_left > 0) {
@@ -569,12 +567,9 @@ std::uint64_t Checksum(Pieces pieces) {
             std::memcpy(&word, piece.data() + i, 8);
             mix_word(word);
         }
-        if (words_left > 0) {
-            for (; i < piece.size(); ++i) carry[carried++] = piece[i];
-        } else if (i < piece.size()) {
-            // The tail: fewer than 8 bytes in all, possibly over several pieces.
-            for (; i < piece.size(); ++i) carry[carried++] = piece[i];
-        }
+        // What is left of the piece: the start of a word that spans into the next piece, or
+        // the tail (fewer than 8 bytes in all, possibly over several pieces).
+        for (; i < piece.size(); ++i) carry[carried++] = piece[i];
     }
     for (std::size_t i = 0; i < carried; ++i) {
         h ^= carry[i];

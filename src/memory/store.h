@@ -160,7 +160,9 @@ class Store {
     // must be exactly the stored content (a wrong one fails the next read's checksum). A piece
     // of `blob` that lies within a piece of `previous` (the same bytes in memory: a part a save
     // held where the loaded content has it, ByteWriter::PutShared) is known unchanged without
-    // comparing it; the rest is compared at the start and the end, as a whole content is.
+    // comparing it; the other pieces are compared with `previous` where their neighbours lead
+    // (the start of `blob` to its start, the end to its end), and the old chunks between the
+    // reused ones where a neighbour's shift would put them.
     void SetState(Pieces blob, Pieces previous = {});
     void SetCaches(std::int64_t generation, Pieces blob, Pieces previous = {});
     void SetState(std::span<const std::uint8_t> blob, std::span<const std::uint8_t> previous = {}) {
