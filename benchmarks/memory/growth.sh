@@ -6,7 +6,8 @@
 # dictionary and representations are recomputed), `oe3d teach` of the view as a new category
 # (what a teach costs beside its category's own work), and `oe3d recognize` of one view, through
 # the command line (process start-up included; median of REPEAT runs), the library open until
-# ready to recognize (median of 10), and the file's bytes per instance.
+# ready to recognize (median of 10), and the file's bytes per instance. Then the same memory
+# compacted (`oe3d compact`, its time), and a recognition and a new category's teach on it.
 #
 #   benchmarks/memory/growth.sh [CONFIG...]     CONFIG: hybrid bow hybrid-colour bow-colour
 #                                               hybrid-lifetime hybrid-lifetime-colour
@@ -54,11 +55,13 @@ params_of() {
     esac
 }
 
-now_ns() { date +%s%N; }
+# Milliseconds from $1 to $2, two $EPOCHREALTIME readings (bash's clock: no process is started
+# to read it, so the interval holds only the command; `date` added 4-8 ms on the VM).
+ms_between() { echo $(((${2//[.,]/} - ${1//[.,]/}) / 1000)); }
 
 median() { sort -n | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
 
-printf 'config\tinstances\tteach_ms\tteach_new_ms\trecognize_ms\topen_ms\tkb_per_instance\tfile_mb\n'
+printf 'config\tinstances\tteach_ms\tteach_new_ms\trecognize_ms\topen_ms\tkb_per_instance\tfile_mb\tcompact_ms\trecognize_compacted_ms\tteach_new_compacted_ms\n'
 for config in "${configs[@]}"; do
     last=${sizes##*,}
     if [ ! -f "$out/${config}_${last}.oe3d" ]; then
@@ -76,23 +79,42 @@ for config in "${configs[@]}"; do
         # 480 MB).
         sync "$copy"
         teach=$(for _ in $(seq "$repeat"); do
-            t0=$(now_ns)
+            t0=$EPOCHREALTIME
             "$oe3d" teach "$copy" --category bowl_0 "$teach_view" >/dev/null
-            echo $((($(now_ns) - t0) / 1000000))
+            ms_between "$t0" "$EPOCHREALTIME"
         done | median)
         teach_new=$(for k in $(seq "$repeat"); do
-            t0=$(now_ns)
+            t0=$EPOCHREALTIME
             "$oe3d" teach "$copy" --category "new_$k" "$teach_view" >/dev/null
-            echo $((($(now_ns) - t0) / 1000000))
+            ms_between "$t0" "$EPOCHREALTIME"
+        done | median)
+        recognize=$(for _ in $(seq "$repeat"); do
+            t0=$EPOCHREALTIME
+            "$oe3d" recognize "$memory" "$query_view" >/dev/null
+            ms_between "$t0" "$EPOCHREALTIME"
+        done | median)
+        # The same memory compacted (`oe3d compact`: its state and caches on consecutive pages
+        # again), then a recognition and a teach of a new category on it.
+        cp "$memory" "$copy"
+        sync "$copy"
+        t0=$EPOCHREALTIME
+        "$oe3d" compact "$copy" >/dev/null
+        compact_ms=$(ms_between "$t0" "$EPOCHREALTIME")
+        recognize_compacted=$(for _ in $(seq "$repeat"); do
+            t0=$EPOCHREALTIME
+            "$oe3d" recognize "$copy" "$query_view" >/dev/null
+            ms_between "$t0" "$EPOCHREALTIME"
+        done | median)
+        teach_new_compacted=$(for k in $(seq "$repeat"); do
+            t0=$EPOCHREALTIME
+            "$oe3d" teach "$copy" --category "new_$k" "$teach_view" >/dev/null
+            ms_between "$t0" "$EPOCHREALTIME"
         done | median)
         rm -f "$copy"
-        recognize=$(for _ in $(seq "$repeat"); do
-            t0=$(now_ns)
-            "$oe3d" recognize "$memory" "$query_view" >/dev/null
-            echo $((($(now_ns) - t0) / 1000000))
-        done | median)
         open=$("$growth" open "$memory" --repeat 10)
-        printf '%s\t%d\t%d\t%d\t%d\t%s\t%.1f\t%.1f\n' "$config" "$size" "$teach" "$teach_new" "$recognize" \
-            "$open" "$(echo "$bytes / $size / 1024" | bc -l)" "$(echo "$bytes / 1048576" | bc -l)"
+        printf '%s\t%d\t%d\t%d\t%d\t%s\t%.1f\t%.1f\t%d\t%d\t%d\n' "$config" "$size" "$teach" \
+            "$teach_new" "$recognize" "$open" "$(echo "$bytes / $size / 1024" | bc -l)" \
+            "$(echo "$bytes / 1048576" | bc -l)" "$compact_ms" "$recognize_compacted" \
+            "$teach_new_compacted"
     done
 done

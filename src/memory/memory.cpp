@@ -534,6 +534,26 @@ void Memory::UpdateTopics() {
     state_->Mutate(true, [&] { state_->agent->UpdateTopics(); });
 }
 
+CompactResult Memory::Compact() {
+    auto& state = *state_;
+    if (state.mode != Mode::kWrite) {
+        throw InvalidArgument(state.Name() + ": memory opened read-only; open it for writing");
+    }
+    const auto size = [&] {
+        std::error_code error;
+        const auto bytes = std::filesystem::file_size(state.store.path(), error);
+        if (error) throw IoError(state.Name() + ": cannot read its size: " + error.message());
+        return static_cast<std::int64_t>(bytes);
+    };
+    CompactResult result;
+    result.bytes_before = size();
+    // The loaded agent and the contents it was read from stay valid: VACUUM keeps every row id,
+    // so the manifests still name the chunks they named.
+    state.store.Compact();
+    result.bytes_after = size();
+    return result;
+}
+
 std::vector<CategoryInfo> Memory::Categories() {
     return state_->Read([&] {
         std::vector<CategoryInfo> categories;

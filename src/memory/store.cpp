@@ -987,6 +987,12 @@ void Store::SetCaches(std::int64_t generation, Pieces blob, Pieces previous) {
     ReleaseChunks(db_, old, {&fresh, &other});
 }
 
+void Store::Compact() {
+    if (!writable_) throw InvalidArgument(path().string() + ": opened read-only");
+    if (in_transaction_) throw std::logic_error("memory: Compact inside a transaction");
+    db_.Exec("VACUUM");
+}
+
 void Store::UpgradeSchema() {
     const int version = SchemaVersion();
     if (version >= kSchemaVersion) return;

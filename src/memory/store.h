@@ -175,6 +175,10 @@ class Store {
     // Inside a write transaction: brings an older file to kSchemaVersion (adds the caches
     // table). A no-op on a current file.
     void UpgradeSchema();
+    // Rewrites the file with each table's pages together and without free pages (SQLite's
+    // VACUUM: one atomic transaction under the exclusive lock; every row id, and so every
+    // manifest, unchanged). Outside a transaction only.
+    void Compact();
     std::int64_t AddCategory(const std::string& name, int position);
     void SetCategoryPosition(std::int64_t id, int position);
     void RenameCategory(std::int64_t id, const std::string& new_name);

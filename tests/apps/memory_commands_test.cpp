@@ -18,7 +18,7 @@ using oe3d::testing::Slurp;
 
 TEST_F(Cli, EveryMemoryCommandHasHelpWithAnExample) {
     for (const char* command : {"init", "teach", "recognize", "correct", "categories", "instances",
-                                "info", "forget", "rename", "update-topics"}) {
+                                "info", "forget", "rename", "update-topics", "compact"}) {
         const auto result = Run({command, "--help"});
         EXPECT_EQ(result.code, 0) << command;
         EXPECT_NE(result.out.find("Example:"), std::string::npos) << command;
@@ -67,6 +67,16 @@ TEST_F(Cli, TeachRecognizeAndEditARaceMemory) {
     ASSERT_EQ(Run({"forget", memory, "--category", "plate"}).code, 0);
     ExpectOneLineError(Run({"forget", memory, "--category", "plate"}), 1, "no category");
     ASSERT_EQ(Run({"update-topics", memory}).code, 0);
+    // Compacting frees the forgotten category's pages and changes no answer.
+    const auto answer = Run({"recognize", memory, View(data, "cup", 5), "--json"});
+    const auto compacted = Run({"compact", memory, "--json"});
+    ASSERT_EQ(compacted.code, 0) << compacted.err;
+    const auto sizes = nlohmann::json::parse(compacted.out);
+    EXPECT_EQ(sizes["memory"], memory);
+    EXPECT_LT(sizes["bytes_after"].get<std::int64_t>(), sizes["bytes_before"].get<std::int64_t>());
+    EXPECT_EQ(Run({"recognize", memory, View(data, "cup", 5), "--json"}).out, answer.out);
+    ExpectOneLineError(Run({"compact", (dir_ / "missing.oe3d").string()}), 1,
+                       "missing.oe3d: no such memory file");
     EXPECT_EQ(Run({"categories", memory}).out, "cup\t3\nbeaker\t1\n");
     const auto info = nlohmann::json::parse(Run({"info", memory, "--json"}).out);
     EXPECT_EQ(info["method"], "race");

@@ -2,7 +2,8 @@
 // a seeded random moment (start-up, feature extraction, the transaction, the commit), again
 // and again. After every attempt SQLite's integrity check passes, every acknowledged teach (the
 // program exited 0) is in the memory in order, a killed one is there entirely or not at all,
-// and the memory answers `oe3d recognize`.
+// and the memory answers `oe3d recognize`. The same for `oe3d compact`, which rewrites the
+// whole file: after every kill the memory holds what it held and answers the same bits.
 //
 // OE3D_CRASH_KILLS sets the number of kills (default 8, for ctest); the full run is
 //   OE3D_CRASH_KILLS=1000 build-memory/tests/apps/oe3d_apps_tests --gtest_filter='*KilledTeach*'
@@ -66,8 +67,13 @@ class KilledTeach : public Cli {
     // Starts `oe3d teach` of one view; its output goes to /dev/null.
     static pid_t StartTeach(const std::string& memory, const std::string& category,
                             const std::string& view) {
-        std::vector<std::string> args = {OE3D_CLI_PATH, "teach",     memory, "--category",
-                                         category,      "--timeout", "60",   view};
+        return Start({"teach", memory, "--category", category, "--timeout", "60", view});
+    }
+
+    // Starts the program with `arguments`; its output goes to /dev/null.
+    static pid_t Start(const std::vector<std::string>& arguments) {
+        std::vector<std::string> args = {OE3D_CLI_PATH};
+        args.insert(args.end(), arguments.begin(), arguments.end());
         std::vector<char*> argv;
         for (auto& arg : args) argv.push_back(arg.data());
         argv.push_back(nullptr);
@@ -169,6 +175,72 @@ TEST_F(KilledTeach, EveryAcknowledgedTeachSurvivesSigkill) {
         "%.1f s (a teach took %.0f ms)\n",
         kills, killed_but_committed, acknowledged, expected.size(), seconds,
         1000.0 * teach_seconds);
+}
+
+TEST_F(KilledTeach, CompactKilledAtAnyMomentLeavesTheMemoryAsItWas) {
+    const auto data = OE3D_DATA_OR_SKIP("restaurant20");
+    int kills_wanted = 8;
+    if (const char* text = std::getenv("OE3D_CRASH_KILLS")) kills_wanted = std::atoi(text);
+    ASSERT_GT(kills_wanted, 0);
+    const auto pool = dir_ / "pool" / "bowl";
+    std::filesystem::create_directories(pool);
+    for (int i = 0; i < 3; ++i) {
+        std::filesystem::create_symlink(View(data, "bowl", 40 + i),
+                                        pool / (std::to_string(i) + ".pcd"));
+    }
+    const auto memory = (dir_ / "compact.oe3d").string();
+    ASSERT_EQ(Run({"init", memory, "--method", "bow", "--pool", pool.parent_path().string(),
+                   "--shared-words", "30"})
+                  .code,
+              0);
+    for (const char* category : {"bowl", "fork", "plate", "cup"}) {
+        ASSERT_EQ(Run({"teach", memory, "--category", category, View(data, category, 1),
+                       View(data, category, 2), View(data, category, 3)})
+                      .code,
+                  0);
+    }
+    ASSERT_EQ(Run({"forget", memory, "--category", "fork"}).code, 0);
+    const auto expected = Sources(memory);
+    ASSERT_EQ(expected.size(), 9u);
+    const auto answer = Run({"recognize", memory, View(data, "cup", 50), "--json"});
+    ASSERT_EQ(answer.code, 0) << answer.err;
+    // The compaction's time on a copy, to spread the kills over a whole one.
+    const auto copy = (dir_ / "copy.oe3d").string();
+    std::filesystem::copy_file(memory, copy);
+    const auto start = std::chrono::steady_clock::now();
+    ASSERT_EQ(Run({"compact", copy}).code, 0);
+    const double compact_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    Rng rng(20261217);
+    int kills = 0;
+    int finished = 0;
+    int mid_rewrite = 0;  // killed with the rewrite under way: a journal left to roll back
+    for (int attempt = 0; kills < kills_wanted; ++attempt) {
+        const pid_t child = Start({"compact", memory, "--timeout", "60"});
+        ASSERT_GT(child, 0);
+        std::this_thread::sleep_for(std::chrono::microseconds(
+            static_cast<std::int64_t>(1e6 * compact_seconds * 1.2 * rng.Uniform())));
+        ::kill(child, SIGKILL);
+        int status = 0;
+        ASSERT_EQ(::waitpid(child, &status, 0), child);
+        if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+            ++finished;
+        } else {
+            ASSERT_TRUE(WIFSIGNALED(status)) << "attempt " << attempt << ": status " << status;
+            ++kills;
+            if (std::filesystem::exists(memory + "-journal")) ++mid_rewrite;
+        }
+        // The first command after a kill rolls the rewrite back (SQLite's hot journal).
+        ASSERT_EQ(Sources(memory), expected) << "attempt " << attempt;
+        ASSERT_EQ(Integrity(memory), "ok") << "attempt " << attempt;
+        ASSERT_EQ(Run({"recognize", memory, View(data, "cup", 50), "--json"}).out, answer.out)
+            << "attempt " << attempt;
+    }
+    std::printf(
+        "[ crash    ] %d kills (%d during the rewrite), %d compactions finished (one took %.0f "
+        "ms)\n",
+        kills, mid_rewrite, finished, 1000.0 * compact_seconds);
 }
 
 }  // namespace

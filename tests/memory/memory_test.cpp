@@ -398,6 +398,88 @@ TEST(Memory, AChangeReusesTheChunksOfWhatItLeftAsItWas) {
     EXPECT_EQ(caches_a.bytes(), caches_b.bytes());
 }
 
+// The number of free pages SQLite keeps in the file.
+std::int64_t FreePages(const std::filesystem::path& path) {
+    sqlite3* db = nullptr;
+    std::int64_t pages = -1;
+    if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+        sqlite3_stmt* stmt = nullptr;
+        sqlite3_prepare_v2(db, "PRAGMA freelist_count", -1, &stmt, nullptr);
+        if (sqlite3_step(stmt) == SQLITE_ROW) pages = sqlite3_column_int64(stmt, 0);
+        sqlite3_finalize(stmt);
+    }
+    sqlite3_close(db);
+    return pages;
+}
+
+TEST(Memory, CompactFreesThePagesAndChangesNothingItHolds) {
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "hybrid.oe3d";
+    const auto params = SmallParams("hybrid");
+    const auto pool = SyntheticPool(3, 3);
+    learning::Agent twin(params, pool);
+    Memory memory = Memory::Create(path, params, pool, "synthetic");
+    for (int c = 0; c < 12; ++c) {
+        std::vector<features::ViewFeatures> views;
+        for (int v = 0; v < 6; ++v) views.push_back(SyntheticView(c % 3, 10 * c + v, 80));
+        memory.Teach("category" + std::to_string(c), views);
+        twin.Teach("category" + std::to_string(c), views);
+    }
+    for (int c = 0; c < 12; c += 2) {
+        memory.Forget("category" + std::to_string(c));
+        twin.Forget("category" + std::to_string(c));
+    }
+    const auto before = memory.Info();
+    ASSERT_GT(FreePages(path), 0);
+    // Another connection's read transaction holds the shared lock: the rewrite waits for it,
+    // then gives up with BusyError and leaves the file as it was.
+    {
+        sqlite3* holder = nullptr;
+        ASSERT_EQ(sqlite3_open_v2(path.c_str(), &holder, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+        ASSERT_EQ(sqlite3_exec(holder, "BEGIN; SELECT count(*) FROM instances;", nullptr, nullptr,
+                               nullptr),
+                  SQLITE_OK);
+        Memory blocked = Memory::Open(path, Mode::kWrite, std::chrono::milliseconds(200));
+        EXPECT_THROW(blocked.Compact(), BusyError);
+        sqlite3_exec(holder, "ROLLBACK", nullptr, nullptr, nullptr);
+        sqlite3_close(holder);
+        EXPECT_EQ(memory.Info().file_bytes, before.file_bytes);
+    }
+    EXPECT_THROW(Memory::Open(path, Mode::kRead).Compact(), InvalidArgument);
+
+    const auto result = memory.Compact();
+    EXPECT_EQ(result.bytes_before, before.file_bytes);
+    EXPECT_LT(result.bytes_after, result.bytes_before);
+    EXPECT_EQ(FreePages(path), 0);
+    const auto after = memory.Info();
+    EXPECT_EQ(after.file_bytes, result.bytes_after);
+    EXPECT_EQ(after.generation, before.generation);  // not a change: readers need not re-read
+    EXPECT_EQ(after.instances, before.instances);
+    EXPECT_EQ(after.state_bytes, before.state_bytes);
+    EXPECT_EQ(after.caches_bytes, before.caches_bytes);
+    // The same answers from the loaded agent, from a fresh open, and after a teach that reuses
+    // the chunks of the rewritten file.
+    for (int c = 0; c < 3; ++c) {
+        ExpectSameRecognition(memory.Recognize(SyntheticView(c, 77, 80)),
+                              twin.Recognize(SyntheticView(c, 77, 80)));
+        ExpectSameRecognition(Memory::Open(path, Mode::kRead).Recognize(SyntheticView(c, 77, 80)),
+                              twin.Recognize(SyntheticView(c, 77, 80)));
+    }
+    const std::vector more{SyntheticView(1, 9001, 80)};
+    memory.Teach("category3", more);
+    twin.Teach("category3", more);
+    Memory reopened = Memory::Open(path, Mode::kRead);
+    ExpectSameRecognition(reopened.Recognize(SyntheticView(2, 78, 80)),
+                          twin.Recognize(SyntheticView(2, 78, 80)));
+    ByteWriter state_a, state_b, caches_a, caches_b;
+    reopened.agent().Save(state_a);
+    twin.Save(state_b);
+    reopened.agent().SaveCaches(caches_a);
+    twin.SaveCaches(caches_b);
+    EXPECT_EQ(state_a.bytes(), state_b.bytes());
+    EXPECT_EQ(caches_a.bytes(), caches_b.bytes());
+}
+
 TEST(Memory, ATeachReadsOnlyTheInstancesItNeeds) {
     oe3d::testing::TempDir dir;
     const auto path = dir / "bow.oe3d";

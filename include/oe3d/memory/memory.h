@@ -70,6 +70,12 @@ struct TeachResult {
     std::vector<std::int64_t> instance_ids;  // the rows written, one per view, in order
 };
 
+// What Memory::Compact did: the file's size before and after.
+struct CompactResult {
+    std::int64_t bytes_before = 0;
+    std::int64_t bytes_after = 0;
+};
+
 struct CategoryInfo {
     std::string name;
     int instances = 0;
@@ -135,6 +141,14 @@ class Memory {
     void Rename(const std::string& old_name, const std::string& new_name);
     // Re-learns the shared topics from every stored instance (no-op for methods without them).
     void UpdateTopics();
+    // Rewrites the file so that each table's pages lie together and no free page is left: the
+    // state and caches, which every command reads, are read from consecutive pages again (a
+    // memory taught one view at a time scatters them among the instances' pages). Nothing it
+    // holds changes (every answer and byte read is the same). One atomic step under the write
+    // lock (waiting up to the timeout; BusyError past it); it needs free disk space about the
+    // file's size, in the folder and in the temporary folder. Read-only memory:
+    // InvalidArgument.
+    CompactResult Compact();
 
     // Answered from the tables, without loading the agent. Categories in the agent's order.
     std::vector<CategoryInfo> Categories();
