@@ -356,6 +356,21 @@ std::size_t AddedChunks(const std::vector<std::int64_t>& before,
     return added;
 }
 
+// A memory at `path` and `twin`, an agent in memory, taught the same: `categories` categories
+// ("category0", ...) of `views` synthetic views each.
+Memory CreateTaughtWithTwin(const std::filesystem::path& path, const learning::AgentParams& params,
+                            const FeatureMatrix& pool, learning::Agent& twin, int categories,
+                            int views) {
+    Memory memory = Memory::Create(path, params, pool, "synthetic");
+    for (int c = 0; c < categories; ++c) {
+        std::vector<features::ViewFeatures> taught;
+        for (int v = 0; v < views; ++v) taught.push_back(SyntheticView(c % 3, 10 * c + v, 80));
+        memory.Teach("category" + std::to_string(c), taught);
+        twin.Teach("category" + std::to_string(c), taught);
+    }
+    return memory;
+}
+
 // A change hands the store the contents it read (or last wrote), and the chunks of what it left
 // as it was are reused without being hashed again (StoreTest below counts them); whether the
 // memory was just opened or taught before in the same process, what it stores (each content
@@ -366,15 +381,7 @@ TEST(Memory, AChangeReusesTheChunksOfWhatItLeftAsItWas) {
     const auto params = SmallParams("bow");
     const auto pool = SyntheticPool(3, 3);
     learning::Agent twin(params, pool);
-    {
-        Memory memory = Memory::Create(path, params, pool, "synthetic");
-        for (int c = 0; c < 40; ++c) {
-            std::vector<features::ViewFeatures> views;
-            for (int v = 0; v < 10; ++v) views.push_back(SyntheticView(c % 3, 10 * c + v, 80));
-            memory.Teach("category" + std::to_string(c), views);
-            twin.Teach("category" + std::to_string(c), views);
-        }
-    }
+    CreateTaughtWithTwin(path, params, pool, twin, 40, 10);
     const std::vector more{SyntheticView(1, 9001, 80)};
     {
         Memory memory = Memory::Open(path, Mode::kWrite);
@@ -418,13 +425,7 @@ TEST(Memory, CompactFreesThePagesAndChangesNothingItHolds) {
     const auto params = SmallParams("hybrid");
     const auto pool = SyntheticPool(3, 3);
     learning::Agent twin(params, pool);
-    Memory memory = Memory::Create(path, params, pool, "synthetic");
-    for (int c = 0; c < 12; ++c) {
-        std::vector<features::ViewFeatures> views;
-        for (int v = 0; v < 6; ++v) views.push_back(SyntheticView(c % 3, 10 * c + v, 80));
-        memory.Teach("category" + std::to_string(c), views);
-        twin.Teach("category" + std::to_string(c), views);
-    }
+    Memory memory = CreateTaughtWithTwin(path, params, pool, twin, 12, 6);
     for (int c = 0; c < 12; c += 2) {
         memory.Forget("category" + std::to_string(c));
         twin.Forget("category" + std::to_string(c));
