@@ -174,6 +174,27 @@ TEST_F(Cli, BadInputIsAOneLineErrorAndLeavesTheMemoryUntouched) {
     }
     EXPECT_EQ(Slurp(memory), before);
 
+    // A memory whose state fails its checksum: a bad view is still the error named (the views
+    // are read while the memory is), a good one gets the memory's error; nothing is written.
+    const auto broken = (dir_ / "broken.oe3d").string();
+    std::filesystem::copy_file(memory, broken);
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(broken.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    ASSERT_EQ(
+        sqlite3_exec(db, "UPDATE state SET checksum = checksum + 1", nullptr, nullptr, nullptr),
+        SQLITE_OK);
+    sqlite3_close(db);
+    const std::string broken_bytes = Slurp(broken);
+    ExpectOneLineError(Run({"teach", broken, "--category", "cup", (dir_ / "none.pcd").string()}), 1,
+                       "none.pcd");
+    ExpectOneLineError(Run({"recognize", broken, (dir_ / "none.pcd").string()}), 1, "none.pcd");
+    ExpectOneLineError(Run({"teach", broken, "--category", "cup", View(data, "cup", 1)}), 1,
+                       "fails its checksum");
+    ExpectOneLineError(Run({"recognize", broken, View(data, "cup", 1)}), 1, "fails its checksum");
+    ExpectOneLineError(Run({"correct", broken, "--category", "cup", View(data, "cup", 1)}), 1,
+                       "fails its checksum");
+    EXPECT_TRUE(Slurp(broken) == broken_bytes);
+
     // Files that are not memories are refused, and stay as they were.
     ExpectOneLineError(Run({"info", (dir_ / "junk.pcd").string()}), 1, "not an oe3d memory");
     ExpectOneLineError(Run({"categories", (dir_ / "missing.oe3d").string()}), 1, "no such");

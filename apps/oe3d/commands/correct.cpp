@@ -16,8 +16,7 @@ struct CorrectOptions {
 int RunCorrect(const CorrectOptions& options) {
     auto memory =
         memory::Memory::Open(options.common.memory, memory::Mode::kWrite, options.common.Timeout());
-    const auto views =
-        LoadViews({options.view}, memory.params().Extraction(), memory.params().method.threads);
+    const auto views = LoadViewsWhileReading(memory, {options.view});
     const auto before = memory.Recognize(views[0]);
     const auto result = memory.Correct(views[0], options.category, options.view);
     if (options.common.json) {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <future>
 #include <mutex>
 
 #include "command.h"
@@ -53,6 +54,23 @@ std::vector<features::ViewFeatures> LoadViews(const std::vector<std::string>& pa
         progress.Step(finished);
     });
     progress.Done();
+    return views;
+}
+
+std::vector<features::ViewFeatures> LoadViewsWhileReading(memory::Memory& memory,
+                                                          const std::vector<std::string>& paths) {
+    const auto extraction = memory.params().Extraction();
+    const int threads = memory.params().method.threads;
+    // The memory is used by the second thread alone until it is joined.
+    auto reading = std::async(std::launch::async, [&memory] { memory.Refresh(); });
+    std::vector<features::ViewFeatures> views;
+    try {
+        views = LoadViews(paths, extraction, threads);
+    } catch (...) {
+        reading.wait();
+        throw;
+    }
+    reading.get();
     return views;
 }
 

@@ -35,6 +35,12 @@ void AddMemoryOptions(CLI::App& app, MemoryOptions& options, bool with_timeout =
 std::vector<features::ViewFeatures> LoadViews(const std::vector<std::string>& paths,
                                               const features::FeatureParams& params, int threads);
 
+// LoadViews with `memory`'s parameters while a second thread reads the memory's latest state
+// (Memory::Refresh), so that the command's first use of the memory finds it read. A view's
+// error is the one reported when both fail (as when the two ran one after the other).
+std::vector<features::ViewFeatures> LoadViewsWhileReading(memory::Memory& memory,
+                                                          const std::vector<std::string>& paths);
+
 // A progress line on stderr ("label 12/40"), shown only when stderr is a terminal and the work
 // has lasted over a second; erased by Done().
 class Progress {

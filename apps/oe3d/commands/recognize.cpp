@@ -19,8 +19,7 @@ int RunRecognize(const RecognizeOptions& options) {
     if (options.top < 0) throw InvalidArgument("--top: must not be negative");
     auto memory =
         memory::Memory::Open(options.common.memory, memory::Mode::kRead, options.common.Timeout());
-    const auto views =
-        LoadViews(options.views, memory.params().Extraction(), memory.params().method.threads);
+    const auto views = LoadViewsWhileReading(memory, options.views);
     nlohmann::json results = nlohmann::json::array();
     for (std::size_t i = 0; i < views.size(); ++i) {
         const auto recognition = memory.Recognize(views[i]);

@@ -16,9 +16,9 @@ struct TeachOptions {
 int RunTeach(const TeachOptions& options) {
     auto memory =
         memory::Memory::Open(options.common.memory, memory::Mode::kWrite, options.common.Timeout());
-    // Every view is loaded and described before the one transaction that stores them.
-    const auto views =
-        LoadViews(options.views, memory.params().Extraction(), memory.params().method.threads);
+    // Every view is loaded and described before the one transaction that stores them (and the
+    // memory read meanwhile: the transaction reads it again only if another process changed it).
+    const auto views = LoadViewsWhileReading(memory, options.views);
     const auto result = memory.Teach(options.category, views, options.views);
     if (options.common.json) {
         PrintJson(ToJson(result));
