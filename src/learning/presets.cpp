@@ -25,6 +25,15 @@ std::span<const Preset> Presets() {
          "reads and rewrites only its own category (docs/memory.md): objects held out 0.730 "
          "against the paper's 0.724, docs/results.md section 10",
          {{"method", "hybrid"}, {"bow_shared_half", "true"}, {"dictionary_update", "bounded"}}},
+        {"fast",
+         "the paper's Hybrid with 10 Lloyd iterations per dictionary, 10 Gibbs sweeps per new "
+         "object and 400 rejuvenated tokens: the same accuracy within the seed noise at about "
+         "half the time, for sweeps and quick studies (objects held out, seeds 1-5: 0.728 "
+         "against 0.728; docs/results.md section 11)",
+         {{"method", "hybrid"},
+          {"kmeans_iterations", "10"},
+          {"gibbs_iterations", "10"},
+          {"rejuvenation_tokens", "400"}}},
     };
     return presets;
 }

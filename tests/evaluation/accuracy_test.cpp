@@ -70,6 +70,18 @@ INSTANTIATE_TEST_SUITE_P(Methods, AccuracyFloorTest,
                              return name;
                          });
 
+// The fast preset (fewer k-means, Gibbs and rejuvenation iterations), the same protocol. Measured
+// at seed 1 (docs/results.md section 11): 0.7117, against the paper's hybrid's 0.7142; the floor
+// is the paper's hybrid's.
+TEST(AccuracyFloor, TheFastPresetObjectHeldOutFiveFoldOnRestaurant20) {
+    const auto root = OE3D_DATA_OR_SKIP("restaurant20");
+    const LabelledSet set = FromDataset(io::LoadDataset(root));
+    const learning::AgentParams params = learning::ApplyPreset("fast", learning::AgentParams{});
+    const CrossValResult result = ObjectHeldOutFiveFold(set, params, params.features);
+    ASSERT_EQ(result.folds.size(), 5u);
+    EXPECT_GE(result.accuracy.mean, 0.69) << result.accuracy.mean;
+}
+
 // The ESF, colour and size channels (issue 12), the same protocol: the recommended preset
 // (BoW + ESF + HSV 8x4x4 colour + size) and its shape-only part (BoW + ESF + size, colour
 // weight 0). Both extract their views with the preset's feature parameters (ESF on, HSV 8x4x4;

@@ -72,6 +72,17 @@ TEST(Presets, TheRecommendedConfigurationIsBowWithTheEsfColourAndSizeChannels) {
     EXPECT_EQ(FieldMap(ApplyPreset("paper", AgentParams{})), FieldMap(AgentParams{}));
 }
 
+TEST(Presets, TheFastPresetIsThePapersHybridWithFewerIterations) {
+    const auto paper = FieldMap(AgentParams{});
+    const auto fast = FieldMap(ApplyPreset("fast", AgentParams{}));
+    const std::map<std::string, std::string> changed = {
+        {"kmeans_iterations", "10"}, {"gibbs_iterations", "10"}, {"rejuvenation_tokens", "400"}};
+    for (const auto& [name, value] : paper) {
+        const auto it = changed.find(name);
+        EXPECT_EQ(fast.at(name), it == changed.end() ? value : it->second) << name;
+    }
+}
+
 TEST(Presets, AnUnknownNameIsAnErrorNamingTheKnownPresets) {
     try {
         FindPreset("recomended");
