@@ -23,8 +23,11 @@ namespace {
 // Version 2 adds each instance's ESF histogram; version 3 (the size channel on) each instance's
 // radius after its category's ESF histograms, which it holds when the ESF channel is on. An
 // agent writes the oldest version that holds its state: without the ESF and size channels
-// version 1, the layout from before the channels existed.
-constexpr std::uint32_t kAgentVersion = 3;
+// version 1, the layout from before the channels existed. Version 4 (kNoColourVersion) is
+// version 1 without the colour histograms, which nothing reads when no channel is on: an agent
+// without channels writes it, and reads both.
+constexpr std::uint32_t kAgentVersion = 4;
+constexpr std::uint32_t kNoColourVersion = 4;
 // SaveCaches. Version 2 adds the ESF channel's scale; version 3 (the size channel on) the size
 // scale after it, the ESF scale present when the ESF channel is on. Written in the oldest
 // version that holds them, as the state is; version 4 (kWithinVersion) when the scales are.
@@ -252,7 +255,8 @@ struct Agent::State {
     // checked when read), which Save writes back as they are (held where a loaded content has
     // them: ByteWriter::PutShared). With the colour channel off nothing else reads them but the
     // colour scale that the ESF channel records beside its own: colours[c] then stays empty,
-    // and a memory open decodes none of them (2.9 MB at 10,000 instances).
+    // and a memory open decodes none of them (2.9 MB at 10,000 instances). Without any channel
+    // nothing reads them at all: they are neither kept nor saved (KeepsColours).
     std::vector<SharedBytes> raw_colours;
     std::vector<std::vector<Vector>> esfs;  // esfs[c][i], empty unless UsesEsf()
     // radii[c][i] (ViewFeatures::radius; 0 for a view without one), empty unless UsesSize().
@@ -313,6 +317,11 @@ struct Agent::State {
     bool UsesSize() const { return params.size_weight > 0.0; }
     bool UsesChannels() const { return UsesColour() || UsesEsf() || UsesSize(); }
     std::uint32_t Version() const { return ChannelVersion(UsesEsf(), UsesSize()); }
+    // The colour histograms are read by the colour channel and by the scales of the other
+    // channels (the colour scale they record beside their own), so by nothing without channels.
+    bool KeepsColours() const { return UsesChannels(); }
+    // The version Save writes (the caches keep Version()).
+    std::uint32_t StateVersion() const { return KeepsColours() ? Version() : kNoColourVersion; }
     bool NeedsScales() const { return UsesChannels() || params.unknown_threshold > 0.0; }
 
     // Category c's colour histograms from raw_colours (the colour channel off).
@@ -798,9 +807,11 @@ struct Agent::State {
         }
         for (const auto& view : views) {
             if (UsesColour()) colours[category].push_back(view.colour);
-            ByteWriter encoded;
-            encoded.PutVector(view.colour);
-            raw_colours[category].Append(encoded.bytes());
+            if (KeepsColours()) {
+                ByteWriter encoded;
+                encoded.PutVector(view.colour);
+                raw_colours[category].Append(encoded.bytes());
+            }
             esfs[category].push_back(UsesEsf() ? view.esf : Vector());
             // A radius not measured is kept as 0, which Save writes and ReadState accepts.
             const bool measured = features::RadiusMeasured(view.radius);
@@ -983,7 +994,7 @@ const representation::Method& Agent::method() const { return *state_->method; }
 void Agent::Save(ByteWriter& out) const {
     std::shared_lock guard(state_->lock);
     const bool esf = state_->UsesEsf();
-    out.Header("OEAG", state_->Version());
+    out.Header("OEAG", state_->StateVersion());
     const auto fields = state_->params.Fields();
     out.Put<std::uint64_t>(fields.size());
     for (const auto& [name, value] : fields) {
@@ -995,7 +1006,7 @@ void Agent::Save(ByteWriter& out) const {
         out.PutString(state_->names[c]);
         out.Put<std::uint64_t>(
             static_cast<std::uint64_t>(state_->method->NumInstances(static_cast<int>(c))));
-        out.PutShared(state_->raw_colours[c]);
+        if (state_->KeepsColours()) out.PutShared(state_->raw_colours[c]);
         if (esf) {
             for (const auto& histogram : state_->esfs[c]) out.PutVector(histogram);
         }
@@ -1027,7 +1038,12 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
     }
     auto state = std::make_unique<State>();
     state->params = params;
-    if (version != state->Version()) in.Fail("a state of another ESF or size channel setting");
+    // Version 4 is version 1 without the colour histograms; an agent without channels reads
+    // both (and writes version 4 from then on).
+    const bool colours_saved = version != kNoColourVersion;
+    if (version != state->Version() && !(version == kNoColourVersion && !state->UsesChannels())) {
+        in.Fail("a state of another ESF or size channel setting");
+    }
     const auto categories = in.Get<std::uint64_t>();
     if (categories != counts.size()) {
         in.Fail("saved " + std::to_string(categories) + " categories, given views for " +
@@ -1052,7 +1068,10 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
             }
             return channel_of;
         };
-        if (state->UsesColour()) {
+        if (!colours_saved) {
+            state->colours.emplace_back();
+            state->raw_colours.emplace_back();
+        } else if (state->UsesColour()) {
             const std::size_t start = in.offset();
             state->colours.push_back(histograms("colour"));
             state->raw_colours.push_back(in.KeepSince(start));

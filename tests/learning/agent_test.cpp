@@ -455,6 +455,63 @@ TEST_F(AgentTest, ScalesCachedWithoutTheirDistancesAreComparedAtTheFirstChange) 
     EXPECT_EQ(SaveForMemory(*light).caches, SaveForMemory(agent).caches);
 }
 
+// Without channels nothing reads the colour histograms: the state (version 4) leaves them out. A
+// version 1 state that holds them restores the same agent, and is written back without them
+// (the bytes of an agent that was never restored); with a channel they are kept (version 1).
+TEST_F(AgentTest, StatesLeaveOutTheColourHistogramsNoChannelReads) {
+    SyntheticCategories views(3, 4, 31);
+    const char* names[] = {"mug", "bowl", "plate"};
+    std::vector<std::vector<features::ViewFeatures>> taught(3);
+    Agent agent(SmallParams("bow"), pool_);
+    for (int c = 0; c < 3; ++c) {
+        taught[c] = ColouredViews(views.Views(c, 3, kRows), c, 5, 7);
+        agent.Teach(names[c], taught[c]);
+    }
+    const SavedAgent saved = SaveForMemory(agent);
+    // Version 1 bytes from version 4's: each category's colour histograms after its count.
+    SavedAgent old = saved;
+    {
+        ByteReader in(saved.state, "state");
+        ASSERT_EQ(in.ExpectHeader("OEAG", 4), 4u);
+        ByteWriter out;
+        out.Header("OEAG", 1);
+        const auto fields = in.Get<std::uint64_t>();
+        out.Put<std::uint64_t>(fields);
+        for (std::uint64_t f = 0; f < 2 * fields; ++f) out.PutString(in.GetString());
+        out.Put<std::uint64_t>(in.Get<std::uint64_t>());
+        for (int c = 0; c < 3; ++c) {
+            out.PutString(in.GetString());
+            out.Put<std::uint64_t>(in.Get<std::uint64_t>());
+            for (const auto& view : taught[c]) out.PutVector(view.colour);
+        }
+        out.PutBytes(std::span(saved.state).subspan(in.offset()));
+        old.state = out.Release();
+    }
+    EXPECT_EQ(old.state.size() - saved.state.size(),
+              9 * (sizeof(std::uint64_t) + 8 * sizeof(float)));
+    auto light = RestoreWithoutFeatures(old, {3, 3, 3});
+    ASSERT_TRUE(light.has_value());
+    for (int c = 0; c < 3; ++c) {
+        const auto target = ToView(views.View(c, kRows));
+        const auto a = agent.Recognize(target);
+        const auto b = light->Recognize(target);
+        EXPECT_EQ(a.category, b.category);
+        EXPECT_EQ(a.distance, b.distance);
+    }
+    EXPECT_EQ(SaveForMemory(*light).state, saved.state);
+
+    auto coloured = SmallParams("bow");
+    coloured.colour_weight = 0.3;
+    Agent with_colour(coloured, pool_);
+    for (int c = 0; c < 3; ++c) with_colour.Teach(names[c], taught[c]);
+    const SavedAgent kept = SaveForMemory(with_colour);
+    ByteReader in(kept.state, "state");
+    EXPECT_EQ(in.ExpectHeader("OEAG", 4), 1u);
+    auto restored = RestoreWithoutFeatures(kept, {3, 3, 3});
+    ASSERT_TRUE(restored.has_value());
+    EXPECT_EQ(SaveForMemory(*restored).state, kept.state);
+}
+
 TEST_F(AgentTest, UnknownThresholdRejectsFarTargets) {
     auto params = SmallParams("bow");
     params.unknown_threshold = 3.0;
