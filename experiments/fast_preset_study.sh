@@ -22,7 +22,7 @@ for preset in paper fast; do
         --out "$out/open_ended_${preset}_seed1.json" >/dev/null
 done
 python3 - "$out" <<'PY'
-import glob, json, os, statistics, sys
+import json, os, statistics, sys
 out = sys.argv[1]
 def result(path):
     return json.load(open(path))["results"][0]

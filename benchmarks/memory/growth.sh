@@ -59,6 +59,13 @@ params_of() {
 # to read it, so the interval holds only the command; `date` added 4-8 ms on the VM).
 ms_between() { echo $(((${2//[.,]/} - ${1//[.,]/}) / 1000)); }
 
+# Runs the command (output discarded) and prints its wall time in milliseconds.
+timed_ms() {
+    local t0=$EPOCHREALTIME
+    "$@" >/dev/null
+    ms_between "$t0" "$EPOCHREALTIME"
+}
+
 median() { sort -n | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
 
 printf 'config\tinstances\tteach_ms\tteach_new_ms\trecognize_ms\topen_ms\tkb_per_instance\tfile_mb\tcompact_ms\trecognize_compacted_ms\tteach_new_compacted_ms\n'
@@ -79,36 +86,24 @@ for config in "${configs[@]}"; do
         # 480 MB).
         sync "$copy"
         teach=$(for _ in $(seq "$repeat"); do
-            t0=$EPOCHREALTIME
-            "$oe3d" teach "$copy" --category bowl_0 "$teach_view" >/dev/null
-            ms_between "$t0" "$EPOCHREALTIME"
+            timed_ms "$oe3d" teach "$copy" --category bowl_0 "$teach_view"
         done | median)
         teach_new=$(for k in $(seq "$repeat"); do
-            t0=$EPOCHREALTIME
-            "$oe3d" teach "$copy" --category "new_$k" "$teach_view" >/dev/null
-            ms_between "$t0" "$EPOCHREALTIME"
+            timed_ms "$oe3d" teach "$copy" --category "new_$k" "$teach_view"
         done | median)
         recognize=$(for _ in $(seq "$repeat"); do
-            t0=$EPOCHREALTIME
-            "$oe3d" recognize "$memory" "$query_view" >/dev/null
-            ms_between "$t0" "$EPOCHREALTIME"
+            timed_ms "$oe3d" recognize "$memory" "$query_view"
         done | median)
         # The same memory compacted (`oe3d compact`: its state and caches on consecutive pages
         # again), then a recognition and a teach of a new category on it.
         cp "$memory" "$copy"
         sync "$copy"
-        t0=$EPOCHREALTIME
-        "$oe3d" compact "$copy" >/dev/null
-        compact_ms=$(ms_between "$t0" "$EPOCHREALTIME")
+        compact_ms=$(timed_ms "$oe3d" compact "$copy")
         recognize_compacted=$(for _ in $(seq "$repeat"); do
-            t0=$EPOCHREALTIME
-            "$oe3d" recognize "$copy" "$query_view" >/dev/null
-            ms_between "$t0" "$EPOCHREALTIME"
+            timed_ms "$oe3d" recognize "$copy" "$query_view"
         done | median)
         teach_new_compacted=$(for k in $(seq "$repeat"); do
-            t0=$EPOCHREALTIME
-            "$oe3d" teach "$copy" --category "new_$k" "$teach_view" >/dev/null
-            ms_between "$t0" "$EPOCHREALTIME"
+            timed_ms "$oe3d" teach "$copy" --category "new_$k" "$teach_view"
         done | median)
         rm -f "$copy"
         open=$("$growth" open "$memory" --repeat 10)

@@ -1092,7 +1092,9 @@ std::unique_ptr<Agent::State> Agent::ReadState(ByteReader& in, std::span<const i
                 }
             }
             state->colours.emplace_back();
-            state->raw_colours.push_back(in.KeepSince(start));
+            // Without channels a version 1 state's histograms are checked and dropped.
+            state->raw_colours.push_back(state->KeepsColours() ? in.KeepSince(start)
+                                                               : SharedBytes());
         }
         // Version 1 (before the ESF channel): no ESF histograms.
         state->esfs.push_back(state->UsesEsf() ? histograms("ESF") : std::vector<Vector>(count));

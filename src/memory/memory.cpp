@@ -288,11 +288,15 @@ struct Memory::State {
     // One transaction: lock, re-read if stale, `change` the agent and the tables, save, commit.
     // `all_features`: the change reads every instance's features (else `change` attaches what
     // it needs, AttachForTeach).
-    template <typename Change>
-    void Mutate(bool all_features, Change&& change) {
+    void RequireWrite() const {
         if (mode != Mode::kWrite) {
             throw InvalidArgument(Name() + ": memory opened read-only; open it for writing");
         }
+    }
+
+    template <typename Change>
+    void Mutate(bool all_features, Change&& change) {
+        RequireWrite();
         store.BeginWrite();
         try {
             EnsureCurrent(all_features);
@@ -536,9 +540,7 @@ void Memory::UpdateTopics() {
 
 CompactResult Memory::Compact() {
     auto& state = *state_;
-    if (state.mode != Mode::kWrite) {
-        throw InvalidArgument(state.Name() + ": memory opened read-only; open it for writing");
-    }
+    state.RequireWrite();
     const auto size = [&] {
         std::error_code error;
         const auto bytes = std::filesystem::file_size(state.store.path(), error);
