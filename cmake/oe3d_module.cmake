@@ -30,6 +30,9 @@ function(oe3d_add_module name)
     set(scope PUBLIC)
     oe3d_set_warnings(oe3d_${name})
     target_link_libraries(oe3d_${name} PRIVATE ${ARG_PRIVATE_LIBS})
+    # Private headers: src/<module>/*.h, included as "<module>/<header>.h" (core's machinery,
+    # e.g. core/param_table.h, is shared by every module this way; none is installed).
+    target_include_directories(oe3d_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   endif()
   add_library(oe3d::${name} ALIAS oe3d_${name})
   set_target_properties(oe3d_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME oe3d_${name})
@@ -56,6 +59,7 @@ function(oe3d_add_tests module)
   add_executable(oe3d_${module}_tests ${sources})
   target_link_libraries(oe3d_${module}_tests PRIVATE oe3d::${module} oe3d_test_support
     GTest::gtest GTest::gtest_main ${ARG_LIBS})
+  target_include_directories(oe3d_${module}_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
   oe3d_set_warnings(oe3d_${module}_tests)
   gtest_discover_tests(oe3d_${module}_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "OE3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
@@ -70,6 +74,7 @@ function(oe3d_add_benchmarks module)
     add_executable(oe3d_${stem} ${source})
     target_link_libraries(oe3d_${stem} PRIVATE oe3d::${module} oe3d_test_support
       benchmark::benchmark ${ARG_LIBS})
+    target_include_directories(oe3d_${stem} PRIVATE ${PROJECT_SOURCE_DIR}/src)
     oe3d_set_warnings(oe3d_${stem})
   endforeach()
 endfunction()

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/param_table.h"
 #include "oe3d/core/error.h"
 #include "oe3d/core/text.h"
 
@@ -88,23 +89,22 @@ std::array<double, 3> SrgbToLab(const std::array<std::uint8_t, 3>& rgb) {
     return {116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)};
 }
 
+namespace {
+
+constexpr oe3d::detail::EnumName<ColourSpace> kColourSpaces[] = {
+    {ColourSpace::kHsv, "hsv"},
+    {ColourSpace::kRgb, "rgb"},
+    {ColourSpace::kLab, "lab"},
+};
+
+}  // namespace
+
 const char* ColourSpaceName(ColourSpace space) {
-    switch (space) {
-        case ColourSpace::kRgb:
-            return "rgb";
-        case ColourSpace::kLab:
-            return "lab";
-        case ColourSpace::kHsv:
-            break;
-    }
-    return "hsv";
+    return oe3d::detail::NameOf(kColourSpaces, space);
 }
 
 ColourSpace ParseColourSpace(std::string_view what, std::string_view text) {
-    if (text == "hsv") return ColourSpace::kHsv;
-    if (text == "rgb") return ColourSpace::kRgb;
-    if (text == "lab") return ColourSpace::kLab;
-    throw InvalidArgument(std::string(what) + ": " + Quoted(text) + " is not hsv, rgb or lab");
+    return oe3d::detail::ParseName(kColourSpaces, what, text);
 }
 
 void ColourParams::Validate() const {
@@ -114,7 +114,7 @@ void ColourParams::Validate() const {
                                   ": each channel needs 1..64 bins");
         }
     }
-    if (space != ColourSpace::kHsv && space != ColourSpace::kRgb && space != ColourSpace::kLab) {
+    if (!oe3d::detail::IsNamed(kColourSpaces, space)) {
         throw InvalidArgument("feature parameter colour_space: unknown value");
     }
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/param_table.h"
 #include "oe3d/core/error.h"
 #include "oe3d/core/text.h"
 #include "oe3d/features/colour.h"
@@ -17,63 +18,96 @@
 namespace oe3d::features {
 namespace {
 
-constexpr float kMaxLength = 10.0f;  // metres: no object view or scene is larger
-constexpr int kMaxImageWidth = 64;
 constexpr int kMaxThreads = 1024;
 
-std::string Number(double value) {
+using F = FeatureParams;
+using oe3d::detail::AtLeast;
+using oe3d::detail::Choice;
+using oe3d::detail::InRange;
+using oe3d::detail::Number;
+using oe3d::detail::Param;
+using oe3d::detail::ParamTable;
+using oe3d::detail::Rule;
+using oe3d::detail::ShowValue;
+
+constexpr oe3d::detail::EnumName<KeypointMode> kKeypointModes[] = {
+    {KeypointMode::kNearestToCentroid, "nearest-to-centroid"},
+    {KeypointMode::kNearestToCentre, "nearest-to-centre"},
+};
+
+// A length: no object view or scene is larger than 10 metres.
+const Rule<float> kMetres = {[](float v) { return v > 0.0f && v <= 10.0f; },
+                             "must be in (0, 10] metres"};
+
+// A number field whose check shows the value ("feature parameter image_width = 0: ...").
+template <typename T>
+Param<F> Shown(std::string name, T F::*member, std::type_identity_t<Rule<T>> rule = {}) {
+    return Number(std::move(name), member, std::move(rule), nullptr, ShowValue::kYes);
+}
+
+// Every field but threads, in the order Fields() records them.
+const ParamTable<FeatureParams>& Table() {
+    static const ParamTable<FeatureParams> table(
+        "feature parameter",
+        {
+            Shown("voxel_size", &F::voxel_size, kMetres),
+            Choice("keypoint_mode", &F::keypoint_mode, kKeypointModes),
+            Shown("normal_radius", &F::normal_radius, kMetres),
+            Shown("image_width", &F::image_width, InRange(1, 64)),
+            Shown("support_length", &F::support_length, kMetres),
+            Shown("support_angle_cos", &F::support_angle_cos,
+                  {[](float v) { return v >= 0.0f && v <= 1.0f; }, "must be in [0, 1]"}),
+            Shown("min_points", &F::min_points, AtLeast(1, "must be at least 1")),
+            Choice("esf", &F::esf, oe3d::detail::kBoolNames),
+            Shown("esf_samples", &F::esf_samples,
+                  {[](int samples) {
+                       try {
+                           EsfParams{samples, 64, 1}.Validate();
+                           return true;
+                       } catch (const InvalidArgument&) {
+                           return false;
+                       }
+                   },
+                   "must be in 1..1000000"}),
+            Shown("esf_seed", &F::esf_seed),
+            {"colour_space",
+             [](const F& p) { return ColourSpaceName(p.colour.space); },
+             [](F& p, std::string_view text, const std::string& what) {
+                 p.colour.space = ParseColourSpace(what, text);
+             },
+             {}},
+            // ColourParams::Validate checks the space and the bins.
+            {"colour_bins", [](const F& p) { return p.colour.BinsText(); },
+             [](F& p, std::string_view text, const std::string& what) {
+                 p.colour.SetBins(what, text);
+             },
+             [](const F& p, const std::string&) { p.colour.Validate(); }},
+        });
+    return table;
+}
+
+// The cache key's numbers (Key): nine significant digits.
+std::string KeyNumber(double value) {
     char text[32];
     std::snprintf(text, sizeof text, "%.9g", value);
     return text;
 }
 
-void CheckLength(const char* name, float value) {
-    if (!(value > 0.0f && value <= kMaxLength)) {
-        throw InvalidArgument(std::string("feature parameter ") + name + " = " + Number(value) +
-                              ": must be in (0, 10] metres");
-    }
-}
-
 }  // namespace
 
 void FeatureParams::Validate() const {
-    CheckLength("voxel_size", voxel_size);
-    CheckLength("normal_radius", normal_radius);
-    CheckLength("support_length", support_length);
-    if (image_width < 1 || image_width > kMaxImageWidth) {
-        throw InvalidArgument("feature parameter image_width = " + std::to_string(image_width) +
-                              ": must be in 1..64");
-    }
-    if (!(support_angle_cos >= 0.0f && support_angle_cos <= 1.0f)) {
-        throw InvalidArgument("feature parameter support_angle_cos = " + Number(support_angle_cos) +
-                              ": must be in [0, 1]");
-    }
-    if (keypoint_mode != KeypointMode::kNearestToCentroid &&
-        keypoint_mode != KeypointMode::kNearestToCentre) {
-        throw InvalidArgument("feature parameter keypoint_mode: unknown value");
-    }
-    if (min_points < 1) {
-        throw InvalidArgument("feature parameter min_points = " + std::to_string(min_points) +
-                              ": must be at least 1");
-    }
+    Table().Validate(*this);
     if (threads < 0 || threads > kMaxThreads) {
         throw InvalidArgument("feature parameter threads = " + std::to_string(threads) +
                               ": must be in 0..1024 (0 = every core)");
     }
-    try {
-        EsfParams{esf_samples, 64, esf_seed}.Validate();
-    } catch (const InvalidArgument&) {
-        throw InvalidArgument("feature parameter esf_samples = " + std::to_string(esf_samples) +
-                              ": must be in 1..1000000");
-    }
-    colour.Validate();
 }
 
 std::string FeatureParams::Key() const {
-    return "vs=" + Number(voxel_size) +
+    return "vs=" + KeyNumber(voxel_size) +
            ";kp=" + (keypoint_mode == KeypointMode::kNearestToCentre ? "centre" : "centroid") +
-           ";nr=" + Number(normal_radius) + ";iw=" + std::to_string(image_width) +
-           ";sl=" + Number(support_length) + ";sac=" + Number(support_angle_cos) +
+           ";nr=" + KeyNumber(normal_radius) + ";iw=" + std::to_string(image_width) +
+           ";sl=" + KeyNumber(support_length) + ";sac=" + KeyNumber(support_angle_cos) +
            ";min=" + std::to_string(min_points) +
            (esf ? ";esf=" + std::to_string(esf_samples) + "," + std::to_string(esf_seed) : "") +
            (colour == ColourParams{}
@@ -81,71 +115,12 @@ std::string FeatureParams::Key() const {
                 : ";colour=" + std::string(ColourSpaceName(colour.space)) + colour.BinsText());
 }
 
-namespace {
-
-const char* KeypointModeName(KeypointMode mode) {
-    return mode == KeypointMode::kNearestToCentre ? "nearest-to-centre" : "nearest-to-centroid";
-}
-
-}  // namespace
-
 std::vector<std::pair<std::string, std::string>> FeatureParams::Fields() const {
-    return {
-        {"voxel_size", NumberText(voxel_size)},
-        {"keypoint_mode", KeypointModeName(keypoint_mode)},
-        {"normal_radius", NumberText(normal_radius)},
-        {"image_width", std::to_string(image_width)},
-        {"support_length", NumberText(support_length)},
-        {"support_angle_cos", NumberText(support_angle_cos)},
-        {"min_points", std::to_string(min_points)},
-        {"esf", esf ? "true" : "false"},
-        {"esf_samples", std::to_string(esf_samples)},
-        {"esf_seed", std::to_string(esf_seed)},
-        {"colour_space", ColourSpaceName(colour.space)},
-        {"colour_bins", colour.BinsText()},
-    };
+    return Table().Fields(*this);
 }
 
 bool FeatureParams::Set(std::string_view name, std::string_view value) {
-    const std::string what = "feature parameter " + std::string(name);
-    if (name == "voxel_size") {
-        voxel_size = ParseNumber<float>(what, value);
-    } else if (name == "keypoint_mode") {
-        if (value == "nearest-to-centroid") {
-            keypoint_mode = KeypointMode::kNearestToCentroid;
-        } else if (value == "nearest-to-centre") {
-            keypoint_mode = KeypointMode::kNearestToCentre;
-        } else {
-            throw InvalidArgument(what + ": " + Quoted(value) +
-                                  " is not nearest-to-centroid or nearest-to-centre");
-        }
-    } else if (name == "normal_radius") {
-        normal_radius = ParseNumber<float>(what, value);
-    } else if (name == "image_width") {
-        image_width = ParseNumber<int>(what, value);
-    } else if (name == "support_length") {
-        support_length = ParseNumber<float>(what, value);
-    } else if (name == "support_angle_cos") {
-        support_angle_cos = ParseNumber<float>(what, value);
-    } else if (name == "min_points") {
-        min_points = ParseNumber<int>(what, value);
-    } else if (name == "esf") {
-        if (value != "true" && value != "false") {
-            throw InvalidArgument(what + ": " + Quoted(value) + " is not true or false");
-        }
-        esf = value == "true";
-    } else if (name == "esf_samples") {
-        esf_samples = ParseNumber<int>(what, value);
-    } else if (name == "esf_seed") {
-        esf_seed = ParseNumber<std::uint64_t>(what, value);
-    } else if (name == "colour_space") {
-        colour.space = ParseColourSpace(what, value);
-    } else if (name == "colour_bins") {
-        colour.SetBins(what, value);
-    } else {
-        return false;
-    }
-    return true;
+    return Table().Set(*this, name, value);
 }
 
 ViewFeatures ExtractFeatures(const io::PointCloud& cloud, const FeatureParams& params) {

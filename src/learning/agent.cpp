@@ -50,15 +50,6 @@ std::optional<double> SizeDistance(float a, float b) {
     return std::abs(std::log(static_cast<double>(a)) - std::log(static_cast<double>(b)));
 }
 
-[[noreturn]] void Bad(std::string_view field, const std::string& problem) {
-    throw InvalidArgument("agent parameter " + std::string(field) + ": " + problem);
-}
-
-template <typename T>
-T Number(std::string_view field, std::string_view text) {
-    return ParseNumber<T>("agent parameter " + std::string(field), text);
-}
-
 // CurrentScales compares every pair of instances of a category up to this many pairs in all,
 // and a seeded sample of them beyond (docs/memory.md measures the estimate).
 constexpr std::int64_t kScalePairBudget = std::int64_t{1} << 17;
@@ -144,105 +135,6 @@ double MeanOfLeast(std::vector<double> values, int k) {
 }
 
 }  // namespace
-
-void AgentParams::Validate() const {
-    features.Validate();
-    method.Validate();
-    if (k < 1) Bad("k", "must be >= 1");
-    auto finite_non_negative = [](std::string_view field, double value, const char* note) {
-        if (!(value >= 0.0) || !std::isfinite(value)) {
-            Bad(field, std::string("must be a finite number >= 0") + note);
-        }
-    };
-    finite_non_negative("colour_weight", colour_weight, "");
-    finite_non_negative("esf_weight", esf_weight, "");
-    finite_non_negative("size_weight", size_weight, "");
-    finite_non_negative("unknown_threshold", unknown_threshold, " (0 = off)");
-}
-
-std::vector<std::pair<std::string, std::string>> AgentParams::Fields() const {
-    // The feature fields are FeatureParams' own (the same names and text forms).
-    std::vector<std::pair<std::string, std::string>> fields = features.Fields();
-    // "threads" is the method's and also sets the features' (Set keeps them equal).
-    for (auto& field : method.Fields()) fields.push_back(std::move(field));
-    fields.emplace_back("k", std::to_string(k));
-    fields.emplace_back("colour_weight", NumberText(colour_weight));
-    fields.emplace_back("unknown_threshold", NumberText(unknown_threshold));
-    fields.emplace_back("esf_weight", NumberText(esf_weight));
-    fields.emplace_back("size_weight", NumberText(size_weight));
-    return fields;
-}
-
-void AgentParams::Set(std::string_view name, std::string_view value) {
-    if (features.Set(name, value)) return;
-    if (name == "k") {
-        k = Number<int>(name, value);
-    } else if (name == "colour_weight") {
-        colour_weight = Number<double>(name, value);
-    } else if (name == "unknown_threshold") {
-        unknown_threshold = Number<double>(name, value);
-    } else if (name == "esf_weight") {
-        esf_weight = Number<double>(name, value);
-    } else if (name == "size_weight") {
-        size_weight = Number<double>(name, value);
-    } else {
-        method.Set(name, value);
-        if (name == "threads") features.threads = method.threads;
-    }
-}
-
-AgentParams AgentParams::RecordBase() {
-    AgentParams params;
-    params.method = representation::MethodParams::RecordBase();
-    return params;
-}
-
-bool AgentParams::ReadsEsf() const {
-    return esf_weight > 0.0 || representation::ReadsEsf(method.method);
-}
-
-features::FeatureParams AgentParams::Extraction() const {
-    features::FeatureParams extraction = features;
-    extraction.esf = extraction.esf || ReadsEsf();
-    return extraction;
-}
-
-features::FeatureParams Extraction(std::span<const AgentParams> params) {
-    if (params.empty()) throw InvalidArgument("feature extraction: no agent parameters");
-    features::FeatureParams extraction = params.front().Extraction();
-    for (const auto& p : params) extraction.esf = extraction.esf || p.ReadsEsf();
-    return extraction;
-}
-
-bool AgentParams::UsesParameter(std::string_view method, std::string_view field) {
-    const AgentParams defaults;
-    for (const auto& [name, value] : defaults.method.Fields()) {
-        if (name == field) return representation::UsesParameter(method, field);
-    }
-    (void)representation::NeedsPool(method);  // InvalidArgument for an unknown method
-    for (const auto& [name, value] : defaults.Fields()) {
-        if (name == field) return true;
-    }
-    Bad(field, "no such parameter");
-}
-
-void AgentParams::RejectIgnored(std::span<const std::string> given) const {
-    for (const auto& field : given) {
-        // The channels' settings are read only when their channel (or method) is on.
-        if ((field == "esf_samples" || field == "esf_seed") && !ReadsEsf() && !features.esf) {
-            Bad(field, "not used: nothing reads ESF (method esf, or esf_weight > 0, does)");
-        }
-        if ((field == "colour_space" || field == "colour_bins") && !(colour_weight > 0.0)) {
-            Bad(field, "not used: colour_weight is 0 (the colour channel is off)");
-        }
-        if (UsesParameter(method.method, field)) continue;
-        std::string users;
-        for (const auto& name : representation::MethodsUsing(field)) {
-            users += (users.empty() ? "" : ", ") + name;
-        }
-        Bad(field, "not used by method " + method.method + " (used by " + users + ")");
-    }
-}
 
 // Per-agent state. `lock` is the one-writer-many-readers lock; `cache_lock` guards the lazily
 // learned distance scales, which concurrent readers may (re)compute.

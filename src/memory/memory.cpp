@@ -117,7 +117,7 @@ struct Memory::State {
     };
     KnownContent state_content{};
     KnownContent caches_content{};
-    int threads = 0;  // Memory::SetThreads: every core unless told otherwise
+    int threads = kEveryCore;  // Memory::SetThreads
 
     std::string Name() const { return store.path().string(); }
 
@@ -625,7 +625,7 @@ bool Memory::Refresh() {
 }
 
 void Memory::SetThreads(int threads) {
-    if (threads < -1) throw InvalidArgument("memory: threads must be -1, 0 or more");
+    if (threads < kParamsThreads) throw InvalidArgument("memory: threads must be -1, 0 or more");
     state_->threads = threads;
     if (state_->agent) state_->agent->SetThreads(threads);
 }

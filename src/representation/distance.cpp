@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "enum_names.h"
 #include "oe3d/core/error.h"
 
 namespace oe3d::representation {
@@ -149,26 +150,11 @@ void HistogramDistances(DistanceKind kind, std::span<const float> p,
 }
 
 const char* DistanceKindName(DistanceKind kind) {
-    switch (kind) {
-        case DistanceKind::kChiSquared:
-            return "chi-squared";
-        case DistanceKind::kJensenShannon:
-            return "jensen-shannon";
-        case DistanceKind::kEuclidean:
-            return "euclidean";
-        case DistanceKind::kManhattan:
-            return "manhattan";
-    }
-    return "chi-squared";
+    return oe3d::detail::NameOf(detail::kDistanceNames, kind);
 }
 
 DistanceKind ParseDistanceKind(std::string_view name) {
-    for (DistanceKind kind : {DistanceKind::kChiSquared, DistanceKind::kJensenShannon,
-                              DistanceKind::kEuclidean, DistanceKind::kManhattan}) {
-        if (name == DistanceKindName(kind)) return kind;
-    }
-    throw InvalidArgument("distance: unknown distance '" + std::string(name) +
-                          "' (chi-squared, jensen-shannon, euclidean, manhattan)");
+    return oe3d::detail::ParseName(detail::kDistanceNames, "distance", name);
 }
 
 }  // namespace oe3d::representation

@@ -138,12 +138,7 @@ class Hybrid final : public WordMethod {
     void NewCategoryModel(std::int64_t stream) override {
         dictionary::IncrementalKMeansParams kmeans;
         kmeans.max_words = params().specific_words;
-        // DictionaryUpdate and UpdateRule name the same rules in the same order.
-        constexpr dictionary::UpdateRule kRules[] = {
-            dictionary::UpdateRule::kRecluster, dictionary::UpdateRule::kSequential,
-            dictionary::UpdateRule::kSummary, dictionary::UpdateRule::kBounded};
-        static_assert(static_cast<int>(DictionaryUpdate::kBounded) == 3);
-        kmeans.rule = kRules[static_cast<int>(params().dictionary_update)];
+        kmeans.rule = params().dictionary_update;
         kmeans.recluster_features = params().recluster_features;
         kmeans.max_iterations = params().kmeans_iterations;
         kmeans.seed = Rng(params().seed ^ 0x9e3779b97f4a7c15ull)

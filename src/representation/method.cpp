@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 
+#include "core/param_table.h"
+#include "enum_names.h"
 #include "methods.h"
 #include "oe3d/core/error.h"
 #include "oe3d/core/text.h"
@@ -16,208 +18,33 @@
 namespace oe3d::representation {
 namespace {
 
-[[noreturn]] void Bad(std::string_view field, const std::string& problem) {
-    throw InvalidArgument("method parameter " + std::string(field) + ": " + problem);
-}
-
-template <typename T>
-T Number(std::string_view field, std::string_view text) {
-    return ParseNumber<T>("method parameter " + std::string(field), text);
-}
-
-const char* TopicAssignmentName(TopicAssignment assignment) {
-    return assignment == TopicAssignment::kNearestTopicVector ? "nearest-topic" : "most-probable";
-}
-
-// Each DictionaryUpdate and its name in Fields() and Set(), in the enum's order.
-constexpr std::pair<DictionaryUpdate, const char*> kDictionaryUpdates[] = {
-    {DictionaryUpdate::kRecluster, "recluster"},
-    {DictionaryUpdate::kSequential, "sequential"},
-    {DictionaryUpdate::kSummary, "summary"},
-    {DictionaryUpdate::kBounded, "bounded"},
+// Which methods read a MethodParams field (UsesParameter): every method, the methods of a kind
+// (as their factory row says), and any named beside them.
+struct Readers {
+    enum Kind : unsigned { kNamed = 0, kEvery = 1, kWords = 2, kTopics = 4 };
+    unsigned kinds = kNamed;
+    std::vector<std::string_view> methods{};
 };
-
-const char* DictionaryUpdateName(DictionaryUpdate update) {
-    for (const auto& [rule, name] : kDictionaryUpdates) {
-        if (rule == update) return name;
-    }
-    return "?";
-}
-
-const char* LocalLdaSpaceName(LocalLdaSpace space) {
-    switch (space) {
-        case LocalLdaSpace::kTopicVectors:
-            return "topic-vectors";
-        case LocalLdaSpace::kProportions:
-            return "proportions";
-        case LocalLdaSpace::kWords:
-            return "words";
-    }
-    return "topic-vectors";
-}
-
-}  // namespace
-
-void MethodParams::Validate() const {
-    (void)NeedsPool(method);  // InvalidArgument naming the known methods for an unknown one
-    constexpr int kMaxWords = 100000;
-    if (shared_words < 1 || shared_words > kMaxWords) Bad("shared_words", "must be in 1..100000");
-    if (topics < 1 || topics > 10000) Bad("topics", "must be in 1..10000");
-    if (specific_words < 1 || specific_words > kMaxWords) {
-        Bad("specific_words", "must be in 1..100000");
-    }
-    if (!(alpha > 0.0) || !std::isfinite(alpha)) Bad("alpha", "must be a finite number > 0");
-    if (!(beta > 0.0) || !std::isfinite(beta)) Bad("beta", "must be a finite number > 0");
-    if (gibbs_iterations < 1 || gibbs_iterations > 100000) {
-        Bad("gibbs_iterations", "must be in 1..100000");
-    }
-    if (rejuvenation_tokens < 0) Bad("rejuvenation_tokens", "must be >= 0");
-    if (!(specific_weight >= 0.0 && specific_weight <= 1.0)) {
-        Bad("specific_weight", "must be in [0, 1]");
-    }
-    if (kmeans_iterations < 1 || kmeans_iterations > 100000) {
-        Bad("kmeans_iterations", "must be in 1..100000");
-    }
-    if (threads < 0) Bad("threads", "must be >= 0 (0 = every core)");
-    if (specific_neighbours < 1 || specific_neighbours > 1000) {
-        Bad("specific_neighbours", "must be in 1..1000");
-    }
-    if (recluster_features < 1) Bad("recluster_features", "must be at least 1");
-}
-
-std::vector<std::pair<std::string, std::string>> MethodParams::Fields() const {
-    return {
-        {"method", method},
-        {"shared_words", std::to_string(shared_words)},
-        {"topics", std::to_string(topics)},
-        {"specific_words", std::to_string(specific_words)},
-        {"alpha", NumberText(alpha)},
-        {"beta", NumberText(beta)},
-        {"gibbs_iterations", std::to_string(gibbs_iterations)},
-        {"rejuvenation_tokens", std::to_string(rejuvenation_tokens)},
-        {"specific_weight", NumberText(specific_weight)},
-        {"topic_assignment", TopicAssignmentName(topic_assignment)},
-        {"dictionary_update", DictionaryUpdateName(dictionary_update)},
-        {"recluster_features", std::to_string(recluster_features)},
-        {"distance", DistanceKindName(distance)},
-        {"kmeans_iterations", std::to_string(kmeans_iterations)},
-        {"seed", std::to_string(seed)},
-        {"threads", std::to_string(threads)},
-        {"specific_neighbours", std::to_string(specific_neighbours)},
-        {"bow_shared_half", bow_shared_half ? "true" : "false"},
-        {"local_space", LocalLdaSpaceName(local_space)},
-    };
-}
-
-void MethodParams::Set(std::string_view name, std::string_view value) {
-    if (name == "method") {
-        method = std::string(value);
-    } else if (name == "shared_words") {
-        shared_words = Number<int>(name, value);
-    } else if (name == "topics") {
-        topics = Number<int>(name, value);
-    } else if (name == "specific_words") {
-        specific_words = Number<int>(name, value);
-    } else if (name == "alpha") {
-        alpha = Number<double>(name, value);
-    } else if (name == "beta") {
-        beta = Number<double>(name, value);
-    } else if (name == "gibbs_iterations") {
-        gibbs_iterations = Number<int>(name, value);
-    } else if (name == "rejuvenation_tokens") {
-        rejuvenation_tokens = Number<int>(name, value);
-    } else if (name == "specific_weight") {
-        specific_weight = Number<double>(name, value);
-    } else if (name == "topic_assignment") {
-        if (value == "nearest-topic") {
-            topic_assignment = TopicAssignment::kNearestTopicVector;
-        } else if (value == "most-probable") {
-            topic_assignment = TopicAssignment::kMostProbableTopic;
-        } else {
-            Bad(name, Quoted(value) + " is not nearest-topic or most-probable");
-        }
-    } else if (name == "dictionary_update") {
-        const auto* known =
-            std::find_if(std::begin(kDictionaryUpdates), std::end(kDictionaryUpdates),
-                         [&](const auto& entry) { return value == entry.second; });
-        if (known == std::end(kDictionaryUpdates)) {
-            Bad(name, Quoted(value) + " is not recluster, sequential, summary or bounded");
-        }
-        dictionary_update = known->first;
-    } else if (name == "recluster_features") {
-        recluster_features = Number<std::int64_t>(name, value);
-    } else if (name == "distance") {
-        distance = ParseDistanceKind(value);
-    } else if (name == "kmeans_iterations") {
-        kmeans_iterations = Number<int>(name, value);
-    } else if (name == "seed") {
-        seed = Number<std::uint64_t>(name, value);
-    } else if (name == "threads") {
-        threads = Number<int>(name, value);
-    } else if (name == "specific_neighbours") {
-        specific_neighbours = Number<int>(name, value);
-    } else if (name == "bow_shared_half") {
-        if (value != "true" && value != "false") Bad(name, Quoted(value) + " is not true or false");
-        bow_shared_half = value == "true";
-    } else if (name == "local_space") {
-        if (value == "topic-vectors") {
-            local_space = LocalLdaSpace::kTopicVectors;
-        } else if (value == "proportions") {
-            local_space = LocalLdaSpace::kProportions;
-        } else if (value == "words") {
-            local_space = LocalLdaSpace::kWords;
-        } else {
-            Bad(name, Quoted(value) + " is not topic-vectors, proportions or words");
-        }
-    } else {
-        Bad(name, "no such parameter");
-    }
-}
-
-MethodParams MethodParams::RecordBase() {
-    MethodParams params;
-    params.local_space = LocalLdaSpace::kProportions;  // records before local_space existed
-    return params;
-}
-
-namespace {
 
 // The factory: one row per method.
 struct MethodEntry {
     const char* name;
-    bool needs_pool;  // a shared dictionary clustered from the pool
+    // Over shared words: a shared dictionary clustered from the pool (and the kWords fields).
+    bool needs_pool;
+    bool has_topics;  // learns topic models (the kTopics fields)
     bool reads_esf;
-    // The MethodParams fields it reads beside "method" and "threads" (UsesParameter).
-    std::vector<std::string_view> fields;
     std::unique_ptr<Method> (*create)(const MethodParams& params, const FeatureMatrix* pool);
 };
 
-using Names = std::vector<std::string_view>;
-
-Names operator+(Names a, const Names& b) {
-    a.insert(a.end(), b.begin(), b.end());
-    return a;
-}
-
-// The fields of the methods over shared words (the dictionary), and of their topic models.
-const Names kWords = {"shared_words", "kmeans_iterations", "seed", "distance"};
-const Names kTopics = {"topics", "alpha", "beta", "gibbs_iterations", "rejuvenation_tokens"};
-
 const std::vector<MethodEntry>& Entries() {
     static const std::vector<MethodEntry> entries = {
-        {"bow", true, false, kWords, detail::CreateBow},
-        {"lda", true, false, kWords + kTopics, detail::CreateLda},
-        {"local-lda", true, false, kWords + kTopics + Names{"local_space", "specific_neighbours"},
-         detail::CreateLocalLda},
-        {"generic", true, false, kWords + kTopics + Names{"topic_assignment"},
-         detail::CreateGeneric},
-        {"hybrid", true, false,
-         kWords + kTopics +
-             Names{"topic_assignment", "specific_words", "specific_weight", "dictionary_update",
-                   "recluster_features", "specific_neighbours", "bow_shared_half"},
-         detail::CreateHybrid},
-        {"race", false, false, {}, detail::CreateRace},
-        {"esf", false, true, {"distance"}, detail::CreateEsf},
+        {"bow", true, false, false, detail::CreateBow},
+        {"lda", true, true, false, detail::CreateLda},
+        {"local-lda", true, true, false, detail::CreateLocalLda},
+        {"generic", true, true, false, detail::CreateGeneric},
+        {"hybrid", true, true, false, detail::CreateHybrid},
+        {"race", false, false, false, detail::CreateRace},
+        {"esf", false, false, true, detail::CreateEsf},
     };
     return entries;
 }
@@ -233,14 +60,103 @@ const MethodEntry& Entry(std::string_view method) {
                           known + ")");
 }
 
-bool IsField(std::string_view field) {
-    for (const auto& [name, value] : MethodParams().Fields()) {
-        if (name == field) return true;
-    }
-    return false;
+bool Reads(const MethodEntry& entry, const Readers& readers) {
+    if ((readers.kinds & Readers::kEvery) != 0) return true;
+    if ((readers.kinds & Readers::kWords) != 0 && entry.needs_pool) return true;
+    if ((readers.kinds & Readers::kTopics) != 0 && entry.has_topics) return true;
+    return std::find(readers.methods.begin(), readers.methods.end(), entry.name) !=
+           readers.methods.end();
+}
+
+using M = MethodParams;
+using oe3d::detail::AtLeast;
+using oe3d::detail::Choice;
+using oe3d::detail::EnumName;
+using oe3d::detail::InRange;
+using oe3d::detail::Number;
+using oe3d::detail::ParamTable;
+using oe3d::detail::Rule;
+using oe3d::detail::Text;
+
+constexpr int kMaxWords = 100000;
+const Rule<double> kPositive = {[](double v) { return v > 0.0 && std::isfinite(v); },
+                                "must be a finite number > 0"};
+
+constexpr EnumName<TopicAssignment> kTopicAssignments[] = {
+    {TopicAssignment::kNearestTopicVector, "nearest-topic"},
+    {TopicAssignment::kMostProbableTopic, "most-probable"},
+};
+constexpr EnumName<DictionaryUpdate> kDictionaryUpdates[] = {
+    {DictionaryUpdate::kRecluster, "recluster"},
+    {DictionaryUpdate::kSequential, "sequential"},
+    {DictionaryUpdate::kSummary, "summary"},
+    {DictionaryUpdate::kBounded, "bounded"},
+};
+constexpr EnumName<LocalLdaSpace> kLocalSpaces[] = {
+    {LocalLdaSpace::kTopicVectors, "topic-vectors"},
+    {LocalLdaSpace::kProportions, "proportions"},
+    {LocalLdaSpace::kWords, "words"},
+};
+
+// Every field of MethodParams, in the order Fields() records them, with the methods that read
+// it. The method name is checked against the factory (naming the known methods).
+const ParamTable<MethodParams, Readers>& Table() {
+    using R = Readers;
+    static const ParamTable<MethodParams, Readers> table(
+        "method parameter",
+        {
+            Text<M, Readers>("method", &M::method,
+                             [](const M& p, const std::string&) { (void)Entry(p.method); },
+                             {R::kEvery}),
+            Number("shared_words", &M::shared_words, InRange(1, kMaxWords), R{R::kWords}),
+            Number("topics", &M::topics, InRange(1, 10000), R{R::kTopics}),
+            Number("specific_words", &M::specific_words, InRange(1, kMaxWords),
+                   R{R::kNamed, {"hybrid"}}),
+            Number("alpha", &M::alpha, kPositive, R{R::kTopics}),
+            Number("beta", &M::beta, kPositive, R{R::kTopics}),
+            Number("gibbs_iterations", &M::gibbs_iterations, InRange(1, 100000), R{R::kTopics}),
+            Number("rejuvenation_tokens", &M::rejuvenation_tokens, AtLeast(0, "must be >= 0"),
+                   R{R::kTopics}),
+            Number("specific_weight", &M::specific_weight,
+                   {[](double w) { return w >= 0.0 && w <= 1.0; }, "must be in [0, 1]"},
+                   R{R::kNamed, {"hybrid"}}),
+            Choice("topic_assignment", &M::topic_assignment, kTopicAssignments,
+                   R{R::kNamed, {"generic", "hybrid"}}),
+            Choice("dictionary_update", &M::dictionary_update, kDictionaryUpdates,
+                   R{R::kNamed, {"hybrid"}}),
+            Number("recluster_features", &M::recluster_features,
+                   AtLeast<std::int64_t>(1, "must be at least 1"), R{R::kNamed, {"hybrid"}}),
+            Choice("distance", &M::distance, detail::kDistanceNames, R{R::kWords, {"esf"}}),
+            Number("kmeans_iterations", &M::kmeans_iterations, InRange(1, 100000), R{R::kWords}),
+            Number("seed", &M::seed, {}, R{R::kWords}),
+            Number("threads", &M::threads, AtLeast(0, "must be >= 0 (0 = every core)"),
+                   R{R::kEvery}),
+            Number("specific_neighbours", &M::specific_neighbours, InRange(1, 1000),
+                   R{R::kNamed, {"local-lda", "hybrid"}}),
+            Choice("bow_shared_half", &M::bow_shared_half, oe3d::detail::kBoolNames,
+                   R{R::kNamed, {"hybrid"}}),
+            Choice("local_space", &M::local_space, kLocalSpaces, R{R::kNamed, {"local-lda"}}),
+        });
+    return table;
 }
 
 }  // namespace
+
+void MethodParams::Validate() const { Table().Validate(*this); }
+
+std::vector<std::pair<std::string, std::string>> MethodParams::Fields() const {
+    return Table().Fields(*this);
+}
+
+void MethodParams::Set(std::string_view name, std::string_view value) {
+    if (!Table().Set(*this, name, value)) Table().Unknown(name);
+}
+
+MethodParams MethodParams::RecordBase() {
+    MethodParams params;
+    params.local_space = LocalLdaSpace::kProportions;  // records before local_space existed
+    return params;
+}
 
 std::vector<std::string> MethodNames() {
     std::vector<std::string> names;
@@ -254,11 +170,9 @@ bool ReadsEsf(std::string_view method) { return Entry(method).reads_esf; }
 
 bool UsesParameter(std::string_view method, std::string_view field) {
     const MethodEntry& entry = Entry(method);
-    if (!IsField(field)) {
-        throw InvalidArgument("method parameter " + std::string(field) + ": no such parameter");
-    }
-    if (field == "method" || field == "threads") return true;
-    return std::find(entry.fields.begin(), entry.fields.end(), field) != entry.fields.end();
+    const auto* row = Table().Find(field);
+    if (row == nullptr) Table().Unknown(field);
+    return Reads(entry, row->meta);
 }
 
 std::vector<std::string> MethodsUsing(std::string_view field) {

@@ -6,6 +6,13 @@
 
 namespace oe3d {
 
+// A thread count means the same wherever one is given: n > 0 threads, kEveryCore every hardware
+// thread. Where a count overrides a parameter's `threads` (Method::SetThreads,
+// Agent::SetThreads, Memory::SetThreads), kParamsThreads keeps the parameter's own; each says
+// which of the two it starts with.
+inline constexpr int kEveryCore = 0;
+inline constexpr int kParamsThreads = -1;
+
 // Number of worker threads to use for `requested` (0 = every hardware thread, at least 1).
 int ResolveThreads(int requested);
 

@@ -41,7 +41,13 @@
 
 namespace oe3d::dictionary {
 
-enum class UpdateRule { kRecluster, kSequential, kSummary, kBounded };  // saved as 0, 1, 2, 3
+// How a category dictionary takes in a new view's features (saved as 0, 1, 2, 3).
+enum class UpdateRule {
+    kRecluster,   // re-run k-means on all of the category's features, seeded by the old words
+    kSequential,  // MacQueen's sequential k-means update with the new view's features
+    kSummary,     // k-means of the words (weighted by their counts) and the new view's features
+    kBounded,     // kRecluster up to recluster_features features in the category, kSummary beyond
+};
 
 struct IncrementalKMeansParams {
     int max_words = 70;  // V^c (the paper's default)

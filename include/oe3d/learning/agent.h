@@ -176,9 +176,9 @@ class Agent {
     // for an agent restored by LoadWithoutFeatures; FeaturesNotAttached when it has them.
     void AttachFeatures(int category, std::vector<features::ViewFeatures> views);
     bool HasFeatures(int category) const;
-    // The threads recognition and the recomputation after a change use: -1 (the default) the
-    // parameters' `threads`, 0 every core. Not saved; no result depends on it
-    // (representation::Method::SetThreads).
+    // The threads recognition and the recomputation after a change use: kParamsThreads (the
+    // default) the parameters' `threads`, kEveryCore every core (core/parallel.h). Not saved;
+    // no result depends on it (representation::Method::SetThreads).
     void SetThreads(int threads);
 
   private:

@@ -164,8 +164,9 @@ class Memory {
     const learning::Agent& agent();
     // Re-reads the state if another process committed since; true when it did.
     bool Refresh();
-    // The threads the agent recognizes and recomputes with: 0 (the default) every core, -1
-    // the memory's `threads` parameter. Not stored in the file; no answer depends on it.
+    // The threads the agent recognizes and recomputes with (core/parallel.h): kEveryCore (the
+    // default: a memory serves the process it is opened in) every core, kParamsThreads the
+    // memory's `threads` parameter. Not stored in the file; no answer depends on it.
     void SetThreads(int threads);
 
     const std::filesystem::path& path() const;

@@ -34,7 +34,9 @@
 
 #include "oe3d/core/bytes.h"
 #include "oe3d/core/error.h"
+#include "oe3d/core/parallel.h"
 #include "oe3d/core/types.h"
+#include "oe3d/dictionary/incremental_kmeans.h"
 #include "oe3d/features/features.h"
 
 namespace oe3d::representation {
@@ -53,12 +55,9 @@ enum class LocalLdaSpace {
                     // a view's theta is mostly prior, and the 20 models' distances not comparable
     kWords,         // theta^c phi^c: the word distribution the category's topics reconstruct
 };
-enum class DictionaryUpdate {
-    kRecluster,   // re-run k-means on all of the category's features, seeded by the old words
-    kSequential,  // MacQueen's sequential k-means update with the new view's features
-    kSummary,     // k-means of the words (weighted by their counts) and the new view's features
-    kBounded,     // kRecluster up to recluster_features features in the category, kSummary beyond
-};
+// hybrid: how a category-specific dictionary takes in a new view (recluster, sequential,
+// summary, bounded: dictionary/incremental_kmeans.h).
+using DictionaryUpdate = dictionary::UpdateRule;
 
 // Every parameter of every method; each method reads the fields it uses. Defaults are the
 // paper's (alpha 1.0, beta 0.1, G 50, V 90, K 70, V^c 70).
@@ -128,12 +127,12 @@ class Method {
 
     std::string_view name() const { return params_.method; }
     const MethodParams& params() const { return params_; }
-    // The threads that recognition and the recomputation of stored representations use: -1
-    // (the default) params().threads, 0 every core. Not saved, and no result depends on it
-    // (the work is split by category or instance, each written alone): a memory sets it for the
-    // machine it runs on (memory::Memory::SetThreads).
+    // The threads that recognition and the recomputation of stored representations use
+    // (core/parallel.h): kParamsThreads (the default) params().threads, kEveryCore every core.
+    // Not saved, and no result depends on it (the work is split by category or instance, each
+    // written alone): a memory sets it for the machine it runs on (memory::Memory::SetThreads).
     void SetThreads(int threads) { threads_ = threads; }
-    int Threads() const { return threads_ >= 0 ? threads_ : params_.threads; }
+    int Threads() const { return threads_ == kParamsThreads ? params_.threads : threads_; }
 
     // Stores each view as a new instance of `category` and updates what the method learns from
     // them. category == NumCategories() creates a new category (its dictionary, for hybrid, is
@@ -259,7 +258,7 @@ class Method {
     void RequireFeatures(const char* call) const;
 
     MethodParams params_;
-    int threads_ = -1;
+    int threads_ = kParamsThreads;
     // Checks that `category` has every feature; FeaturesNotAttached naming `call` if not.
     void RequireFeatures(int category, const char* call) const;
 
