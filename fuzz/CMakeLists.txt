@@ -38,7 +38,8 @@ function(oe3d_add_fuzzing_library name)
     list(APPEND sources ${module_sources})
   endforeach()
   add_library(oe3d_${name}_fuzzing STATIC ${sources})
-  target_include_directories(oe3d_${name}_fuzzing PUBLIC ${oe3d_root}/include)
+  # The private headers too (src/<module>/*.h): the seed writers and targets are white-box.
+  target_include_directories(oe3d_${name}_fuzzing PUBLIC ${oe3d_root}/include ${oe3d_root}/src)
   target_compile_features(oe3d_${name}_fuzzing PUBLIC cxx_std_20)
   target_compile_options(oe3d_${name}_fuzzing PUBLIC -g -O1 -fno-omit-frame-pointer
     -fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all)

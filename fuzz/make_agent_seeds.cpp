@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../tests/learning/legacy_agent.h"
 #include "agent_inputs.h"
 #include "oe3d/core/random.h"
 #include "oe3d/features/colour.h"
@@ -83,6 +84,27 @@ void WriteSeeds(const std::string& name, const learning::AgentParams& params,
         const std::string file = name + "_" + std::to_string(round);
         Write(load_dir / file, {state.bytes(), features.bytes()});
         Write(caches_dir / file, {counts, state.bytes(), caches.bytes()});
+        // The same agent in the layouts of the versions before the record of channels, which
+        // an earlier oe3d wrote (those that can hold it: the colour channel on, or none).
+        const bool any =
+            params.colour_weight > 0.0 || params.esf_weight > 0.0 || params.size_weight > 0.0;
+        if (any && !(params.colour_weight > 0.0)) continue;
+        const std::uint32_t version = testing::LegacyStateVersion(params);
+        const auto old_state = testing::LegacyState(agent, version);
+        ByteReader old_in(old_state, name + " state v" + std::to_string(version));
+        learning::Agent::Load(old_in, views);
+        const std::string old_file = file + "_v" + std::to_string(version);
+        Write(load_dir / old_file, {old_state, features.bytes()});
+        if (!any && !(params.unknown_threshold > 0.0)) continue;  // caches without scales
+        for (const std::uint32_t caches : {version == 4 ? 1u : version, 4u}) {
+            const auto old_caches = testing::LegacyCaches(agent, caches);
+            ByteReader state_old(old_state, name + " state");
+            ByteReader caches_old(old_caches, name + " caches v" + std::to_string(caches));
+            (void)learning::Agent::LoadWithoutFeatures(
+                state_old, caches_old, std::vector<int>(counts.begin(), counts.end()));
+            Write(caches_dir / (old_file + "_c" + std::to_string(caches)),
+                  {counts, old_state, old_caches});
+        }
     }
 }
 
@@ -145,7 +167,7 @@ int main(int argc, char** argv) try {
              p.method.local_space = oe3d::representation::LocalLdaSpace::kWords;
              p.method.specific_neighbours = 2;
          }},
-        // The channels' state and caches (OEAG / OEAC v2 with ESF, v3 with size).
+        // The channels' state and caches (OEAG / OEAC version 5 records which channels they hold).
         {"bow_esf_colour_size",
          [](AgentParams& p) {
              p.method.method = "bow";

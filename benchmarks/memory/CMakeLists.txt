@@ -15,4 +15,5 @@ endforeach()
 # The memory growth benchmark's builder (benchmarks/memory/growth.sh runs it).
 add_executable(oe3d_memory_growth growth_memory.cpp)
 target_link_libraries(oe3d_memory_growth PRIVATE oe3d::memory oe3d::evaluation oe3d::io)
+target_include_directories(oe3d_memory_growth PRIVATE ${PROJECT_SOURCE_DIR}/src)  # agent_probe.h
 oe3d_set_warnings(oe3d_memory_growth)

@@ -32,6 +32,7 @@
 #include <utility>
 #include <vector>
 
+#include "learning/agent_probe.h"
 #include "oe3d/core/parallel.h"
 #include "oe3d/dictionary/incremental_kmeans.h"
 #include "oe3d/dictionary/kmeans.h"
@@ -191,10 +192,12 @@ int Scales(int argc, char** argv) {
     auto memory = oe3d::memory::Memory::Open(argv[2], oe3d::memory::Mode::kRead);
     const auto& agent = memory.agent();
     auto start = Clock::now();
-    const auto sampled = agent.ComputeScales(std::int64_t{1} << 17);
+    const auto sampled =
+        oe3d::learning::detail::AgentProbe::ComputeScales(agent, std::int64_t{1} << 17);
     const double sampled_ms = 1000.0 * Seconds(start);
     start = Clock::now();
-    const auto exact = agent.ComputeScales(std::int64_t{1} << 62);
+    const auto exact =
+        oe3d::learning::detail::AgentProbe::ComputeScales(agent, std::int64_t{1} << 62);
     const double exact_ms = 1000.0 * Seconds(start);
     double worst = 0.0;
     double mean = 0.0;

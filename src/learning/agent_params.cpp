@@ -1,8 +1,11 @@
 // AgentParams (agent.h): the agent's own fields in one table, beside the features' and the
-// method's, which keep their own (FeatureParams, MethodParams).
+// method's, which keep their own (FeatureParams, MethodParams). A channel's weight is a row
+// of the table that names its channel: the rows' order is the channels' (channel.h).
+#include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "channel.h"
 #include "core/param_table.h"
 #include "oe3d/core/error.h"
 #include "oe3d/learning/agent.h"
@@ -20,18 +23,26 @@ using oe3d::detail::Rule;
 const Rule<double> kWeight = {[](double v) { return v >= 0.0 && std::isfinite(v); },
                               "must be a finite number >= 0"};
 
+using Row = oe3d::detail::Param<AgentParams, const detail::Channel*>;
+
+// The row of a channel's weight ("<name>_weight").
+Row Weight(const detail::Channel& channel) {
+    return Number(std::string(channel.name) + "_weight", channel.weight, kWeight, &channel);
+}
+
 // The agent's own fields, in the order Fields() records them (after the features' and the
 // method's).
-const ParamTable<AgentParams>& Table() {
-    static const ParamTable<AgentParams> table(
-        "agent parameter", {
-                               Number("k", &A::k, AtLeast(1, "must be >= 1")),
-                               Number("colour_weight", &A::colour_weight, kWeight),
-                               Number("unknown_threshold", &A::unknown_threshold,
-                                      {kWeight.holds, kWeight.must + " (0 = off)"}),
-                               Number("esf_weight", &A::esf_weight, kWeight),
-                               Number("size_weight", &A::size_weight, kWeight),
-                           });
+const ParamTable<AgentParams, const detail::Channel*>& Table() {
+    static const ParamTable<AgentParams, const detail::Channel*> table(
+        "agent parameter",
+        {
+            Number<A, int, const detail::Channel*>("k", &A::k, AtLeast(1, "must be >= 1")),
+            Weight(detail::kColourChannel),
+            Number<A, double, const detail::Channel*>("unknown_threshold", &A::unknown_threshold,
+                                                      {kWeight.holds, kWeight.must + " (0 = off)"}),
+            Weight(detail::kEsfChannel),
+            Weight(detail::kSizeChannel),
+        });
     return table;
 }
 
@@ -83,7 +94,10 @@ AgentParams AgentParams::RecordBase() {
 }
 
 bool AgentParams::ReadsEsf() const {
-    return esf_weight > 0.0 || representation::ReadsEsf(method.method);
+    const auto on = detail::ChannelsOn(*this);
+    return representation::ReadsEsf(method.method) ||
+           std::any_of(on.begin(), on.end(),
+                       [](const auto* channel) { return channel->reads_esf; });
 }
 
 features::FeatureParams AgentParams::Extraction() const {
@@ -108,12 +122,20 @@ bool AgentParams::UsesParameter(std::string_view method, std::string_view field)
 
 void AgentParams::RejectIgnored(std::span<const std::string> given) const {
     for (const auto& field : given) {
-        // The channels' settings are read only when their channel (or method) is on.
+        // The ESF extraction's settings are read when something reads ESF.
         if ((field == "esf_samples" || field == "esf_seed") && !ReadsEsf() && !features.esf) {
             Bad(field, "not used: nothing reads ESF (method esf, or esf_weight > 0, does)");
         }
-        if ((field == "colour_space" || field == "colour_bins") && !(colour_weight > 0.0)) {
-            Bad(field, "not used: colour_weight is 0 (the colour channel is off)");
+        // A channel's own settings are read only when it is on.
+        for (const detail::Channel* channel : detail::Channels()) {
+            const auto& own = channel->feature_fields;
+            if (this->*(channel->weight) > 0.0 ||
+                std::find(own.begin(), own.end(), field) == own.end()) {
+                continue;
+            }
+            const std::string weight = std::string(channel->name) + "_weight";
+            Bad(field, "not used: " + weight + " is 0 (the " + std::string(channel->name) +
+                           " channel is off)");
         }
         if (UsesParameter(method.method, field)) continue;
         std::string users;
@@ -123,5 +145,20 @@ void AgentParams::RejectIgnored(std::span<const std::string> given) const {
         Bad(field, "not used by method " + method.method + " (used by " + users + ")");
     }
 }
+
+namespace detail {
+
+std::span<const Channel* const> Channels() {
+    static const std::vector<const Channel*> channels = [] {
+        std::vector<const Channel*> rows;
+        for (const auto& row : Table().rows()) {
+            if (row.meta != nullptr) rows.push_back(row.meta);
+        }
+        return rows;
+    }();
+    return channels;
+}
+
+}  // namespace detail
 
 }  // namespace oe3d::learning

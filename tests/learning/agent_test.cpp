@@ -10,6 +10,8 @@
 #include <thread>
 
 #include "../representation/synthetic_data.h"
+#include "learning/agent_probe.h"
+#include "legacy_agent.h"
 #include "oe3d/core/error.h"
 #include "oe3d/learning/presets.h"
 #include "oe3d/representation/distance.h"
@@ -17,6 +19,7 @@
 namespace oe3d::learning {
 namespace {
 
+using detail::AgentProbe;
 using oe3d::testing::SyntheticCategories;
 
 constexpr int kRows = 30;
@@ -306,7 +309,7 @@ TEST_F(AgentTest, ScalesBeyondThePairBudgetAreASeededSampleCloseToTheExactOnes) 
     const Agent agent = build();
     const auto sampled = agent.Scales();
     EXPECT_TRUE(sampled.sampled);
-    const auto exact = agent.ComputeScales(std::int64_t{1} << 20);
+    const auto exact = AgentProbe::ComputeScales(agent, std::int64_t{1} << 20);
     EXPECT_FALSE(exact.sampled);
     EXPECT_NEAR(sampled.shape / exact.shape, 1.0, 0.02);
     EXPECT_NEAR(sampled.colour / exact.colour, 1.0, 0.02);
@@ -315,21 +318,21 @@ TEST_F(AgentTest, ScalesBeyondThePairBudgetAreASeededSampleCloseToTheExactOnes) 
         EXPECT_NEAR(sampled.category_spread[c] / exact.category_spread[c], 1.0, 0.05);
     }
     // The same as what ComputeScales gives with the agent's budget, and seeded.
-    const auto again = agent.ComputeScales(std::int64_t{1} << 17);
+    const auto again = AgentProbe::ComputeScales(agent, std::int64_t{1} << 17);
     EXPECT_EQ(again.shape, sampled.shape);
     EXPECT_EQ(again.colour, sampled.colour);
     EXPECT_EQ(again.category_spread, sampled.category_spread);
     // One more view of "a" keeps the sampling level: only "a" is compared again, and the scales
     // are those of a fresh computation.
     Agent grown = build();
-    EXPECT_EQ(grown.Scales().recomputed, 2);
+    EXPECT_EQ(AgentProbe::Scales(grown).recomputed, 2);
     Vector h = Vector::Ones(12) / 12.0f;
     const auto extra = ToView(SyntheticCategories(2, 4, 31).View(0, kRows), h);
     grown.Teach("a", std::span(&extra, 1));
-    const auto kept = grown.Scales();
+    const auto kept = AgentProbe::Scales(grown);
     EXPECT_TRUE(kept.sampled);
     EXPECT_EQ(kept.recomputed, 1);
-    const auto fresh = grown.ComputeScales(std::int64_t{1} << 17);
+    const auto fresh = AgentProbe::ComputeScales(grown, std::int64_t{1} << 17);
     EXPECT_EQ(kept.shape, fresh.shape);
     EXPECT_EQ(kept.colour, fresh.colour);
     EXPECT_EQ(kept.category_spread, fresh.category_spread);
@@ -355,7 +358,7 @@ TEST_F(AgentTest, AChangeComparesAgainOnlyTheCategoriesItChanged) {
     };
     const auto expect_fresh = [](const Agent& agent) {
         const auto kept = agent.Scales();
-        const auto fresh = agent.ComputeScales(std::int64_t{1} << 17);
+        const auto fresh = AgentProbe::ComputeScales(agent, std::int64_t{1} << 17);
         EXPECT_EQ(kept.shape, fresh.shape);
         EXPECT_EQ(kept.colour, fresh.colour);
         EXPECT_EQ(kept.category_spread, fresh.category_spread);
@@ -370,16 +373,16 @@ TEST_F(AgentTest, AChangeComparesAgainOnlyTheCategoriesItChanged) {
         Agent agent(params, pool_);
         SyntheticCategories views(3, 4, 29);
         TeachThreeColoured(agent, views, 5, 7);
-        EXPECT_EQ(agent.Scales().recomputed, 3);
-        EXPECT_EQ(agent.Scales().recomputed, 3);  // the same scales, not computed again
+        EXPECT_EQ(AgentProbe::Scales(agent).recomputed, 3);
+        EXPECT_EQ(AgentProbe::Scales(agent).recomputed, 3);  // the same scales, not computed again
         agent.Teach("bowl", coloured(views.Views(1, 2, kRows), 1));
-        EXPECT_EQ(agent.Scales().recomputed, local ? 1 : 3);
+        EXPECT_EQ(AgentProbe::Scales(agent).recomputed, local ? 1 : 3);
         expect_fresh(agent);
         agent.Teach("cup", coloured(views.Views(0, 2, kRows), 0));
-        EXPECT_EQ(agent.Scales().recomputed, local ? 1 : 4);
+        EXPECT_EQ(AgentProbe::Scales(agent).recomputed, local ? 1 : 4);
         expect_fresh(agent);
         agent.Forget("mug");
-        EXPECT_EQ(agent.Scales().recomputed, local ? 0 : 3);
+        EXPECT_EQ(AgentProbe::Scales(agent).recomputed, local ? 0 : 3);
         expect_fresh(agent);
         if (method == "race") continue;  // restored from its spin images, not its caches
 
@@ -397,15 +400,15 @@ TEST_F(AgentTest, AChangeComparesAgainOnlyTheCategoriesItChanged) {
         const auto more = coloured(views.Views(2, 1, kRows), 2);
         agent.Teach("plate", more);
         light->Teach("plate", more);
-        EXPECT_EQ(light->Scales().recomputed, local ? 1 : 3);
+        EXPECT_EQ(AgentProbe::Scales(*light).recomputed, local ? 1 : 3);
         EXPECT_EQ(light->Scales().category_spread, agent.Scales().category_spread);
         expect_fresh(*light);
     }
 }
 
 // Caches of version 3 (scales without the distances they were taken from) restore as they were
-// and are written back as they were read; the first change compares every category and writes
-// version 4, the same bytes as an agent that was never restored.
+// and are written back (in the current version) without distances; the first change compares
+// every category and writes the same bytes as an agent that was never restored.
 TEST_F(AgentTest, ScalesCachedWithoutTheirDistancesAreComparedAtTheFirstChange) {
     auto params = SmallParams("bow");
     params.colour_weight = 0.3;
@@ -416,13 +419,16 @@ TEST_F(AgentTest, ScalesCachedWithoutTheirDistancesAreComparedAtTheFirstChange) 
         agent.Teach(names[c], ColouredViews(views.Views(c, 3, kRows), c, 5, 7));
     }
     const SavedAgent saved = SaveForMemory(agent);
-    // Version 3 bytes from version 4's: version 1's header (no ESF or size channel), the scales,
-    // and the method's caches after the within-category distances.
+    // Version 3 bytes from version 5's: version 1's header (no ESF or size channel), the scales,
+    // and the method's caches (written after them, so that they lie aligned as a save aligns
+    // them).
     SavedAgent old = saved;
     {
         ByteReader in(saved.caches, "caches");
-        ASSERT_EQ(in.ExpectHeader("OEAC", 4), 4u);
-        ASSERT_EQ(in.Get<std::uint8_t>(), 0);
+        ASSERT_EQ(in.ExpectHeader("OEAC", 5), 5u);
+        ASSERT_EQ(in.Get<std::uint64_t>(), 1u);  // the channels: colour
+        ASSERT_EQ(in.GetString(), "colour");
+        ASSERT_EQ(in.Get<std::uint8_t>(), 3);  // the scales and the within-category distances
         const auto shape = in.Get<double>();
         const auto colour = in.Get<double>();
         const auto spreads = in.GetArray<double>();
@@ -440,24 +446,28 @@ TEST_F(AgentTest, ScalesCachedWithoutTheirDistancesAreComparedAtTheFirstChange) 
         out.Put<double>(shape);
         out.Put<double>(colour);
         out.PutArray<double>(spreads);
-        out.PutBytes(std::span(saved.caches).subspan(in.offset()));
+        agent.method().SaveCaches(out);
         old.caches = out.Release();
     }
     auto light = RestoreWithoutFeatures(old, {3, 3, 3});
     ASSERT_TRUE(light.has_value());
-    EXPECT_EQ(light->Scales().recomputed, 0);
+    EXPECT_EQ(AgentProbe::Scales(*light).recomputed, 0);
     EXPECT_EQ(light->Scales().category_spread, agent.Scales().category_spread);
-    EXPECT_EQ(SaveForMemory(*light).caches, old.caches);
+    // Written back with the scales alone, which restore as they were once more.
+    auto again = RestoreWithoutFeatures({old.state, SaveForMemory(*light).caches}, {3, 3, 3});
+    ASSERT_TRUE(again.has_value());
+    EXPECT_EQ(AgentProbe::Scales(*again).recomputed, 0);
+    EXPECT_EQ(again->Scales().category_spread, agent.Scales().category_spread);
     const auto more = ColouredViews(views.Views(1, 2, kRows), 1, 5, 7);
     agent.Teach("bowl", more);
     light->Teach("bowl", more);
-    EXPECT_EQ(light->Scales().recomputed, 3);
+    EXPECT_EQ(AgentProbe::Scales(*light).recomputed, 3);
     EXPECT_EQ(SaveForMemory(*light).caches, SaveForMemory(agent).caches);
 }
 
-// Without channels nothing reads the colour histograms: the state (version 4) leaves them out. A
-// version 1 state that holds them restores the same agent, and is written back without them
-// (the bytes of an agent that was never restored); with a channel they are kept (version 1).
+// Without channels nothing reads the colour histograms: the state leaves them out. A version 1
+// state that holds them restores the same agent, and is written back without them (the bytes of
+// an agent that was never restored); with the colour channel on they are kept.
 TEST_F(AgentTest, StatesLeaveOutTheColourHistogramsNoChannelReads) {
     SyntheticCategories views(3, 4, 31);
     const char* names[] = {"mug", "bowl", "plate"};
@@ -468,16 +478,18 @@ TEST_F(AgentTest, StatesLeaveOutTheColourHistogramsNoChannelReads) {
         agent.Teach(names[c], taught[c]);
     }
     const SavedAgent saved = SaveForMemory(agent);
-    // Version 1 bytes from version 4's: each category's colour histograms after its count.
+    // Version 1 bytes from version 5's: no record of channels, each category's colour
+    // histograms after its count.
     SavedAgent old = saved;
     {
         ByteReader in(saved.state, "state");
-        ASSERT_EQ(in.ExpectHeader("OEAG", 4), 4u);
+        ASSERT_EQ(in.ExpectHeader("OEAG", 5), 5u);
         ByteWriter out;
         out.Header("OEAG", 1);
         const auto fields = in.Get<std::uint64_t>();
         out.Put<std::uint64_t>(fields);
         for (std::uint64_t f = 0; f < 2 * fields; ++f) out.PutString(in.GetString());
+        ASSERT_EQ(in.Get<std::uint64_t>(), 0u);  // the channels: none
         out.Put<std::uint64_t>(in.Get<std::uint64_t>());
         for (int c = 0; c < 3; ++c) {
             out.PutString(in.GetString());
@@ -487,7 +499,8 @@ TEST_F(AgentTest, StatesLeaveOutTheColourHistogramsNoChannelReads) {
         out.PutBytes(std::span(saved.state).subspan(in.offset()));
         old.state = out.Release();
     }
-    EXPECT_EQ(old.state.size() - saved.state.size(),
+    // The nine colour histograms, less version 5's record of no channel (a count, 0).
+    EXPECT_EQ(old.state.size() + sizeof(std::uint64_t) - saved.state.size(),
               9 * (sizeof(std::uint64_t) + 8 * sizeof(float)));
     auto light = RestoreWithoutFeatures(old, {3, 3, 3});
     ASSERT_TRUE(light.has_value());
@@ -506,10 +519,113 @@ TEST_F(AgentTest, StatesLeaveOutTheColourHistogramsNoChannelReads) {
     for (int c = 0; c < 3; ++c) with_colour.Teach(names[c], taught[c]);
     const SavedAgent kept = SaveForMemory(with_colour);
     ByteReader in(kept.state, "state");
-    EXPECT_EQ(in.ExpectHeader("OEAG", 4), 1u);
+    EXPECT_EQ(in.ExpectHeader("OEAG", 5), 5u);
+    EXPECT_EQ(in.Get<std::uint64_t>(), with_colour.params().Fields().size());
+    for (std::size_t f = 0; f < 2 * with_colour.params().Fields().size(); ++f) in.GetString();
+    EXPECT_EQ(in.Get<std::uint64_t>(), 1u);  // the channels: colour
+    EXPECT_EQ(in.GetString(), "colour");
     auto restored = RestoreWithoutFeatures(kept, {3, 3, 3});
     ASSERT_TRUE(restored.has_value());
     EXPECT_EQ(SaveForMemory(*restored).state, kept.state);
+}
+
+// States and caches written before the record of channels (versions 1-4) load as the agent
+// they were written from: the same answers bit for bit and the same scales, and saved again
+// the bytes that agent saves (caches without their distances, after the same teach).
+TEST_F(AgentTest, EveryEarlierVersionLoadsAsTheAgentItWasWrittenFrom) {
+    struct Case {
+        const char* name;
+        double colour, esf, size, unknown;
+    };
+    const Case cases[] = {
+        {"colour: state v1", 0.3, 0.0, 0.0, 0.0},
+        {"colour and ESF: state v2", 0.3, 0.4, 0.0, 0.0},
+        {"every channel: state v3", 0.3, 0.4, 0.5, 2.0},
+        {"colour and size: state v3", 0.3, 0.0, 0.5, 0.0},
+        {"the unknown threshold alone: state v4", 0.0, 0.0, 0.0, 2.0},
+    };
+    const auto coloured = [](std::vector<FeatureMatrix> spins, int category) {
+        auto views = ColouredViews(std::move(spins), category, 5, 7);
+        for (std::size_t i = 0; i < views.size(); ++i) {
+            views[i].radius = i == 1 ? 0.0f : 0.03f + 0.01f * static_cast<float>(category + i);
+        }
+        return views;
+    };
+    for (const std::string method : {"bow", "hybrid"}) {
+        for (const auto& test : cases) {
+            SCOPED_TRACE(method + ", " + test.name);
+            auto params = SmallParams(method);
+            params.colour_weight = test.colour;
+            params.esf_weight = test.esf;
+            params.size_weight = test.size;
+            params.unknown_threshold = test.unknown;
+            SyntheticCategories views(3, 4, 29);
+            std::vector<std::vector<features::ViewFeatures>> taught;
+            for (int c = 0; c < 3; ++c) taught.push_back(coloured(views.Views(c, 3, kRows), c));
+            const auto more = coloured(views.Views(1, 2, kRows), 1);
+            const char* names[] = {"mug", "bowl", "plate"};
+            const auto build = [&] {
+                Agent agent(params, pool_);
+                for (int c = 0; c < 3; ++c) agent.Teach(names[c], taught[c]);
+                return agent;
+            };
+            const auto expect_same = [&](const Agent& a, const Agent& b) {
+                for (int c = 0; c < 3; ++c) {
+                    auto target = coloured({data_.View(c, kRows)}, c).front();
+                    target.radius = 0.05f;
+                    const auto x = a.Recognize(target);
+                    const auto y = b.Recognize(target);
+                    EXPECT_EQ(x.category, y.category);
+                    ASSERT_EQ(x.ranking.size(), y.ranking.size());
+                    for (std::size_t r = 0; r < x.ranking.size(); ++r) {
+                        EXPECT_EQ(x.ranking[r].distance, y.ranking[r].distance);
+                    }
+                }
+                const auto s = a.Scales();
+                const auto t = b.Scales();
+                EXPECT_EQ(s.shape, t.shape);
+                EXPECT_EQ(s.colour, t.colour);
+                EXPECT_EQ(s.esf, t.esf);
+                EXPECT_EQ(s.size, t.size);
+                EXPECT_EQ(s.category_spread, t.category_spread);
+            };
+            const std::uint32_t state_version = testing::LegacyStateVersion(params);
+            // Load, with the features.
+            {
+                const Agent agent = build();
+                const auto old = testing::LegacyState(agent, state_version);
+                ByteReader in(old, "state");
+                const Agent loaded = Agent::Load(in, taught);
+                EXPECT_TRUE(in.AtEnd());
+                expect_same(agent, loaded);
+                EXPECT_EQ(SaveForMemory(loaded).state, SaveForMemory(agent).state);
+            }
+            // LoadWithoutFeatures, with the caches of each version.
+            for (const std::uint32_t caches_version :
+                 {state_version == 4 ? 1u : state_version, 4u}) {
+                SCOPED_TRACE("caches v" + std::to_string(caches_version));
+                Agent agent = build();
+                const SavedAgent now = SaveForMemory(agent);
+                const SavedAgent old = {testing::LegacyState(agent, state_version),
+                                        testing::LegacyCaches(agent, caches_version)};
+                auto light = RestoreWithoutFeatures(old, {3, 3, 3});
+                ASSERT_TRUE(light.has_value());
+                expect_same(agent, *light);
+                EXPECT_EQ(AgentProbe::Scales(*light).recomputed, 0);
+                const SavedAgent again = SaveForMemory(*light);
+                EXPECT_EQ(again.state, now.state);
+                if (caches_version == 4) {
+                    EXPECT_EQ(again.caches, now.caches);
+                }
+                for (const int c : light->FeaturesNeededToTeach("bowl"))
+                    light->AttachFeatures(c, taught[c]);
+                agent.Teach("bowl", more);
+                light->Teach("bowl", more);
+                expect_same(agent, *light);
+                EXPECT_EQ(SaveForMemory(*light).caches, SaveForMemory(agent).caches);
+            }
+        }
+    }
 }
 
 TEST_F(AgentTest, UnknownThresholdRejectsFarTargets) {
@@ -964,7 +1080,9 @@ TEST_F(AgentTest, CorruptedKeptDistancesAreAFormatErrorAtTheFirstChange) {
     SavedAgent saved = SaveForMemory(agent);
     // The first category's first sorted colour distance, made negative.
     ByteReader in(saved.caches, "caches");
-    in.ExpectHeader("OEAC", 4);
+    in.ExpectHeader("OEAC", 5);
+    in.Get<std::uint64_t>();  // the channels: colour
+    in.GetString();
     in.Get<std::uint8_t>();
     in.Get<double>();
     in.Get<double>();

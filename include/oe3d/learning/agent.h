@@ -13,7 +13,6 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
-#include <shared_mutex>
 #include <span>
 #include <string>
 #include <vector>
@@ -30,14 +29,14 @@ struct AgentParams {
     features::FeatureParams features;
     representation::MethodParams method;
     int k = 1;  // k of k-NN for the OCD (1 = the paper's nearest instance)
-    // Channels beside the method's distance (issue 12). 0 = the method's distance alone (the
-    // paper); else d = shape / s_shape + colour_weight chi2(colour) / s_colour + esf_weight
-    // chi2(esf) / s_esf + size_weight |log r - log r_i| / s_size (r: ViewFeatures::radius),
-    // each scale the median of its channel's distances over every ordered
-    // pair of distinct stored instances of one category (up to 2^17 pairs in all; beyond, over a
-    // seeded sample of each category's instances against the rest of their category, see
-    // docs/memory.md); a channel a view lacks adds nothing.
-    double colour_weight = 0.0;
+    // The channels beside the method's distance, each on when its weight is above 0. All 0 =
+    // the method's distance alone (the paper); else d = shape / s_shape + colour_weight
+    // chi2(colour) / s_colour + esf_weight chi2(esf) / s_esf + size_weight |log r - log r_i| /
+    // s_size (r: ViewFeatures::radius), each scale the median of its channel's distances over
+    // every ordered pair of distinct stored instances of one category (up to 2^17 pairs in all;
+    // beyond, over a seeded sample of each category's instances against the rest of their
+    // category, see docs/memory.md); a channel a view lacks adds nothing.
+    double colour_weight = 0.0;      // the colour channel (ViewFeatures::colour)
     double unknown_threshold = 0.0;  // 0 = off; else answer unknown above this normalised OCD
     double esf_weight = 0.0;         // the ESF channel (ViewFeatures::esf)
     double size_weight = 0.0;        // the size channel (ViewFeatures::radius)
@@ -90,16 +89,16 @@ double NormalisedDistance(double distance, std::size_t category, std::span<const
 // The scales the channels and the unknown rule divide by (Agent::Scales).
 struct DistanceScales {
     double shape = 1.0;   // median within-category shape distance (1 when no channel is on)
-    double colour = 1.0;  // the same for the colour histograms
+    double colour = 1.0;  // the same for the colour histograms (1 with the colour channel off)
     double esf = 1.0;     // and the ESF histograms
     double size = 1.0;    // and the size channel's |log r_a - log r_b|
     std::vector<double> category_spread;  // Agent::CategorySpreads
     bool sampled = false;  // estimated from a sample of the pairs (more than 2^17 of them)
-    // The categories whose within-category distances the computation compared; the others'
-    // were kept from before (a change compares again only the categories it changed, for the
-    // methods whose changes stay within a category: Method::ChangesOnlyItsCategory).
-    int recomputed = 0;
 };
+
+namespace detail {
+struct AgentProbe;  // what the tests measure of an agent (src/learning/agent_probe.h)
+}  // namespace detail
 
 class Agent {
   public:
@@ -127,10 +126,6 @@ class Agent {
     std::vector<double> CategorySpreads() const;
     // The current scales (computed as Recognize uses them, and cached).
     DistanceScales Scales() const;
-    // The scales computed afresh comparing every pair up to `pair_budget` pairs and a sample
-    // beyond (the agent uses 2^17), keeping nothing: for measuring the sampled estimate against
-    // the exact one, and the kept distances against fresh ones.
-    DistanceScales ComputeScales(std::int64_t pair_budget) const;
     int InstanceCount(const std::string& category) const;
     int TotalInstances() const;
     const AgentParams& params() const;
@@ -182,6 +177,7 @@ class Agent {
     void SetThreads(int threads);
 
   private:
+    friend struct detail::AgentProbe;
     struct State;
     explicit Agent(std::unique_ptr<State> state);
     static std::unique_ptr<State> ReadState(ByteReader& in, std::span<const int> counts);
