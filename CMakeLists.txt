@@ -44,8 +44,8 @@ if(OE3D_WITH_PCL_TESTS)
 endif()
 
 # Modules follow the data; each depends only on modules listed before it.
-set(OE3D_MODULES core io features dictionary topics representation learning memory evaluation scene
-  server)
+set(OE3D_MODULES core io camera features dictionary topics representation learning memory
+  evaluation scene server)
 foreach(module IN LISTS OE3D_MODULES)
   add_subdirectory(src/${module})
 endforeach()

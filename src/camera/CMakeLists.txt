@@ -1,0 +1,1 @@
+oe3d_add_module(camera DEPS io core)
