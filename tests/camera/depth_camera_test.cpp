@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -303,8 +304,11 @@ TEST(NoiseModel, GrazingDropoutGrowsWithTheAngle) {
         double expected_dropped = 0.0;
         double variance = 0.0;
         for (const auto& c : exact.image_coords) {
-            const double p = params.noise.DropoutProbability(
-                RayAngle(above, params.intrinsics, c.x(), c.y(), TiltedNormal(degrees)));
+            // The documented rule: none below 60 degrees, linear to every return at 85.
+            const double angle =
+                RayAngle(above, params.intrinsics, c.x(), c.y(), TiltedNormal(degrees)) * 180.0 /
+                std::numbers::pi;
+            const double p = std::clamp((angle - 60.0) / 25.0, 0.0, 1.0);
             expected_dropped += p;
             variance += p * (1.0 - p);
         }
