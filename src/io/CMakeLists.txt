@@ -3,4 +3,6 @@ find_package(PNG REQUIRED)  # Debian libpng-dev: the Washington RGB-D crops (wrg
 # Debian libdeflate-dev: the crops' PNG image data inflated in one call (png_image.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
-oe3d_add_module(io DEPS core PRIVATE_LIBS liblzf::liblzf PNG::PNG PkgConfig::LIBDEFLATE)
+find_package(JPEG REQUIRED)  # Debian libjpeg-dev: mesh textures (texture_image.h)
+oe3d_add_module(io DEPS core PRIVATE_LIBS liblzf::liblzf PNG::PNG PkgConfig::LIBDEFLATE
+  JPEG::JPEG)

@@ -15,6 +15,7 @@ namespace oe3d::io {
 namespace {
 
 constexpr std::size_t kMaxHeaderBytes = 1 << 20;
+constexpr std::uint64_t kMaxMeshElements = std::uint64_t{1} << 26;  // vertices, triangles
 
 enum class Format { kAscii, kLittleEndian, kBigEndian };
 
@@ -76,6 +77,7 @@ class Reader {
         : bytes_(bytes), name_(name) {}
 
     PointCloud Read();
+    TriangleMesh ReadMesh();
 
   private:
     [[noreturn]] void Fail(const std::string& problem) const {
@@ -93,7 +95,12 @@ class Reader {
     }
     std::uint64_t NextListCount(Type type);
     void SkipElement(const Element& element);
-    void ReadVertices(const Element& element, PointCloud& cloud);
+    // The vertices into `cloud`: one dropped for a non-finite coordinate, or, for a mesh
+    // (`mesh`), a FormatError.
+    void ReadVertices(const Element& element, PointCloud& cloud, bool mesh);
+    // The faces, fan-triangulated, into `mesh` (indices unchecked), with their own colours into
+    // mesh.face_colours when the element has red, green and blue.
+    void ReadFaces(const Element& element, TriangleMesh& mesh);
 
     std::span<const std::uint8_t> bytes_;
     const std::string& name_;
@@ -284,7 +291,7 @@ void Reader::SkipElement(const Element& element) {
     }
 }
 
-void Reader::ReadVertices(const Element& element, PointCloud& cloud) {
+void Reader::ReadVertices(const Element& element, PointCloud& cloud, bool mesh) {
     context_ = element.name;
     std::vector<Role> roles;
     bool seen[10] = {};
@@ -352,7 +359,10 @@ void Reader::ReadVertices(const Element& element, PointCloud& cloud) {
                     break;
             }
         }
-        if (!p.allFinite()) continue;
+        if (!p.allFinite()) {
+            if (mesh) Fail("vertex " + std::to_string(i) + " is not finite");
+            continue;
+        }
         cloud.points.push_back(p);
         if (normals) cloud.normals.push_back(n);
         if (colours) cloud.colours.push_back(rgb);
@@ -367,8 +377,132 @@ PointCloud Reader::Read() {
     PointCloud cloud;
     for (auto element = elements_.begin(); element != vertex; ++element) SkipElement(*element);
     // Elements after the vertices are not needed and not checked.
-    ReadVertices(*vertex, cloud);
+    ReadVertices(*vertex, cloud, false);
     return cloud;
+}
+
+void Reader::ReadFaces(const Element& element, TriangleMesh& mesh) {
+    context_ = element.name;
+    // The corner list, and the face's own colour when it has one.
+    std::ptrdiff_t corners = -1;
+    std::ptrdiff_t colour[3] = {-1, -1, -1};
+    for (std::size_t k = 0; k < element.properties.size(); ++k) {
+        const Property& p = element.properties[k];
+        const auto at = static_cast<std::ptrdiff_t>(k);
+        if (p.list && corners < 0 && (p.name == "vertex_indices" || p.name == "vertex_index")) {
+            if (p.type.kind == 'F') Fail("face property " + p.name + " holds non-integers");
+            corners = at;
+        } else if (!p.list) {
+            const Role role = RoleOf(p.name);
+            if (role == Role::kRed && colour[0] < 0) colour[0] = at;
+            if (role == Role::kGreen && colour[1] < 0) colour[1] = at;
+            if (role == Role::kBlue && colour[2] < 0) colour[2] = at;
+        }
+    }
+    if (corners < 0) Fail("element face has no vertex_indices list");
+    const bool coloured = colour[0] >= 0 && colour[1] >= 0 && colour[2] >= 0;
+    // Each face takes at least one byte: never reserve more than the data could hold.
+    if (element.count > bytes_.size() - position_) {
+        Fail("element face count " + std::to_string(element.count) +
+             " is more than the data could hold");
+    }
+    mesh.faces.reserve(static_cast<std::size_t>(element.count));
+    if (coloured) mesh.face_colours.reserve(static_cast<std::size_t>(element.count));
+    std::vector<std::uint32_t> polygon;
+    for (std::uint64_t i = 0; i < element.count; ++i) {
+        std::array<std::uint8_t, 3> rgb = {128, 128, 128};
+        polygon.clear();
+        for (std::size_t k = 0; k < element.properties.size(); ++k) {
+            const Property& property = element.properties[k];
+            const auto at = static_cast<std::ptrdiff_t>(k);
+            if (property.list) {
+                const std::uint64_t count = NextListCount(property.count_type);
+                for (std::uint64_t j = 0; j < count; ++j) {
+                    const double index = Next(property.type);
+                    if (at != corners) continue;
+                    if (!(index >= 0.0 && index < 4294967296.0)) {
+                        Fail("face " + std::to_string(i) +
+                             " has a negative or too large vertex index");
+                    }
+                    polygon.push_back(static_cast<std::uint32_t>(index));
+                }
+                continue;
+            }
+            const double v = Next(property.type);
+            for (int c = 0; c < 3; ++c) {
+                if (at == colour[c]) rgb[c] = ColourByte(v, property.type);
+            }
+        }
+        // A polygon as a fan around its first corner; triangles with a repeated corner (no
+        // area, and every face of fewer than three corners) are dropped.
+        for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
+            const std::array<std::uint32_t, 3> face = {polygon[0], polygon[k], polygon[k + 1]};
+            if (face[0] == face[1] || face[1] == face[2] || face[0] == face[2]) continue;
+            if (mesh.faces.size() == kMaxMeshElements) {
+                Fail("more than " + std::to_string(kMaxMeshElements) + " triangles");
+            }
+            mesh.faces.push_back(face);
+            if (coloured) mesh.face_colours.push_back(rgb);
+        }
+    }
+}
+
+TriangleMesh Reader::ReadMesh() {
+    ParseHeader();
+    auto named = [&](const char* name) {
+        return std::find_if(elements_.begin(), elements_.end(),
+                            [&](const Element& e) { return e.name == name; });
+    };
+    const auto vertex = named("vertex");
+    const auto face = named("face");
+    if (vertex == elements_.end()) Fail("no vertex element");
+    if (face == elements_.end() || face->count == 0) {
+        throw InvalidInput(name_ + ": the mesh has no faces (a point cloud: LoadPly reads it)");
+    }
+    if (vertex->count > kMaxMeshElements) {
+        Fail("more than " + std::to_string(kMaxMeshElements) + " vertices");
+    }
+    if (face->count > kMaxMeshElements) {
+        Fail("more than " + std::to_string(kMaxMeshElements) + " faces");
+    }
+    PointCloud cloud;
+    TriangleMesh mesh;
+    const auto last = std::max(vertex, face);
+    for (auto element = elements_.begin(); element != last + 1; ++element) {
+        if (element == vertex) {
+            ReadVertices(*element, cloud, true);
+        } else if (element == face) {
+            ReadFaces(*element, mesh);
+        } else {
+            SkipElement(*element);
+        }
+    }
+    // Elements after the vertices and faces are not needed and not checked.
+    const std::size_t n = cloud.points.size();
+    for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+        for (const std::uint32_t index : mesh.faces[f]) {
+            if (index >= n) {
+                Fail("face vertex index " + std::to_string(index) + " is out of range (" +
+                     std::to_string(n) + " vertices)");
+            }
+        }
+    }
+    if (mesh.faces.empty()) {
+        throw InvalidInput(name_ + ": the mesh has no faces (every face has a repeated corner)");
+    }
+    // Without colours of their own, faces take the mean of their corners' colours.
+    if (mesh.face_colours.empty() && !cloud.colours.empty()) {
+        mesh.face_colours.resize(mesh.faces.size());
+        for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+            for (int c = 0; c < 3; ++c) {
+                int sum = 0;
+                for (const std::uint32_t index : mesh.faces[f]) sum += cloud.colours[index][c];
+                mesh.face_colours[f][c] = static_cast<std::uint8_t>((sum + 1) / 3);
+            }
+        }
+    }
+    mesh.vertices = std::move(cloud.points);
+    return mesh;
 }
 
 }  // namespace
@@ -380,6 +514,15 @@ PointCloud ParsePly(std::span<const std::uint8_t> bytes, const std::string& name
 PointCloud LoadPly(const std::filesystem::path& path) {
     const auto bytes = detail::ReadFileBytes(path);
     return ParsePly(bytes, path.string());
+}
+
+TriangleMesh ParsePlyMesh(std::span<const std::uint8_t> bytes, const std::string& name) {
+    return Reader(bytes, name).ReadMesh();
+}
+
+TriangleMesh LoadPlyMesh(const std::filesystem::path& path) {
+    const auto bytes = detail::ReadFileBytes(path);
+    return ParsePlyMesh(bytes, path.string());
 }
 
 }  // namespace oe3d::io

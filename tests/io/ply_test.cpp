@@ -1,5 +1,6 @@
 // Tests of the PLY reader: the three formats, every property type, skipped properties, list
-// properties and other elements before and after the vertices, and bad input.
+// properties and other elements before and after the vertices, and bad input; then meshes:
+// faces of every count and index type, before or after the vertices, colours, and bad input.
 #include "oe3d/io/ply.h"
 
 #include <gtest/gtest.h>
@@ -201,6 +202,235 @@ TEST(PlyBadInput, AbsurdCountsAreRejectedBeforeAllocating) {
         "ply\nformat ascii 1.0\nelement nothing 18446744073709551615\nelement vertex 1\n"
         "property float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n");
     EXPECT_EQ(cloud.size(), 1u);
+}
+
+// ---- Meshes (LoadPlyMesh, ParsePlyMesh)
+
+TriangleMesh ParseMesh(const std::string& bytes) {
+    return ParsePlyMesh({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()},
+                        "t.ply");
+}
+
+using Rgb = std::array<std::uint8_t, 3>;
+
+struct MeshLayout {
+    std::string format = "ascii";
+    std::string count_type = "uchar";
+    std::string index_type = "int";
+    std::string list_name = "vertex_indices";
+    bool faces_first = false;
+};
+
+// Five coloured vertices; faces: a quad, a triangle, one of two corners and one with a repeated
+// corner (both dropped); an edge element between or after.
+std::string MeshPly(const MeshLayout& layout) {
+    const bool ascii = layout.format == "ascii";
+    const bool big = layout.format == "binary_big_endian";
+    const std::string vertex_header =
+        "element vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+        "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    const std::string face_header = "element face 4\nproperty uchar flags\nproperty list " +
+                                    layout.count_type + " " + layout.index_type + " " +
+                                    layout.list_name + "\n";
+    const std::string edge_header = "element edge 1\nproperty int vertex1\nproperty int vertex2\n";
+    std::string out = "ply\nformat " + layout.format + " 1.0\n";
+    out += layout.faces_first ? face_header + edge_header + vertex_header
+                              : vertex_header + edge_header + face_header;
+    out += "end_header\n";
+    const float xyz[5][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0.5f, -1}};
+    const int rgb[5][3] = {{0, 0, 0}, {30, 60, 90}, {60, 120, 180}, {90, 0, 3}, {255, 255, 255}};
+    const std::vector<std::vector<int>> faces = {{0, 1, 2, 3}, {1, 4, 2}, {0, 1}, {2, 2, 3}};
+    std::string vertices, edges, face_data;
+    for (int v = 0; v < 5; ++v) {
+        if (ascii) {
+            vertices += std::to_string(xyz[v][0]) + " " + std::to_string(xyz[v][1]) + " " +
+                        std::to_string(xyz[v][2]) + " " + std::to_string(rgb[v][0]) + " " +
+                        std::to_string(rgb[v][1]) + " " + std::to_string(rgb[v][2]) + "\n";
+            continue;
+        }
+        for (const float c : xyz[v]) Put<float>(vertices, c, big);
+        for (const int c : rgb[v]) Put<std::uint8_t>(vertices, static_cast<std::uint8_t>(c), big);
+    }
+    if (ascii) {
+        edges = "0 1\n";
+    } else {
+        Put<std::int32_t>(edges, 0, big);
+        Put<std::int32_t>(edges, 1, big);
+    }
+    for (const auto& face : faces) {
+        if (ascii) {
+            face_data += "9 " + std::to_string(face.size());
+            for (const int i : face) face_data += " " + std::to_string(i);
+            face_data += "\n";
+            continue;
+        }
+        Put<std::uint8_t>(face_data, 9, big);
+        const auto n = face.size();
+        if (layout.count_type == "uchar") {
+            Put<std::uint8_t>(face_data, static_cast<std::uint8_t>(n), big);
+        } else {
+            Put<std::int32_t>(face_data, static_cast<std::int32_t>(n), big);
+        }
+        for (const int i : face) {
+            if (layout.index_type == "int") {
+                Put<std::int32_t>(face_data, i, big);
+            } else {
+                Put<std::uint32_t>(face_data, static_cast<std::uint32_t>(i), big);
+            }
+        }
+    }
+    out += layout.faces_first ? face_data + edges + vertices : vertices + edges + face_data;
+    return out;
+}
+
+void ExpectMesh(const TriangleMesh& mesh, const std::string& what) {
+    ASSERT_EQ(mesh.vertices.size(), 5u) << what;
+    EXPECT_EQ(mesh.vertices[4], Eigen::Vector3f(2, 0.5f, -1)) << what;
+    ASSERT_EQ(mesh.faces.size(), 3u) << what;
+    EXPECT_EQ(mesh.faces[0], (std::array<std::uint32_t, 3>{0, 1, 2})) << what;
+    EXPECT_EQ(mesh.faces[1], (std::array<std::uint32_t, 3>{0, 2, 3})) << what;
+    EXPECT_EQ(mesh.faces[2], (std::array<std::uint32_t, 3>{1, 4, 2})) << what;
+    // The rounded mean of each triangle's corner colours.
+    ASSERT_EQ(mesh.face_colours.size(), 3u) << what;
+    EXPECT_EQ(mesh.face_colours[0], (Rgb{30, 60, 90})) << what;
+    EXPECT_EQ(mesh.face_colours[1], (Rgb{50, 40, 61})) << what;
+    EXPECT_EQ(mesh.face_colours[2], (Rgb{115, 145, 175})) << what;
+    EXPECT_TRUE(mesh.textures.empty()) << what;
+    EXPECT_TRUE(mesh.face_uvs.empty()) << what;
+}
+
+TEST(PlyMesh, EveryFormatCountAndIndexTypeAndOrder) {
+    for (const std::string format : {"ascii", "binary_little_endian", "binary_big_endian"}) {
+        for (const std::string count : {"uchar", "int"}) {
+            for (const std::string index : {"int", "uint"}) {
+                for (const bool faces_first : {false, true}) {
+                    const MeshLayout layout{format, count, index,
+                                            faces_first ? "vertex_index" : "vertex_indices",
+                                            faces_first};
+                    ExpectMesh(ParseMesh(MeshPly(layout)), format + " " + count + " " + index +
+                                                               (faces_first ? " faces first" : ""));
+                }
+            }
+        }
+    }
+}
+
+TEST(PlyMesh, FacesOwnColoursWinAndCloudsStillRead) {
+    const std::string head =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+        "element face 1\nproperty list uchar uint vertex_indices\nproperty float red\n"
+        "property float green\nproperty float blue\nend_header\n"
+        "0 0 0 1 2 3\n1 0 0 4 5 6\n0 1 0 7 8 9\n";
+    const TriangleMesh mesh = ParseMesh(head + "3 0 1 2 1.0 0.5 0\n");
+    ASSERT_EQ(mesh.face_colours.size(), 1u);
+    EXPECT_EQ(mesh.face_colours[0], (Rgb{255, 128, 0}));
+    // Without colours anywhere, none.
+    const TriangleMesh plain = ParseMesh(
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n0 1 0\n3 2 1 0\n");
+    EXPECT_EQ(plain.faces[0], (std::array<std::uint32_t, 3>{2, 1, 0}));
+    EXPECT_TRUE(plain.face_colours.empty());
+    // The point cloud reader ignores the faces of a mesh file.
+    EXPECT_EQ(Parse(MeshPly({})).size(), 5u);
+}
+
+TEST(PlyMesh, LoadsFromFile) {
+    testing::TempDir dir;
+    const std::string text = MeshPly({"binary_big_endian", "int", "int", "vertex_indices", true});
+    std::ofstream(dir / "mesh.ply", std::ios::binary)
+        .write(text.data(), static_cast<std::streamsize>(text.size()));
+    ExpectMesh(LoadPlyMesh(dir / "mesh.ply"), "file");
+    EXPECT_THROW(LoadPlyMesh(dir / "missing.ply"), IoError);
+}
+
+void ExpectMeshError(const std::string& text, const std::string& fragment) {
+    try {
+        ParseMesh(text);
+        ADD_FAILURE() << "no error; expected: " << fragment;
+    } catch (const FormatError& error) {
+        const std::string message = error.what();
+        EXPECT_EQ(message.rfind("t.ply: ", 0), 0u) << message;
+        EXPECT_NE(message.find(fragment), std::string::npos) << message;
+        EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    }
+}
+
+TEST(PlyMeshBadInput, NoFacesIsInvalidInput) {
+    const std::string vertices =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\n";
+    for (const std::string& text :
+         {vertices + "end_header\n0 0 0\n1 0 0\n0 1 0\n",
+          vertices + "element face 0\nproperty list uchar int vertex_indices\nend_header\n"
+                     "0 0 0\n1 0 0\n0 1 0\n",
+          vertices + "element face 2\nproperty list uchar int vertex_indices\nend_header\n"
+                     "0 0 0\n1 0 0\n0 1 0\n2 0 1\n3 1 1 2\n"}) {
+        try {
+            ParseMesh(text);
+            ADD_FAILURE() << "no error for " << text;
+        } catch (const InvalidInput& error) {
+            EXPECT_EQ(std::string(error.what()).rfind("t.ply: the mesh has no faces", 0), 0u)
+                << error.what();
+        }
+        EXPECT_EQ(Parse(text).size(), 3u);  // still a point cloud
+    }
+}
+
+TEST(PlyMeshBadInput, Truncated) {
+    for (const std::string format : {"binary_little_endian", "binary_big_endian"}) {
+        const std::string full = MeshPly({format, "int", "int", "vertex_indices", false});
+        ExpectMeshError(full.substr(0, full.size() - 3), "data ends inside element 'face'");
+        const std::size_t data = full.find("end_header\n") + 11;
+        ExpectMeshError(full.substr(0, data + 20), "data ends inside element 'vertex'");
+        const std::string first = MeshPly({format, "uchar", "uint", "vertex_indices", true});
+        ExpectMeshError(first.substr(0, first.find("end_header\n") + 11 + 9),
+                        "data ends inside element 'face'");
+        // A corner count that points past the end.
+        std::string lying = full;
+        lying[lying.size() - 4 * 3 - 4] = 0x7f;
+        ExpectMeshError(lying, "data ends inside element 'face'");
+    }
+}
+
+TEST(PlyMeshBadInput, BadFacesAndVertices) {
+    const std::string head =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n0 1 0\n";
+    ExpectMeshError(head + "3 0 1 3\n", "face vertex index 3 is out of range (3 vertices)");
+    ExpectMeshError(head + "3 0 -1 2\n", "face 0 has a negative or too large vertex index");
+    ExpectMeshError(head + "3 0 4294967296 2\n", "face 0 has a negative or too large");
+    ExpectMeshError(head + "3 0 x 2\n", "'x' in element 'face' is not a number");
+    ExpectMeshError(head + "3 0 1\n", "data ends inside element 'face'");
+    ExpectMeshError(
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n",
+        "vertex 1 is not finite");
+    ExpectMeshError(MixedPly("binary_little_endian"), "vertex 1 is not finite");
+    ExpectMeshError(
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int corners\nend_header\n"
+        "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+        "element face has no vertex_indices list");
+    ExpectMeshError(
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar float vertex_indices\n"
+        "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+        "face property vertex_indices holds non-integers");
+    ExpectMeshError(
+        "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 18446744073709551615\n"
+        "property list uchar int vertex_indices\nend_header\n",
+        "more than 67108864 faces");
+    ExpectMeshError(
+        "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1000\n"
+        "property list uchar int vertex_indices\nend_header\n" +
+            std::string(36, '\0') + "123",
+        "element face count 1000 is more than the data could hold");
 }
 
 }  // namespace
