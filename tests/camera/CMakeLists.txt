@@ -1,11 +1,7 @@
 # The camera tests: one GoogleTest program of *_test.cpp. oe3d::features for the check that the
 # feature pipeline reads a rendered view; src/camera for the rasteriser's private header
-# (zbuffer_test.cpp). Until src/io/mesh.cpp exists, support/mesh_stand_in.cpp defines the mesh
-# functions of io/mesh.h the renderer calls.
+# (zbuffer_test.cpp).
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-if(NOT EXISTS ${PROJECT_SOURCE_DIR}/src/io/mesh.cpp)
-  list(APPEND sources ${CMAKE_CURRENT_SOURCE_DIR}/support/mesh_stand_in.cpp)
-endif()
 add_executable(oe3d_camera_tests ${sources})
 target_link_libraries(oe3d_camera_tests PRIVATE oe3d::camera oe3d::features oe3d_test_support
   GTest::gtest GTest::gtest_main)
