@@ -11,6 +11,7 @@ from ._oe3d import (
     Agent,
     BusyError,
     Cloud,
+    DepthCamera,
     Error,
     Features,
     FormatError,
@@ -24,6 +25,8 @@ from ._oe3d import (
     extract_features,
     load_cloud,
     methods,
+    render_view,
+    sample_viewpoints,
 )
 from . import evaluate
 
@@ -31,6 +34,7 @@ __all__ = [
     "Agent",
     "BusyError",
     "Cloud",
+    "DepthCamera",
     "Error",
     "Features",
     "FormatError",
@@ -44,4 +48,6 @@ __all__ = [
     "extract_features",
     "load_cloud",
     "methods",
+    "render_view",
+    "sample_viewpoints",
 ]

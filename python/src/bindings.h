@@ -28,6 +28,7 @@ namespace py = pybind11;
 
 void BindErrors(py::module_& m);
 void BindClouds(py::module_& m);
+void BindCamera(py::module_& m);
 void BindAgent(py::module_& m);
 void BindMemory(py::module_& m);
 void BindEvaluate(py::module_& m);

@@ -8,6 +8,7 @@ PYBIND11_MODULE(_oe3d, m) {
     m.attr("__version__") = OE3D_VERSION;
     oe3d::python::BindErrors(m);
     oe3d::python::BindClouds(m);
+    oe3d::python::BindCamera(m);
     oe3d::python::BindAgent(m);
     oe3d::python::BindMemory(m);
     oe3d::python::BindEvaluate(m);
