@@ -73,6 +73,7 @@ struct Scratch {
     std::vector<std::uint8_t> inside;
     std::vector<detail::InverseDepthPlane> planes;  // per face
     std::vector<Eigen::Vector3d> normals;           // per face, camera frame
+    std::vector<std::pair<int, int>> spans;         // per output row: the columns to visit
     detail::ZBuffer zbuffer;
 };
 
@@ -410,15 +411,30 @@ io::PointCloud DepthCamera::Render(const Viewpoint& viewpoint, std::uint64_t see
 
     const detail::Window covered = zbuffer.Covered();
     if (covered.empty()) return cloud;
-    // With lateral noise a pixel up to max_lateral away from the mesh may measure it.
+    // With lateral noise a pixel up to max_lateral away from the mesh may measure it: per row,
+    // the columns within `margin` of a covered pixel in the rows within `margin`. Pixels outside
+    // draw nothing.
     const int margin = noise.enabled ? static_cast<int>(std::ceil(noise.max_lateral)) : 0;
-    const int col_begin = std::max(covered.col0 - margin, 0);
-    const int col_end = std::min(covered.col0 + covered.cols + margin, in.width);
     const int row_begin = std::max(covered.row0 - margin, 0);
     const int row_end = std::min(covered.row0 + covered.rows + margin, in.height);
-
-    const std::size_t capacity = static_cast<std::size_t>(col_end - col_begin) *
-                                 static_cast<std::size_t>(row_end - row_begin);
+    std::size_t capacity = 0;
+    std::vector<std::pair<int, int>>& spans = scratch.spans;
+    spans.assign(static_cast<std::size_t>(row_end - row_begin), {1, 0});
+    for (int row = row_begin; row < row_end; ++row) {
+        int first = std::numeric_limits<int>::max();
+        int last = std::numeric_limits<int>::min();
+        for (int r = row - margin; r <= row + margin; ++r) {
+            const auto [f, l] = zbuffer.RowSpan(r);
+            if (f > l) continue;
+            first = std::min(first, f);
+            last = std::max(last, l);
+        }
+        if (first > last) continue;
+        const std::pair<int, int> span{std::max(first - margin, 0),
+                                       std::min(last + margin, in.width - 1)};
+        spans[static_cast<std::size_t>(row - row_begin)] = span;
+        capacity += static_cast<std::size_t>(span.second - span.first + 1);
+    }
     cloud.points.reserve(capacity);
     cloud.pixel.reserve(capacity);
     cloud.image_coords.reserve(capacity);
@@ -431,24 +447,25 @@ io::PointCloud DepthCamera::Render(const Viewpoint& viewpoint, std::uint64_t see
     const auto ray = [&](double u, double v) {
         return Eigen::Vector3d((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
     };
-    const auto angle = [&](const Eigen::Vector3d& normal, const Eigen::Vector3d& direction) {
-        const double cosine = std::abs(normal.dot(direction)) / direction.norm();
+    // The angle between a face's normal (camera frame) and the unit ray `direction`.
+    const auto angle = [&](std::int32_t face, const Eigen::Vector3d& direction) {
+        const double cosine =
+            std::abs(scratch.normals[static_cast<std::size_t>(face)].dot(direction));
         return std::acos(std::min(cosine, 1.0));
     };
 
     for (int row = row_begin; row < row_end; ++row) {
-        for (int col = col_begin; col < col_end; ++col) {
+        const auto [span_first, span_last] = spans[static_cast<std::size_t>(row - row_begin)];
+        for (int col = span_first; col <= span_last; ++col) {
             double u = col;
             double v = row;
-            std::int32_t face = -1;
-            if (!noise.enabled) {
-                face = zbuffer.FaceAt(col, row);
-            } else {
-                const std::int32_t own = zbuffer.FaceAt(col, row);
-                const double theta =
-                    own >= 0 ? angle(scratch.normals[static_cast<std::size_t>(own)], ray(u, v))
-                             : 0.0;
-                const double sigma = std::min(noise.LateralSigma(theta), noise.max_lateral);
+            std::int32_t face = zbuffer.FaceAt(col, row);
+            double theta = 0.0;  // between the pixel's ray and the measured face's normal
+            if (noise.enabled) {
+                const Eigen::Vector3d direction = ray(u, v).normalized();
+                const std::int32_t own = face;
+                const double own_theta = own >= 0 ? angle(own, direction) : 0.0;
+                const double sigma = std::min(noise.LateralSigma(own_theta), noise.max_lateral);
                 const double du =
                     std::clamp(sigma * random.Next(), -noise.max_lateral, noise.max_lateral);
                 const double dv =
@@ -457,18 +474,17 @@ io::PointCloud DepthCamera::Render(const Viewpoint& viewpoint, std::uint64_t see
                 v += dv;
                 face = zbuffer.FaceAt(static_cast<int>(std::floor(u + 0.5)),
                                       static_cast<int>(std::floor(v + 0.5)));
+                if (face >= 0) theta = face == own ? own_theta : angle(face, direction);
             }
             if (face < 0) continue;
             const auto f = static_cast<std::size_t>(face);
             const double inverse = scratch.planes[f].At(u, v);
             if (!(inverse > 0.0)) continue;
             double z = 1.0 / inverse;
-            const Eigen::Vector3d sample_ray = ray(u, v);
-            const Eigen::Vector3d hit = eye + camera_to_world * (z * sample_ray);
+            const Eigen::Vector3d hit = eye + camera_to_world * (z * ray(u, v));
             if (hit.z() < -kTableTolerance) continue;  // under the table top
 
             if (noise.enabled) {
-                const double theta = angle(scratch.normals[f], sample_ray);
                 const double p_drop = noise.DropoutProbability(theta);
                 if (p_drop > 0.0 && random.Uniform() < p_drop) continue;
                 const double sigma_z = noise.AxialSigma(z, theta);

@@ -40,10 +40,9 @@ void ZBuffer::Reset(const Window& window) {
                                                static_cast<std::size_t>(window.rows);
     inverse_depth_.assign(n, 0.0f);
     face_.assign(n, -1);
-    min_col_ = std::numeric_limits<int>::max();
-    max_col_ = std::numeric_limits<int>::min();
-    min_row_ = std::numeric_limits<int>::max();
-    max_row_ = std::numeric_limits<int>::min();
+    const std::size_t rows = window.empty() ? 0 : static_cast<std::size_t>(window.rows);
+    row_first_.assign(rows, std::numeric_limits<int>::max());
+    row_last_.assign(rows, std::numeric_limits<int>::min());
 }
 
 void ZBuffer::Draw(const std::array<FixedPoint, 3>& corners, const InverseDepthPlane& plane,
@@ -95,6 +94,8 @@ void ZBuffer::Draw(const std::array<FixedPoint, 3>& corners, const InverseDepthP
         std::int64_t w2 = row_value[2];
         const std::size_t base = static_cast<std::size_t>(row - window_.row0) * stride;
         const double row_term = plane.b * static_cast<double>(row) + plane.c;
+        std::int64_t first = std::numeric_limits<std::int64_t>::max();
+        std::int64_t last = std::numeric_limits<std::int64_t>::min();
         for (std::int64_t col = col_begin; col <= col_last; ++col) {
             if ((w0 | w1 | w2) >= 0) {
                 const auto inverse =
@@ -103,17 +104,18 @@ void ZBuffer::Draw(const std::array<FixedPoint, 3>& corners, const InverseDepthP
                 if (inverse > inverse_depth_[at]) {
                     inverse_depth_[at] = inverse;
                     face_[at] = face;
-                    const int c = static_cast<int>(col);
-                    const int r = static_cast<int>(row);
-                    min_col_ = std::min(min_col_, c);
-                    max_col_ = std::max(max_col_, c);
-                    min_row_ = std::min(min_row_, r);
-                    max_row_ = std::max(max_row_, r);
+                    first = std::min(first, col);
+                    last = std::max(last, col);
                 }
             }
             w0 += step_col[0];
             w1 += step_col[1];
             w2 += step_col[2];
+        }
+        if (first <= last) {
+            const auto r = static_cast<std::size_t>(row - window_.row0);
+            row_first_[r] = std::min(row_first_[r], static_cast<int>(first));
+            row_last_[r] = std::max(row_last_[r], static_cast<int>(last));
         }
         row_value[0] += step_row[0];
         row_value[1] += step_row[1];
@@ -122,8 +124,20 @@ void ZBuffer::Draw(const std::array<FixedPoint, 3>& corners, const InverseDepthP
 }
 
 Window ZBuffer::Covered() const {
-    if (max_col_ < min_col_) return {};
-    return {min_col_, min_row_, max_col_ - min_col_ + 1, max_row_ - min_row_ + 1};
+    int min_col = std::numeric_limits<int>::max();
+    int max_col = std::numeric_limits<int>::min();
+    int min_row = std::numeric_limits<int>::max();
+    int max_row = std::numeric_limits<int>::min();
+    for (std::size_t r = 0; r < row_first_.size(); ++r) {
+        if (row_first_[r] > row_last_[r]) continue;
+        const int row = window_.row0 + static_cast<int>(r);
+        min_col = std::min(min_col, row_first_[r]);
+        max_col = std::max(max_col, row_last_[r]);
+        min_row = std::min(min_row, row);
+        max_row = std::max(max_row, row);
+    }
+    if (max_col < min_col) return {};
+    return {min_col, min_row, max_col - min_col + 1, max_row - min_row + 1};
 }
 
 Projector::Projector(const Intrinsics& intrinsics) : intrinsics_(intrinsics) {

@@ -14,6 +14,7 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "oe3d/camera/depth_camera.h"
@@ -73,15 +74,19 @@ class ZBuffer {
 
     // The bounding box of the pixels holding a face (empty when none does).
     Window Covered() const;
+    // The first and last columns holding a face in `row` (first > last: none, or outside).
+    std::pair<int, int> RowSpan(int row) const {
+        if (row < window_.row0 || row >= window_.row0 + window_.rows) return {1, 0};
+        const auto r = static_cast<std::size_t>(row - window_.row0);
+        return {row_first_[r], row_last_[r]};
+    }
 
   private:
     Window window_;
     std::vector<float> inverse_depth_;  // Dim: (rows, cols), row-major
     std::vector<std::int32_t> face_;    // Dim: (rows, cols), -1 for none
-    int min_col_ = 0;
-    int max_col_ = -1;
-    int min_row_ = 0;
-    int max_row_ = -1;
+    std::vector<int> row_first_;        // Dim: (rows)
+    std::vector<int> row_last_;         // Dim: (rows)
 };
 
 // Projection of camera-frame points and clipping of triangles that reach behind the near plane

@@ -109,13 +109,13 @@ std::vector<Viewpoint> SampleViewpoints(const ViewpointRange& range, const Eigen
 // 1. Lateral noise (Nguyen, Izadi, Lovell, "Modeling Kinect Sensor Noise for Improved 3D
 //    Reconstruction and Tracking", 3DIMPVT 2012, eq. 1):
 //        sigma_L(theta) = lateral_base + lateral_angle * theta / (pi/2 - theta)   [pixels]
-//    The pixel measures at (col + du, row + dv), du and dv drawn N(0, sigma_L^2) each and
-//    clamped to +-max_lateral: the face, depth and colour are those of the ray through that
-//    point (the face the z-buffer holds at the nearest pixel centre), the point is placed on
-//    the ray of (col, row). theta is that of the face the pixel itself sees (the base for a
-//    pixel that sees no mesh), so silhouettes fray outward and inward alike.
-// 2. Missing returns at grazing angles: theta is the angle between the ray and the surface
-//    normal. The return is dropped with probability
+//    theta is the angle between the pixel's ray and the normal of the face it sees (0 for a
+//    pixel that sees no mesh). The pixel measures at (col + du, row + dv), du and dv drawn
+//    N(0, sigma_L^2) each and clamped to +-max_lateral: the face (the one the z-buffer holds at
+//    the nearest pixel centre), depth and colour are those of the ray through that point, and
+//    the point is placed on the ray of (col, row), so silhouettes fray outward and inward.
+//    From here on theta is the angle between the pixel's ray and the measured face's normal.
+// 2. Missing returns at grazing angles: the return is dropped with probability
 //        p(theta) = clamp((theta - dropout_start_deg) / (dropout_end_deg - dropout_start_deg))
 //    (none below 60 degrees, every one past 85 by default; a rule of ours, not a fit: Nguyen
 //    et al. report that the axial noise grows steeply past 60 degrees and the returns thin out
@@ -136,8 +136,8 @@ std::vector<Viewpoint> SampleViewpoints(const ViewpointRange& range, const Eigen
 //    Khoshelham and Elberink give the Kinect's range as 0.5-5 m, Nguyen et al. measure from
 //    0.4 m).
 //
-// Every draw comes from Rng(seed), pixel by pixel in row-major order over the covered part of
-// the image: the same seed gives the same cloud bit for bit.
+// Every draw comes from Rng(seed), pixel by pixel in row-major order over the pixels within
+// max_lateral of one the mesh covers: the same seed gives the same cloud bit for bit.
 struct NoiseParams {
     bool enabled = true;
     double axial_base = 0.0012;       // metres
