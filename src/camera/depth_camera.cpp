@@ -8,6 +8,7 @@
 #include <tuple>
 #include <utility>
 
+#include "gaussian.h"
 #include "oe3d/core/error.h"
 #include "oe3d/core/random.h"
 #include "oe3d/core/text.h"
@@ -26,38 +27,6 @@ std::string Text(double value) { return NumberText(value); }
 void RequireFinite(double value, const char* name) {
     if (!std::isfinite(value)) throw InvalidArgument(std::string(name) + " must be finite");
 }
-
-// Standard normal draws (Marsaglia's polar method), each pair from uniforms of one Rng: a fixed
-// sequence for a seed on every platform.
-class Gaussian {
-  public:
-    explicit Gaussian(std::uint64_t seed) : rng_(seed) {}
-
-    double Next() {
-        if (has_spare_) {
-            has_spare_ = false;
-            return spare_;
-        }
-        double x = 0.0;
-        double y = 0.0;
-        double s = 0.0;
-        do {
-            x = 2.0 * rng_.Uniform() - 1.0;
-            y = 2.0 * rng_.Uniform() - 1.0;
-            s = x * x + y * y;
-        } while (s >= 1.0 || s == 0.0);
-        const double m = std::sqrt(-2.0 * std::log(s) / s);
-        spare_ = y * m;
-        has_spare_ = true;
-        return x * m;
-    }
-    double Uniform() { return rng_.Uniform(); }
-
-  private:
-    Rng rng_;
-    double spare_ = 0.0;
-    bool has_spare_ = false;
-};
 
 // theta / (pi/2 - theta), the angle factor of Nguyen et al.'s fits (infinite at 90 degrees).
 double GrazingRatio(double theta) {
@@ -440,12 +409,14 @@ io::PointCloud DepthCamera::Render(const Viewpoint& viewpoint, std::uint64_t see
     cloud.image_coords.reserve(capacity);
     if (params_.colour) cloud.colours.reserve(capacity);
 
-    Gaussian random(seed);
+    detail::Gaussian random(seed);
     const double fx_baseline = in.fx * noise.baseline;
     const bool quantise = noise.disparity_step > 0.0;
     // The ray through image point (u, v), camera frame, z = 1.
+    const double inverse_fx = 1.0 / in.fx;
+    const double inverse_fy = 1.0 / in.fy;
     const auto ray = [&](double u, double v) {
-        return Eigen::Vector3d((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+        return Eigen::Vector3d((u - in.cx) * inverse_fx, (v - in.cy) * inverse_fy, 1.0);
     };
     // The angle between a face's normal (camera frame) and the unit ray `direction`.
     const auto angle = [&](std::int32_t face, const Eigen::Vector3d& direction) {
