@@ -334,6 +334,34 @@ TEST(NoiseModel, GrazingDropoutGrowsWithTheAngle) {
     }
 }
 
+// A pixel just off the surface that measures it through lateral noise drops out by the angle of
+// the surface it measures, as the surface's own pixels do: at 80 degrees about 80% of both.
+TEST(NoiseModel, FrayedPixelsDropLikeTheSurfaceTheyMeasure) {
+    const Viewpoint above{{0.0, 0.0, 1.5}, {0.0, 0.0, 0.0}};
+    const io::TriangleMesh square = TiltedSquare(80.0);
+    const std::set<int> exact = Pixels(RenderView(square, above, Ideal(), 1));
+    RenderParams kept;
+    kept.noise.dropout_start_deg = 90.0;
+    kept.noise.dropout_end_deg = 90.0;
+    const DepthCamera with_dropout(square, RenderParams{});
+    const DepthCamera without_dropout(square, kept);
+    std::array<double, 2> inside{};
+    std::array<double, 2> outside{};
+    for (int seed = 1; seed <= 20; ++seed) {
+        for (int k = 0; k < 2; ++k) {
+            const DepthCamera& camera = k == 0 ? with_dropout : without_dropout;
+            for (const int pixel : camera.Render(above, static_cast<std::uint64_t>(seed)).pixel) {
+                (exact.count(pixel) ? inside : outside)[static_cast<std::size_t>(k)] += 1.0;
+            }
+        }
+    }
+    ASSERT_GT(outside[1], 500.0);
+    const double inside_kept = inside[0] / inside[1];
+    const double outside_kept = outside[0] / outside[1];
+    EXPECT_NEAR(inside_kept, 0.2, 0.05);
+    EXPECT_NEAR(outside_kept, inside_kept, 0.05);
+}
+
 // Lateral noise moves each pixel's sample by N(0, sigma_L^2) pixels per axis: on a plane
 // tilted 45 degrees about the camera's x axis the inverse depth is affine in the row, so each
 // point's row offset is recovered exactly from its depth, and their spread is Nguyen et al.'s
