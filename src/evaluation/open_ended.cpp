@@ -13,6 +13,10 @@ namespace oe3d::evaluation {
 
 void OpenEndedParams::Validate() const {
     if (runs < 1) throw InvalidArgument("--runs: need at least 1, got " + std::to_string(runs));
+    if (first_run < 0 || first_run > 1000000 - runs) {
+        throw InvalidArgument("--first-run must be in 0..1000000 - runs, got " +
+                              std::to_string(first_run));
+    }
     if (!(pool_fraction > 0.0 && pool_fraction <= 1.0)) {
         throw InvalidArgument("--pool-fraction must be in (0, 1], got " +
                               std::to_string(pool_fraction));
@@ -78,7 +82,8 @@ OpenEndedResult RunOpenEnded(const LabelledSet& set,
     ParallelForDynamic(result.runs.size(), protocol.threads, [&](std::size_t r) {
         const auto run_start = std::chrono::steady_clock::now();
         AgentLearner learner(learning::Agent(run_params, pool), set, features);
-        result.runs[r] = RunSimulatedTeacher(set, learner, protocol.teacher, static_cast<int>(r));
+        result.runs[r] = RunSimulatedTeacher(set, learner, protocol.teacher,
+                                             protocol.first_run + static_cast<int>(r));
         result.run_seconds[r] =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
         progress.Finished(r, result.runs[r].gca);

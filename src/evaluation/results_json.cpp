@@ -103,6 +103,7 @@ json ToJson(const OpenEndedResult& r) {
             {"params", ParamsJson(r.params)},
             {"protocol",
              {{"runs", r.protocol.runs},
+              {"first_run", r.protocol.first_run},
               {"seed", t.seed},
               {"tau", t.tau},
               {"intro_views", t.intro_views},

@@ -63,6 +63,27 @@ TEST(RunOpenEnded, SameSeedSameRunsWhateverTheThreads) {
     EXPECT_NE(other.runs[0].questions, a.runs[0].questions);
 }
 
+TEST(RunOpenEnded, AShardMakesTheSameRunsAsTheWholeSet) {
+    const auto data = MakeSyntheticSet(3, 2, 6);
+    const auto params = SmallParams("bow");
+    const auto whole = RunOpenEnded(data.set, data.features, params, Runs(4));
+    auto shard_protocol = Runs(2);
+    shard_protocol.first_run = 2;
+    const auto shard = RunOpenEnded(data.set, data.features, params, shard_protocol);
+    ASSERT_EQ(shard.runs.size(), 2u);
+    for (std::size_t r = 0; r < 2; ++r) {
+        const auto& expected = whole.runs[r + 2];
+        EXPECT_EQ(shard.runs[r].run, expected.run);
+        EXPECT_EQ(shard.runs[r].questions, expected.questions);
+        EXPECT_EQ(shard.runs[r].answers, expected.answers);
+        EXPECT_EQ(shard.runs[r].gca, expected.gca);
+    }
+    EXPECT_NE(shard.runs[0].questions, whole.runs[0].questions);
+    auto bad = Runs(2);
+    bad.first_run = -1;
+    EXPECT_THROW(bad.Validate(), InvalidArgument);
+}
+
 TEST(RunOpenEnded, ReportsProgressOncePerRun) {
     const auto data = MakeSyntheticSet(3, 2, 5);
     auto protocol = Runs(4);

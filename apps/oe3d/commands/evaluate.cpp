@@ -28,6 +28,7 @@ struct EvaluateOptions {
     std::string split = "view";
     int folds = 10;
     int runs = 10;
+    int first_run = 0;
     int threads = 0;
     std::uint64_t seed = 1;
     double pool_fraction = 0.75;
@@ -151,6 +152,7 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
     const auto methods = Methods(o);
     evaluation::OpenEndedParams protocol;
     protocol.runs = o.runs;
+    protocol.first_run = o.first_run;
     protocol.teacher = o.teacher;
     protocol.teacher.seed = o.seed;
     protocol.pool_fraction = o.pool_fraction;
@@ -207,6 +209,10 @@ std::function<int()> SetupEvaluate(CLI::App& app) {
     auto* open = app.add_subcommand("open-ended", "the simulated-teacher protocol (Table III)");
     AddCommon(*open, *o);
     open->add_option("--runs", o->runs, "number of runs")->capture_default_str();
+    open->add_option("--first-run", o->first_run,
+                     "index of the first run (a shard of a larger set: runs first-run .. "
+                     "first-run + runs - 1)")
+        ->capture_default_str();
     open->add_option("--tau", o->teacher.tau, "protocol threshold")->capture_default_str();
     open->add_option("--break-questions", o->teacher.break_questions,
                      "questions after the 3n window before the break-point")

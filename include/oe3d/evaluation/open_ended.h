@@ -24,6 +24,10 @@ inline constexpr std::uint64_t kOpenEndedPoolStream = 2000;
 
 struct OpenEndedParams {
     int runs = 10;
+    // The runs made are first_run .. first_run + runs - 1: run r is the same whichever shard
+    // of a larger set of runs makes it (its order is Rng(teacher.seed).Fork(r)), so that runs
+    // can be split between jobs (experiments/slurm/open_ended.sbatch) and pooled afterwards.
+    int first_run = 0;
     TeacherParams teacher;  // teacher.seed seeds the runs' shuffles and the pool
     double pool_fraction = 0.75;
     int threads = 0;  // runs in parallel; 0 = every core
