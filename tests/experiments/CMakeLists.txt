@@ -7,3 +7,13 @@ foreach(scheduler IN ITEMS slurm parallel)
       ${scheduler})
   set_tests_properties(sweep_${scheduler} PROPERTIES TIMEOUT 900 LABELS scheduler)
 endforeach()
+
+# Every figure docs/results.md and the README quote, recomputed from the stored files of
+# experiments/results: fails, listing each, when a figure in the text differs from its file.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME results_figures
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/experiments/check_results.py)
+else()
+  message(WARNING "python3 not found: the results_figures test is not registered")
+endif()
