@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Every figure that docs/results.md, README.md and experiments/investigations/esf-channels.md quote
-from experiments/results, computed from the stored files: checks the text (the default) or rewrites
+"""Every figure that docs/results.md, README.md, docs/scene.md and experiments/investigations/
+(esf-channels.md, seeds.md) quote from experiments/results, computed from the stored files: checks the text (the default) or rewrites
 it (--write). The ctest test `results_figures` runs the check.
 
     python3 experiments/check_results.py           # exit 1 and one line per figure that differs
@@ -26,7 +26,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "experiments" / "results"
-DOCS = [ROOT / "docs" / "results.md", ROOT / "README.md", ROOT / "experiments" / "investigations" / "esf-channels.md"]
+DOCS = [ROOT / "docs" / "results.md", ROOT / "README.md", ROOT / "docs" / "scene.md",
+        ROOT / "experiments" / "investigations" / "esf-channels.md",
+        ROOT / "experiments" / "investigations" / "seeds.md"]
 CANS = {"cocacola", "pepsi", "fanta", "sprite"}
 
 # ---------------------------------------------------------------------------------------------
@@ -206,16 +208,17 @@ PROTOTYPE = {"race": "0.790 / -", "bow": "0.770-0.784 / .749", "lda": "-", "loca
 
 
 def table_cv_shape():
-    rows = ["| method | view-level 10-fold (the paper's protocol) | 16 w/o cans | objects held out, 5-fold "
-            "| 16 w/o cans | paper, Table II (its Restaurant set) | prototype, view / objects |",
-            "|---|---|---|---|---|---|---|"]
+    rows = ["| method | view-level 10-fold (the paper's protocol) | 16 w/o cans | seeds 1-3 | objects held out, 5-fold "
+            "| 16 w/o cans | seeds 1-3 | paper, Table II (its Restaurant set) | prototype, view / objects |",
+            "|---|---|---|---|---|---|---|---|---|"]
     order = METHODS[:4] + [("local-lda-soft3", "Local-LDA, soft votes (m = 3)")] + METHODS[4:] + [
         ("hybrid-soft3", "Hybrid, soft votes (m = 3)")]
     for key, label in order:
         cells = [label]
         for split in ("view", "instance"):
             base = f"cv.{split}.{key}.s1"
-            cells += [f"{f(base)} ± {f(base + '.std')}", f(base + ".16")]
+            three = f(f"cv.{split}.{key}.mean3") if key != "local-lda-soft3" else ""
+            cells += [f"{f(base)} ± {f(base + '.std')}", f(base + ".16"), three]
         cells += [PAPER_TABLE2.get(key, ""), PROTOTYPE.get(key, "")]
         rows.append("| " + " | ".join(cells) + " |")
     return rows
@@ -393,6 +396,23 @@ def table_scenes():
         for segmenter in SCENES:
             for unit in ("part", "object"):
                 cells.append(" / ".join(f(f"scene.{segmenter}.{group}.{unit}.{m}") for m in ("precision", "recall")))
+        rows.append("| " + " | ".join(cells) + " |")
+    return rows
+
+
+def table_scene_groups():
+    """docs/scene.md's table: the counts beside precision and recall."""
+    rows = ["| group | scenes | parts | per part: found, P / R | objects | per object: found, P / R | Euclidean per part "
+            "P / R | Euclidean per object P / R |", "|---|---|---|---|---|---|---|---|"]
+    convex, euclidean = (results_of(SCENES[k]) for k in ("convex", "euclidean"))
+    for group, _ in GROUPS:
+        c = convex["total"] if group == "all" else convex["groups"][group]
+        cells = ["**all**" if group == "all" else group, f(f"scene.convex.{group}.scenes")]
+        for unit in ("part", "object"):
+            pr = " / ".join(f(f"scene.convex.{group}.{unit}.{m}") for m in ("precision", "recall"))
+            cells += [f"{c[unit]['labelled']}", f"{c[unit]['matched']}, {pr}"]
+        for unit in ("part", "object"):
+            cells.append(" / ".join(f(f"scene.euclidean.{group}.{unit}.{m}") for m in ("precision", "recall")))
         rows.append("| " + " | ".join(cells) + " |")
     return rows
 
@@ -1061,6 +1081,7 @@ def table_readme_glance():
 
 TABLES = {"cv_shape": table_cv_shape, "cv_seeds": table_cv_seeds, "local_lda": table_local_lda,
           "colour": table_colour, "open_ended": table_open_ended, "scenes": table_scenes,
+          "scene_groups": table_scene_groups,
           "sweep_values": table_sweep_values, "sweep_features": table_sweep_features,
           "esf_seeds": table_esf_seeds, "esf_methods": table_esf_methods,
           "esf_preset": lambda: table_esf_seeds(keys=PRESET_ROWS), "esf_pcl": table_esf_pcl,
