@@ -22,7 +22,7 @@ std::span<const Preset> Presets() {
           {"size_weight", "0.25"}}},
         {"lifetime",
          "the paper's Hybrid with the bag of shared words as its shared half, so that a teach "
-         "reads and rewrites only its own category (docs/memory.md): objects held out 0.730 "
+         "reads and rewrites only its own category (docs/memory.md): objects held out 0.729 "
          "against the paper's 0.724, docs/results.md section 10",
          {{"method", "hybrid"}, {"bow_shared_half", "true"}, {"dictionary_update", "bounded"}}},
         {"fast",
