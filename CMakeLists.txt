@@ -9,6 +9,7 @@ option(OE3D_WITH_PCL_TESTS "Build the tests and benchmarks that use PCL as an or
 option(OE3D_WERROR "Treat warnings as errors" ON)
 option(OE3D_NATIVE "Optimise for this machine's processor (-march=native)" OFF)
 option(OE3D_BUILD_PYTHON "Build the Python module oe3d (pybind11; python/, docs/python.md)" ON)
+option(OE3D_BUILD_ROS "Build the ROS 1 node oe3d_ros when ROS is found (ros/, docs/ros.md)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -60,6 +61,9 @@ endforeach()
 add_subdirectory(apps/oe3d)
 if(OE3D_BUILD_PYTHON)
   add_subdirectory(python)
+endif()
+if(OE3D_BUILD_ROS)
+  add_subdirectory(ros)
 endif()
 
 if(OE3D_BUILD_TESTS)
