@@ -47,6 +47,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Answers waiting to be sent per subscriber: latest-only applies to the input; an answer is
+// never dropped for the next one (a bad cloud's answer comes right after a good one's).
+constexpr std::uint32_t kOutputQueue = 10;
+
 bool IsParameter(const std::string& name) {
     for (const ParamSpec& spec : ParamSpecs()) {
         if (spec.name == name) return true;
@@ -242,9 +246,9 @@ class Node {
          Pipeline& pipeline)
         : pipeline_(pipeline) {
         objects_ = handle.advertise<oe3d_ros::Objects>(
-            ros::names::resolve(settings.String("objects_topic")), 1);
+            ros::names::resolve(settings.String("objects_topic")), kOutputQueue);
         markers_ = handle.advertise<visualization_msgs::MarkerArray>(
-            ros::names::resolve(settings.String("markers_topic")), 1);
+            ros::names::resolve(settings.String("markers_topic")), kOutputQueue);
         cloud_topic_ = ros::names::resolve(settings.String("cloud_topic"));
         clouds_ = handle.subscribe(cloud_topic_, 1, &Node::OnCloud, this,
                                    ros::TransportHints().tcpNoDelay());
