@@ -436,6 +436,19 @@ class Node {
 
 int main(int argc, char** argv) {
     using namespace oe3d::ros_node;
+    if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+        std::printf(
+            "oe3d_ros: segments organized XYZ + RGB clouds, recognizes their objects with an oe3d\n"
+            "memory and learns from services (docs/ros.md).\n\n"
+            "usage: oe3d_ros _memory:=FILE [_name:=value ...] [ROS remappings]\n\n"
+            "parameters (private, ~name):\n");
+        for (const ParamSpec& spec : ParamSpecs()) {
+            std::printf("  %-20s %-7s %-34s %s\n", spec.name.c_str(),
+                        ParamTypeName(spec.type).c_str(),
+                        ("[" + ParamText(spec.default_value) + "]").c_str(), spec.help.c_str());
+        }
+        return 0;
+    }
     ros::init(argc, argv, "oe3d_ros");
     ros::NodeHandle handle;
     ros::NodeHandle private_handle("~");

@@ -10,7 +10,8 @@ if(OE3D_BUILD_ROS AND OE3D_ROS_BUILT)
   add_executable(oe3d_ros_tests ${sources})
   target_link_libraries(oe3d_ros_tests PRIVATE oe3d_ros_bridge oe3d::oe3d oe3d_test_support
     GTest::gtest GTest::gtest_main)
-  target_compile_definitions(oe3d_ros_tests PRIVATE OE3D_CLI="$<TARGET_FILE:oe3d_cli>")
+  target_compile_definitions(oe3d_ros_tests PRIVATE OE3D_CLI="$<TARGET_FILE:oe3d_cli>"
+    OE3D_SOURCE_TREE="${PROJECT_SOURCE_DIR}")
   add_dependencies(oe3d_ros_tests oe3d_cli)
   oe3d_set_warnings(oe3d_ros_tests)
   gtest_discover_tests(oe3d_ros_tests DISCOVERY_TIMEOUT 60

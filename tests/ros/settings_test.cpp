@@ -5,6 +5,8 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <regex>
 #include <string>
@@ -155,6 +157,20 @@ TEST(Settings, NamesAndDefaultsAreTheCommandLines) {
         ++compared;
     }
     EXPECT_GE(compared, 20);
+}
+
+// docs/ros.md's table has a row per parameter with its type and default.
+TEST(Settings, DocsListEveryParameter) {
+    std::ifstream file(std::string(OE3D_SOURCE_TREE) + "/docs/ros.md");
+    ASSERT_TRUE(file) << OE3D_SOURCE_TREE << "/docs/ros.md";
+    const std::string text((std::istreambuf_iterator<char>(file)),
+                           std::istreambuf_iterator<char>());
+    for (const ParamSpec& spec : ParamSpecs()) {
+        std::string row = "| `" + spec.name + "` | " + ParamTypeName(spec.type) + " | ";
+        const std::string value = ParamText(spec.default_value);
+        row += value.empty() ? "|" : value + " |";
+        EXPECT_NE(text.find(row), std::string::npos) << "docs/ros.md has no row " << row;
+    }
 }
 
 }  // namespace
