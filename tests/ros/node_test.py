@@ -80,7 +80,9 @@ class Rig:
         self.answers = {}  # stamp (ns) -> Objects
         self.markers = {}  # stamp (ns) -> MarkerArray
         self.lock = threading.Lock()
+        self.started = time.monotonic()
         self.next_stamp = 1000.0
+        self.clouds = {}  # (scene, bad) -> PointCloud2
 
     def scene(self, name):
         return os.path.join(self.data, name + ".pcd")
@@ -122,15 +124,22 @@ class Rig:
 
     # Bags.
     def cloud(self, scene, stamp, bad=None):
+        """The PointCloud2 of oe3d_ros_cloud for the scene (or its bad cloud), stamped."""
+        import rospy
         from sensor_msgs.msg import PointCloud2
-        out = os.path.join(self.tmp, "cloud.bin")
-        command = [self.args.cloud_tool, self.scene(scene), "--out", out, "--stamp", repr(stamp)]
-        if bad:
-            command += ["--bad", bad]
-        subprocess.run(command, check=True, timeout=60)
-        message = PointCloud2()
-        with open(out, "rb") as f:
-            message.deserialize(f.read())
+        key = (scene, bad)
+        if key not in self.clouds:
+            out = os.path.join(self.tmp, "cloud.bin")
+            command = [self.args.cloud_tool, self.scene(scene), "--out", out]
+            if bad:
+                command += ["--bad", bad]
+            subprocess.run(command, check=True, timeout=60)
+            message = PointCloud2()
+            with open(out, "rb") as f:
+                message.deserialize(f.read())
+            self.clouds[key] = message
+        message = self.clouds[key]
+        message.header.stamp = rospy.Time.from_sec(stamp)
         return message
 
     def play(self, entries, name, expect=None):
@@ -146,6 +155,8 @@ class Rig:
                 message = self.cloud(scene, start + offset, bad)
                 bag.write(TOPIC, message, t=message.header.stamp)
                 stamps.append(message.header.stamp.to_nsec())
+        print(f"{time.monotonic() - self.started:6.1f} s: playing {name} ({len(entries)} clouds)",
+              flush=True)
         self.next_stamp = start + entries[-1][1] + 10.0
         if expect is None:
             expect = [i for i, entry in enumerate(entries) if entry[2] is None]
