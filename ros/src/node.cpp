@@ -290,8 +290,15 @@ class Node {
                 objects_.publish(ObjectsMessage(cloud->header, result, queue_ms));
                 markers_.publish(Markers(cloud->header, result));
             } catch (const std::exception& error) {
+                // Not the cloud's fault (the memory busy or unreadable): said in the answer's
+                // status, logged at most every 10 s.
                 ROS_ERROR_THROTTLE(10.0, "oe3d_ros: cloud stamped %u.%09u: %s",
                                    cloud->header.stamp.sec, cloud->header.stamp.nsec, error.what());
+                SceneResult failed;
+                failed.width = cloud->width;
+                failed.height = cloud->height;
+                failed.reason = error.what();
+                objects_.publish(ObjectsMessage(cloud->header, failed, queue_ms));
             }
         }
     }

@@ -214,6 +214,8 @@ def compare(rig, scene, answer, context):
                   f"{where}: distance {got.distance!r}, oe3d scene recognize "
                   f"{want['distance']!r}")
         check(got.unknown == (want["category"] == "unknown"), f"{where}: unknown flag")
+        check(got.nearest == want.get("nearest", ""),
+              f"{where}: nearest {got.nearest}, oe3d scene recognize {want.get('nearest')}")
         check(got.points == want["points"] and len(got.indices) == want["points"],
               f"{where}: {got.points} points ({len(got.indices)} indices), "
               f"oe3d scene recognize {want['points']}")
