@@ -1,5 +1,6 @@
 # libFuzzer targets over the in-memory readers and the decoders a memory file feeds:
-#   oe3d_pcd_fuzz, oe3d_ply_fuzz        ParsePcd, ParsePly
+#   oe3d_pcd_fuzz, oe3d_ply_fuzz        ParsePcd, ParsePly and ParsePlyMesh
+#   oe3d_obj_fuzz                       ParseObj with its MTL files and textures (obj_input.h)
 #   oe3d_wrgbd_crop_fuzz                ParseWrgbdCrop (libpng, loc text, mask, depth band)
 #   oe3d_agent_load_fuzz                Agent::Load (state blob + instance features)
 #   oe3d_agent_caches_fuzz              Agent::LoadWithoutFeatures (state + caches blobs)
@@ -27,6 +28,7 @@ find_package(liblzf REQUIRED)
 find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+find_package(JPEG REQUIRED)
 
 get_filename_component(oe3d_root ${CMAKE_CURRENT_SOURCE_DIR} DIRECTORY)
 
@@ -48,7 +50,8 @@ function(oe3d_add_fuzzing_library name)
 endfunction()
 
 oe3d_add_fuzzing_library(io io)
-target_link_libraries(oe3d_io_fuzzing PRIVATE liblzf::liblzf PNG::PNG PkgConfig::LIBDEFLATE)
+target_link_libraries(oe3d_io_fuzzing PRIVATE liblzf::liblzf PNG::PNG PkgConfig::LIBDEFLATE
+  JPEG::JPEG)
 oe3d_add_fuzzing_library(agent core features dictionary topics representation learning)
 target_link_libraries(oe3d_agent_fuzzing PUBLIC Threads::Threads)
 # The server's request parsers: request.cpp alone (nlohmann-json is header-only), with io.
@@ -65,6 +68,7 @@ endfunction()
 
 oe3d_add_fuzzer(pcd oe3d_io_fuzzing)
 oe3d_add_fuzzer(ply oe3d_io_fuzzing)
+oe3d_add_fuzzer(obj oe3d_io_fuzzing)
 oe3d_add_fuzzer(wrgbd_crop oe3d_io_fuzzing)
 oe3d_add_fuzzer(agent_load oe3d_agent_fuzzing)
 oe3d_add_fuzzer(agent_caches oe3d_agent_fuzzing)

@@ -1,8 +1,10 @@
-// libFuzzer target: ParsePly on arbitrary bytes must return a cloud or throw an oe3d::Error;
-// anything else (a crash, a sanitizer report, another exception, a huge allocation) is a bug.
+// libFuzzer target: ParsePly and ParsePlyMesh on arbitrary bytes must return a cloud (a mesh
+// keeping the TriangleMesh contract) or throw an oe3d::Error; anything else (a crash, a sanitizer
+// report, another exception, a huge allocation) is a bug.
 #include <cstddef>
 #include <cstdint>
 
+#include "mesh_contract.h"
 #include "oe3d/core/error.h"
 #include "oe3d/io/ply.h"
 
@@ -17,6 +19,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         for (const auto& point : cloud.points) {
             if (!point.allFinite()) __builtin_trap();
         }
+    } catch (const oe3d::Error&) {
+    }
+    try {
+        oe3d::fuzz::CheckMeshContract(oe3d::io::ParsePlyMesh({data, size}, "fuzz.ply"));
     } catch (const oe3d::Error&) {
     }
     return 0;

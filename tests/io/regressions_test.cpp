@@ -1,6 +1,6 @@
 // Replays the inputs the fuzzers (fuzz/, scripts/fuzz) found crashing, kept in
 // tests/io/regressions/<format>/, and the fuzzers' seed corpus: each must load or throw an
-// oe3d::Error, and a loaded cloud must keep the PointCloud data contract.
+// oe3d::Error, and a loaded cloud or mesh must keep the PointCloud or TriangleMesh data contract.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "obj_input.h"
 #include "oe3d/core/error.h"
+#include "oe3d/io/obj.h"
 #include "oe3d/io/pcd.h"
 #include "oe3d/io/ply.h"
 #include "oe3d/io/wrgbd_crop.h"
@@ -37,6 +39,20 @@ void ExpectContract(const PointCloud& cloud) {
     for (const auto& point : cloud.points) EXPECT_TRUE(point.allFinite());
 }
 
+void ExpectContract(const TriangleMesh& mesh) {
+    EXPECT_FALSE(mesh.empty());
+    for (const auto& vertex : mesh.vertices) EXPECT_TRUE(vertex.allFinite());
+    for (const auto& face : mesh.faces) {
+        for (const auto index : face) EXPECT_LT(index, mesh.vertices.size());
+    }
+    EXPECT_TRUE(mesh.face_colours.empty() || mesh.face_colours.size() == mesh.faces.size());
+    EXPECT_EQ(mesh.face_uvs.size(), mesh.face_textures.size());
+    EXPECT_TRUE(mesh.face_uvs.empty() || mesh.face_uvs.size() == mesh.faces.size());
+    for (const auto texture : mesh.face_textures) {
+        EXPECT_TRUE(texture >= -1 && texture < static_cast<int>(mesh.textures.size()));
+    }
+}
+
 // Returns how many files were replayed; `must_load` for the seed corpus.
 int Replay(const fs::path& folder, bool pcd, bool must_load) {
     int files = 0;
@@ -53,8 +69,49 @@ int Replay(const fs::path& folder, bool pcd, bool must_load) {
             if (must_load) ADD_FAILURE() << error.what();
             EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos);
         }
+        if (pcd) continue;
+        try {  // a PLY file as a mesh (the seeds of clouds have no faces)
+            ExpectContract(ParsePlyMesh(bytes, entry.path().string()));
+        } catch (const Error& error) {
+            EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos);
+        }
     }
     return files;
+}
+
+// OBJ inputs (fuzz/obj_input.h): each must load or throw an oe3d::Error.
+int ReplayObj(const fs::path& folder, bool must_load) {
+    int files = 0;
+    if (!fs::is_directory(folder)) return 0;
+    for (const auto& entry : fs::directory_iterator(folder)) {
+        if (!entry.is_regular_file()) continue;
+        SCOPED_TRACE(entry.path().string());
+        const auto bytes = ReadAll(entry.path());
+        const auto input = fuzz::SplitObjInput(bytes);
+        ++files;
+        try {
+            ExpectContract(ParseObj(input.obj, entry.path().string(), input.Reader()));
+        } catch (const Error& error) {
+            if (must_load) ADD_FAILURE() << error.what();
+            EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos);
+        }
+    }
+    return files;
+}
+
+TEST(FuzzRegressions, ObjInputsLoadOrFailCleanly) {
+    ReplayObj(fs::path(OE3D_IO_REGRESSIONS_DIR) / "obj", false);
+}
+
+TEST(FuzzRegressions, ObjInputLayoutRoundTrips) {
+    const std::vector<std::uint8_t> mtl = {'K', 'd', '\n', 0, 255};
+    const auto joined = fuzz::JoinObjInput("v 0 0 0\n", {{"a.mtl", mtl}, {"b c.png", {}}});
+    const auto input = fuzz::SplitObjInput(joined);
+    EXPECT_EQ(std::string(input.obj.begin(), input.obj.end()), "v 0 0 0\n");
+    ASSERT_EQ(input.resources.size(), 2u);
+    EXPECT_EQ(input.Reader()("a.mtl"), mtl);
+    EXPECT_TRUE(input.Reader()("b c.png").empty());
+    EXPECT_THROW(input.Reader()("d.mtl"), IoError);
 }
 
 TEST(FuzzRegressions, CrashInputsNowLoadOrFailCleanly) {
@@ -114,6 +171,7 @@ TEST(FuzzRegressions, SeedCorpusLoads) {
     const fs::path dir = OE3D_IO_FUZZ_CORPUS_DIR;
     EXPECT_GE(Replay(dir / "pcd", true, true), 6);
     EXPECT_GE(Replay(dir / "ply", false, true), 3);
+    EXPECT_GE(ReplayObj(dir / "obj", true), 7);
 }
 
 }  // namespace
