@@ -238,7 +238,7 @@ std::string MeshPly(const MeshLayout& layout) {
                               : vertex_header + edge_header + face_header;
     out += "end_header\n";
     const float xyz[5][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0.5f, -1}};
-    const int rgb[5][3] = {{0, 0, 0}, {30, 60, 90}, {60, 120, 180}, {90, 0, 3}, {255, 255, 255}};
+    const int rgb[5][3] = {{0, 0, 0}, {30, 60, 90}, {60, 120, 180}, {90, 2, 2}, {255, 255, 255}};
     const std::vector<std::vector<int>> faces = {{0, 1, 2, 3}, {1, 4, 2}, {0, 1}, {2, 2, 3}};
     std::string vertices, edges, face_data;
     for (int v = 0; v < 5; ++v) {
@@ -293,7 +293,7 @@ void ExpectMesh(const TriangleMesh& mesh, const std::string& what) {
     // The rounded mean of each triangle's corner colours.
     ASSERT_EQ(mesh.face_colours.size(), 3u) << what;
     EXPECT_EQ(mesh.face_colours[0], (Rgb{30, 60, 90})) << what;
-    EXPECT_EQ(mesh.face_colours[1], (Rgb{50, 40, 61})) << what;
+    EXPECT_EQ(mesh.face_colours[1], (Rgb{50, 41, 61})) << what;  // 40.67, 60.67 rounded
     EXPECT_EQ(mesh.face_colours[2], (Rgb{115, 145, 175})) << what;
     EXPECT_TRUE(mesh.textures.empty()) << what;
     EXPECT_TRUE(mesh.face_uvs.empty()) << what;
