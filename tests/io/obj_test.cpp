@@ -447,6 +447,10 @@ TEST(ObjBadInput, Textures) {
     std::vector<std::uint8_t> jpeg = QuadrantJpeg(false);
     const std::vector<std::uint8_t> truncated(jpeg.begin(), jpeg.begin() + jpeg.size() / 2);
     ExpectError<FormatError>([&] { parse_with(&truncated); }, prefix, "JPEG: ");
+    // Cut inside the image data: libjpeg would pad it with grey and warn.
+    const std::vector<std::uint8_t> cut_scan(jpeg.begin(), jpeg.end() - 12);
+    ExpectError<FormatError>([&] { parse_with(&cut_scan); }, prefix,
+                             "JPEG: Premature end of JPEG file");
     const std::vector<std::uint8_t> header_only(jpeg.begin(), jpeg.begin() + 20);
     ExpectError<FormatError>([&] { parse_with(&header_only); }, prefix, "JPEG: ");
     const std::vector<std::uint16_t> row(9000 * 3, 7);
