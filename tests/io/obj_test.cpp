@@ -163,7 +163,7 @@ std::vector<std::uint8_t> QuadrantJpeg(bool progressive) {
             rgb.insert(rgb.end(), colour.begin(), colour.end());
         }
     }
-    return testing::EncodeJpeg(16, 16, rgb, 100, progressive);
+    return testing::EncodeJpeg(16, 16, rgb, {.quality = 100, .progressive = progressive});
 }
 
 TEST(Obj, TexturedQuadJpegBaselineAndProgressive) {
@@ -175,6 +175,31 @@ TEST(Obj, TexturedQuadJpegBaselineAndProgressive) {
         ExpectQuadrants(mesh, 40);  // chroma subsampling blurs the quadrants' borders
         EXPECT_EQ(mesh.textures[0].width, 16);
     }
+}
+
+TEST(Obj, GreyAndCmykJpegTextures) {
+    // Grey: the quadrants' luma (red 76, green 150, blue 29, white 255).
+    std::vector<std::uint8_t> grey, cmyk;
+    for (int y = 0; y < 16; ++y) {
+        for (int x = 0; x < 16; ++x) {
+            const int quadrant = (y < 8 ? 0 : 2) + (x < 8 ? 0 : 1);
+            grey.push_back(std::array<std::uint8_t, 4>{76, 150, 29, 255}[quadrant]);
+            // Adobe's inverted CMYK (255 = no ink): red is C 0 M 1 Y 1 K 0, and so on.
+            const std::array<std::uint8_t, 4> inks[4] = {
+                {0, 255, 255, 0}, {255, 0, 255, 0}, {255, 255, 0, 0}, {0, 0, 0, 0}};
+            for (const std::uint8_t ink : inks[quadrant]) cmyk.push_back(255 - ink);
+        }
+    }
+    Files files;
+    files.Add("quad.mtl", "newmtl textured\nmap_Kd quad.jpg\n");
+    files.files["quad.jpg"] = testing::EncodeJpeg(16, 16, cmyk, {.quality = 100, .components = 4});
+    ExpectQuadrants(Parse(kQuad, files), 40);
+    files.files["quad.jpg"] = testing::EncodeJpeg(16, 16, grey, {.quality = 100, .components = 1});
+    const TriangleMesh mesh = Parse(kQuad, files);
+    const Rgb top_right = mesh.ColourAt(1, 0.7f, 0.25f);
+    EXPECT_NEAR(top_right[0], 150, 8);
+    EXPECT_EQ(top_right[0], top_right[1]);
+    EXPECT_EQ(top_right[0], top_right[2]);
 }
 
 TEST(Obj, TexturesAreReadOnceAndOnlyWhenShown) {
@@ -453,6 +478,10 @@ TEST(ObjBadInput, Textures) {
                              "JPEG: Premature end of JPEG file");
     const std::vector<std::uint8_t> header_only(jpeg.begin(), jpeg.begin() + 20);
     ExpectError<FormatError>([&] { parse_with(&header_only); }, prefix, "JPEG: ");
+    const std::vector<std::uint8_t> flat(8 * 8, 100);
+    const std::vector<std::uint8_t> scans =
+        testing::EncodeJpeg(8, 8, flat, {.components = 1, .many_scans = true});
+    ExpectError<FormatError>([&] { parse_with(&scans); }, prefix, "JPEG: more than 500 scans");
     const std::vector<std::uint16_t> row(9000 * 3, 7);
     const std::vector<std::uint8_t> wide = testing::EncodePng(9000, 1, 3, 8, row);
     ExpectError<FormatError>([&] { parse_with(&wide); }, prefix,

@@ -171,7 +171,7 @@ TEST(FuzzRegressions, SeedCorpusLoads) {
     const fs::path dir = OE3D_IO_FUZZ_CORPUS_DIR;
     EXPECT_GE(Replay(dir / "pcd", true, true), 6);
     EXPECT_GE(Replay(dir / "ply", false, true), 3);
-    EXPECT_GE(ReplayObj(dir / "obj", true), 7);
+    EXPECT_GE(ReplayObj(dir / "obj", true), 9);
 }
 
 }  // namespace
