@@ -57,7 +57,10 @@ bool SetTransforms(PngDecoder::Reader* reader, int colour_type, int bit_depth) {
     png_structp png = reader->png;
     if (colour_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
     if (colour_type == PNG_COLOR_TYPE_GRAY && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
-    if ((colour_type & PNG_COLOR_MASK_ALPHA) != 0) png_set_strip_alpha(png);
+    // A palette's transparency (tRNS) becomes alpha as the palette expands: dropped like alpha.
+    if ((colour_type & PNG_COLOR_MASK_ALPHA) != 0 || colour_type == PNG_COLOR_TYPE_PALETTE) {
+        png_set_strip_alpha(png);
+    }
     png_set_interlace_handling(png);
     png_read_update_info(png, reader->info);
     return true;

@@ -1,10 +1,10 @@
 // Private to src/io: mesh textures decoded from PNG (png_image.h) or JPEG (libjpeg) bytes.
 //
 // The format is told by the file's signature, not its name. PNG: every layout the PNG decoder
-// reads (grey and palette images become RGB, alpha is dropped, 16-bit samples keep their high
-// byte). JPEG: baseline and progressive, grey, YCbCr, RGB, CMYK and YCCK (Adobe's inverted
-// CMYK, converted to RGB by multiplication); any libjpeg warning (corrupt or truncated data) is
-// an error, so that a damaged texture is never half grey.
+// reads (grey and palette images become RGB, alpha and a palette's transparency are dropped,
+// 16-bit samples keep their high byte). JPEG: baseline and progressive, grey, YCbCr, RGB, CMYK
+// and YCCK (Adobe's inverted CMYK, converted to RGB by multiplication); any libjpeg warning
+// (corrupt or truncated data) is an error, so that a damaged texture is never half grey.
 //
 // Threading: free functions without shared state.
 #pragma once

@@ -5,7 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <png.h>
+
+#include <csetjmp>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -113,6 +117,41 @@ std::vector<std::uint8_t> QuadrantPng() {
     return testing::EncodePng(2, 2, 3, 8, samples);
 }
 
+// QuadrantPng as an 8-bit palette image, its first entry transparent (tRNS) when asked.
+void OnPngWrite(png_structp png, png_bytep data, png_size_t length) {
+    auto* out = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
+    out->insert(out->end(), data, data + length);
+}
+void OnPngFlush(png_structp) {}
+
+// The setjmp frame: no locals with destructors.
+bool WritePalette(png_structp png, png_infop info, bool transparency) {
+    if (setjmp(png_jmpbuf(png))) return false;
+    png_set_IHDR(png, info, 2, 2, 8, PNG_COLOR_TYPE_PALETTE, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_color palette[4] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {255, 255, 255}};
+    png_set_PLTE(png, info, palette, 4);
+    png_byte alpha[1] = {0};
+    if (transparency) png_set_tRNS(png, info, alpha, 1, nullptr);
+    png_write_info(png, info);
+    png_byte rows[2][2] = {{0, 1}, {2, 3}};
+    png_write_row(png, rows[0]);
+    png_write_row(png, rows[1]);
+    png_write_end(png, nullptr);
+    return true;
+}
+
+std::vector<std::uint8_t> QuadrantPalettePng(bool transparency) {
+    std::vector<std::uint8_t> out;
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+    png_infop info = png_create_info_struct(png);
+    png_set_write_fn(png, &out, OnPngWrite, OnPngFlush);
+    const bool ok = WritePalette(png, info, transparency);
+    png_destroy_write_struct(&png, &info);
+    if (!ok) throw std::runtime_error("QuadrantPalettePng: libpng failed");
+    return out;
+}
+
 const std::string kQuad =
     "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
     "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl textured\nf 1/1 2/2 3/3 4/4\n";
@@ -151,6 +190,15 @@ TEST(Obj, TexturedQuadPng) {
     EXPECT_EQ(mesh.textures[0].name, "quad.png");
     EXPECT_EQ(mesh.textures[0].width, 2);
     EXPECT_EQ(mesh.face_colours[0], (Rgb{128, 128, 128}));  // the Kd, for untextured use
+}
+
+TEST(Obj, PaletteTexturesWithAndWithoutTransparency) {
+    for (const bool transparency : {false, true}) {
+        Files files;
+        files.Add("quad.mtl", "newmtl textured\nmap_Kd quad.png\n");
+        files.files["quad.png"] = QuadrantPalettePng(transparency);
+        ExpectQuadrants(Parse(kQuad, files), 0);  // the transparent entry keeps its colour
+    }
 }
 
 // A 16 x 16 texture whose 8 x 8 quadrants are those of QuadrantPng.
