@@ -5,7 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <png.h>
+
+#include <csetjmp>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -113,6 +117,41 @@ std::vector<std::uint8_t> QuadrantPng() {
     return testing::EncodePng(2, 2, 3, 8, samples);
 }
 
+// QuadrantPng as an 8-bit palette image, its first entry transparent (tRNS) when asked.
+void OnPngWrite(png_structp png, png_bytep data, png_size_t length) {
+    auto* out = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
+    out->insert(out->end(), data, data + length);
+}
+void OnPngFlush(png_structp) {}
+
+// The setjmp frame: no locals with destructors.
+bool WritePalette(png_structp png, png_infop info, bool transparency) {
+    if (setjmp(png_jmpbuf(png))) return false;
+    png_set_IHDR(png, info, 2, 2, 8, PNG_COLOR_TYPE_PALETTE, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_color palette[4] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {255, 255, 255}};
+    png_set_PLTE(png, info, palette, 4);
+    png_byte alpha[1] = {0};
+    if (transparency) png_set_tRNS(png, info, alpha, 1, nullptr);
+    png_write_info(png, info);
+    png_byte rows[2][2] = {{0, 1}, {2, 3}};
+    png_write_row(png, rows[0]);
+    png_write_row(png, rows[1]);
+    png_write_end(png, nullptr);
+    return true;
+}
+
+std::vector<std::uint8_t> QuadrantPalettePng(bool transparency) {
+    std::vector<std::uint8_t> out;
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+    png_infop info = png_create_info_struct(png);
+    png_set_write_fn(png, &out, OnPngWrite, OnPngFlush);
+    const bool ok = WritePalette(png, info, transparency);
+    png_destroy_write_struct(&png, &info);
+    if (!ok) throw std::runtime_error("QuadrantPalettePng: libpng failed");
+    return out;
+}
+
 const std::string kQuad =
     "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
     "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl textured\nf 1/1 2/2 3/3 4/4\n";
@@ -153,6 +192,15 @@ TEST(Obj, TexturedQuadPng) {
     EXPECT_EQ(mesh.face_colours[0], (Rgb{128, 128, 128}));  // the Kd, for untextured use
 }
 
+TEST(Obj, PaletteTexturesWithAndWithoutTransparency) {
+    for (const bool transparency : {false, true}) {
+        Files files;
+        files.Add("quad.mtl", "newmtl textured\nmap_Kd quad.png\n");
+        files.files["quad.png"] = QuadrantPalettePng(transparency);
+        ExpectQuadrants(Parse(kQuad, files), 0);  // the transparent entry keeps its colour
+    }
+}
+
 // A 16 x 16 texture whose 8 x 8 quadrants are those of QuadrantPng.
 std::vector<std::uint8_t> QuadrantJpeg(bool progressive) {
     std::vector<std::uint8_t> rgb;
@@ -163,7 +211,7 @@ std::vector<std::uint8_t> QuadrantJpeg(bool progressive) {
             rgb.insert(rgb.end(), colour.begin(), colour.end());
         }
     }
-    return testing::EncodeJpeg(16, 16, rgb, 100, progressive);
+    return testing::EncodeJpeg(16, 16, rgb, {.quality = 100, .progressive = progressive});
 }
 
 TEST(Obj, TexturedQuadJpegBaselineAndProgressive) {
@@ -175,6 +223,31 @@ TEST(Obj, TexturedQuadJpegBaselineAndProgressive) {
         ExpectQuadrants(mesh, 40);  // chroma subsampling blurs the quadrants' borders
         EXPECT_EQ(mesh.textures[0].width, 16);
     }
+}
+
+TEST(Obj, GreyAndCmykJpegTextures) {
+    // Grey: the quadrants' luma (red 76, green 150, blue 29, white 255).
+    std::vector<std::uint8_t> grey, cmyk;
+    for (int y = 0; y < 16; ++y) {
+        for (int x = 0; x < 16; ++x) {
+            const int quadrant = (y < 8 ? 0 : 2) + (x < 8 ? 0 : 1);
+            grey.push_back(std::array<std::uint8_t, 4>{76, 150, 29, 255}[quadrant]);
+            // Adobe's inverted CMYK (255 = no ink): red is C 0 M 1 Y 1 K 0, and so on.
+            const std::array<std::uint8_t, 4> inks[4] = {
+                {0, 255, 255, 0}, {255, 0, 255, 0}, {255, 255, 0, 0}, {0, 0, 0, 0}};
+            for (const std::uint8_t ink : inks[quadrant]) cmyk.push_back(255 - ink);
+        }
+    }
+    Files files;
+    files.Add("quad.mtl", "newmtl textured\nmap_Kd quad.jpg\n");
+    files.files["quad.jpg"] = testing::EncodeJpeg(16, 16, cmyk, {.quality = 100, .components = 4});
+    ExpectQuadrants(Parse(kQuad, files), 40);
+    files.files["quad.jpg"] = testing::EncodeJpeg(16, 16, grey, {.quality = 100, .components = 1});
+    const TriangleMesh mesh = Parse(kQuad, files);
+    const Rgb top_right = mesh.ColourAt(1, 0.7f, 0.25f);
+    EXPECT_NEAR(top_right[0], 150, 8);
+    EXPECT_EQ(top_right[0], top_right[1]);
+    EXPECT_EQ(top_right[0], top_right[2]);
 }
 
 TEST(Obj, TexturesAreReadOnceAndOnlyWhenShown) {
@@ -447,8 +520,16 @@ TEST(ObjBadInput, Textures) {
     std::vector<std::uint8_t> jpeg = QuadrantJpeg(false);
     const std::vector<std::uint8_t> truncated(jpeg.begin(), jpeg.begin() + jpeg.size() / 2);
     ExpectError<FormatError>([&] { parse_with(&truncated); }, prefix, "JPEG: ");
+    // Cut inside the image data: libjpeg would pad it with grey and warn.
+    const std::vector<std::uint8_t> cut_scan(jpeg.begin(), jpeg.end() - 12);
+    ExpectError<FormatError>([&] { parse_with(&cut_scan); }, prefix,
+                             "JPEG: Premature end of JPEG file");
     const std::vector<std::uint8_t> header_only(jpeg.begin(), jpeg.begin() + 20);
     ExpectError<FormatError>([&] { parse_with(&header_only); }, prefix, "JPEG: ");
+    const std::vector<std::uint8_t> flat(8 * 8, 100);
+    const std::vector<std::uint8_t> scans =
+        testing::EncodeJpeg(8, 8, flat, {.components = 1, .many_scans = true});
+    ExpectError<FormatError>([&] { parse_with(&scans); }, prefix, "JPEG: more than 500 scans");
     const std::vector<std::uint16_t> row(9000 * 3, 7);
     const std::vector<std::uint8_t> wide = testing::EncodePng(9000, 1, 3, 8, row);
     ExpectError<FormatError>([&] { parse_with(&wide); }, prefix,
