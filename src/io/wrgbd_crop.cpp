@@ -163,11 +163,17 @@ PointCloud ParseWrgbdCrop(const WrgbdCropBytes& bytes, const WrgbdCropParams& pa
         throw FormatError(depth_name + ": a depth crop must be a 16-bit grey PNG, this one is " +
                           depth.Describe());
     }
-    if (static_cast<long>(corner.x) + depth.width > params.frame_width ||
-        static_cast<long>(corner.y) + depth.height > params.frame_height) {
-        throw FormatError(names.loc.string() + ": a crop of " + Size(depth.width, depth.height) +
-                          " pixels at (" + std::to_string(corner.x) + ", " +
-                          std::to_string(corner.y) + ") does not fit in the " +
+    // A crop may run past the frame's right or bottom edge (the distribution has such views,
+    // and back-projection needs only the pixel coordinates); its corner must lie in the frame
+    // and it can be no larger than the frame.
+    if (corner.x >= params.frame_width || corner.y >= params.frame_height) {
+        throw FormatError(names.loc.string() + ": the crop's corner (" + std::to_string(corner.x) +
+                          ", " + std::to_string(corner.y) + ") is outside the " +
+                          Size(params.frame_width, params.frame_height) + " frame");
+    }
+    if (depth.width > params.frame_width || depth.height > params.frame_height) {
+        throw FormatError(depth_name + ": a crop of " + Size(depth.width, depth.height) +
+                          " pixels is larger than the " +
                           Size(params.frame_width, params.frame_height) + " frame");
     }
     detail::PngDecoder colour_png(bytes.colour, names.colour.string());

@@ -259,6 +259,80 @@ TEST(WrgbdCrop, InterlacedAndNonInterlacedDepthReadAlike) {
     EXPECT_EQ(a.colours[0], (std::array<std::uint8_t, 3>{7, 7, 7}));
 }
 
+// The geometry of the distribution's lint_roller_1_1_40: a 53 x 185 crop at (153, 303), its
+// last 8 rows past the 480-row frame. Every pixel has a depth (600 + v mm, v the crop row).
+TEST(WrgbdCrop, ACropPastTheFrameEdgeReads) {
+    TempDir dir;
+    const int w = 53, h = 185;
+    std::vector<std::uint16_t> depth(w * h), colour(w * h * 3, 50);
+    for (int v = 0; v < h; ++v) {
+        for (int u = 0; u < w; ++u)
+            depth[static_cast<std::size_t>(v * w + u)] = static_cast<std::uint16_t>(600 + v);
+    }
+    testing::WritePng(dir / "v_depthcrop.png", w, h, 1, 16, depth);
+    testing::WritePng(dir / "v_crop.png", w, h, 3, 8, colour);
+    WriteText(dir / "v_loc.txt", "153,303\n");
+    const PointCloud cloud = LoadWrgbdCrop(dir / "v_depthcrop.png");
+    ASSERT_EQ(cloud.size(), static_cast<std::size_t>(w * h));
+    EXPECT_EQ(cloud.width, w);
+    EXPECT_EQ(cloud.height, h);
+    // The last pixel, crop (52, 184), is frame pixel (205, 487), 8 rows below the frame's last:
+    // Z = 0.784 m, X = (205 - 320) * 0.784 / 570.3 = -0.158092232, Y = (487 - 240) * 0.784 /
+    // 570.3 = 0.339554620.
+    const std::size_t last = cloud.size() - 1;
+    EXPECT_EQ(cloud.pixel[last], 184 * w + 52);
+    EXPECT_EQ(cloud.image_coords[last], Eigen::Vector2i(205, 487));
+    EXPECT_FLOAT_EQ(cloud.points[last].z(), 0.784f);
+    EXPECT_NEAR(cloud.points[last].x(), -0.158092232, 1e-7);
+    EXPECT_NEAR(cloud.points[last].y(), 0.339554620, 1e-7);
+    // And past the right edge: corner (620, 10), crop column 52 is frame column 672.
+    WriteText(dir / "v_loc.txt", "620,10");
+    const PointCloud right = LoadWrgbdCrop(dir / "v_depthcrop.png");
+    ASSERT_EQ(right.size(), cloud.size());
+    EXPECT_EQ(right.image_coords[last], Eigen::Vector2i(672, 194));
+    EXPECT_NEAR(right.points[last].x(), (672.0 - 320.0) * 0.784 / 570.3, 1e-7);
+    EXPECT_NEAR(right.points[last].y(), (194.0 - 240.0) * 0.784 / 570.3, 1e-7);
+}
+
+// Crops that are inconsistent in themselves stay one-line errors naming the file: companion
+// PNGs of another size, a negative corner, a corner outside the frame, a crop larger than it.
+TEST(WrgbdCropBadInput, InconsistentCropsAreOneLineErrors) {
+    TempDir dir;
+    const int w = 53, h = 185;
+    const fs::path depth = dir / "v_depthcrop.png";
+    const WrgbdCropFiles files = WrgbdCropFilesOf(depth);
+    testing::WritePng(files.depth, w, h, 1, 16, std::vector<std::uint16_t>(w * h, 700));
+    testing::WritePng(files.colour, w, h, 3, 8, std::vector<std::uint16_t>(w * h * 3, 50));
+    WriteText(files.loc, "153,303");
+    const auto load = [&] { LoadWrgbdCrop(depth); };
+    ASSERT_EQ(LoadWrgbdCrop(depth).size(), static_cast<std::size_t>(w * h));
+
+    testing::WritePng(files.colour, w, h - 8, 3, 8, std::vector<std::uint16_t>(w * (h - 8) * 3));
+    ExpectError<FormatError>(load, files.colour,
+                             "colour crop of 53 x 177 pixels, the depth crop has 53 x 185");
+    testing::WritePng(files.colour, w, h, 3, 8, std::vector<std::uint16_t>(w * h * 3, 50));
+    testing::WritePng(files.mask, w + 1, h, 1, 8, std::vector<std::uint16_t>((w + 1) * h, 1));
+    ExpectError<FormatError>(load, files.mask, "mask of 54 x 185 pixels");
+    fs::remove(files.mask);
+
+    for (const char* text : {"-1,303", "153,-8"}) {
+        WriteText(files.loc, text);
+        ExpectError<FormatError>(load, files.loc, "expected 'x,y'");
+    }
+    WriteText(files.loc, "153,480");
+    ExpectError<FormatError>(load, files.loc, "corner (153, 480) is outside the 640 x 480 frame");
+    WriteText(files.loc, "9999,303");
+    ExpectError<FormatError>(load, files.loc, "is outside the 640 x 480 frame");
+    WriteText(files.loc, "0,0");
+    WrgbdCropParams small;
+    small.frame_height = 184;
+    ExpectError<FormatError>([&] { LoadWrgbdCrop(depth, small); }, files.depth,
+                             "a crop of 53 x 185 pixels is larger than the 640 x 184 frame");
+    testing::WritePng(files.depth, 641, 1, 1, 16, std::vector<std::uint16_t>(641, 700));
+    testing::WritePng(files.colour, 641, 1, 3, 8, std::vector<std::uint16_t>(641 * 3, 50));
+    ExpectError<FormatError>(load, files.depth, "larger than the 640 x 480 frame");
+}
+
 TEST(WrgbdCropBadInput, OneLineErrorsNamingTheFile) {
     const fs::path source = OE3D_DATA_OR_SKIP(kBall1);
     TempDir dir;
@@ -279,10 +353,12 @@ TEST(WrgbdCropBadInput, OneLineErrorsNamingTheFile) {
         WriteText(files.loc, text);
         EXPECT_EQ(LoadWrgbdCrop(depth).size(), 2364u) << text;
     }
-    WriteText(files.loc, "600, 292");
-    ExpectError<FormatError>(load, files.loc, "does not fit in the 640 x 480 frame");
-    WriteText(files.loc, "290, 424");  // 424 + 57 = 481 rows
-    ExpectError<FormatError>(load, files.loc, "does not fit");
+    WriteText(files.loc, "640, 292");
+    ExpectError<FormatError>(load, files.loc, "corner (640, 292) is outside the 640 x 480 frame");
+    WriteText(files.loc, "290, 480");
+    ExpectError<FormatError>(load, files.loc, "is outside the 640 x 480 frame");
+    WriteText(files.loc, "600, 424");  // past the right and bottom edges: reads
+    EXPECT_EQ(LoadWrgbdCrop(depth).size(), 2364u);
     fs::remove(files.loc);
     ExpectError<IoError>(load, files.loc, "no such file");
     WriteText(files.loc, "290, 292");

@@ -7,6 +7,12 @@
 //   _loc.txt        "x,y": the crop's top-left corner (column, row) in the 640 x 480 frame.
 // A view is named by its _depthcrop.png; the other files are found beside it.
 //
+// The crop's rule: colour crop and mask of the depth crop's size, its corner inside the frame
+// (0 <= x < frame_width, 0 <= y < frame_height), and no larger than the frame. It may run past
+// the frame's right or bottom edge: some of the distribution's views do (lint_roller_1_1_40
+// puts a 53 x 185 crop at (153, 303) in the 480-row frame), and such a view reads as any other,
+// its pixels past the edge back-projected with frame coordinates past the edge, without warning.
+//
 // Back-projection (pinhole, the dataset's Kinect depth intrinsics of the full frame, as its
 // depthToCloud.m): a crop pixel (u, v) with depth d > 0 is the frame pixel (U, V) = (x + u,
 // y + v) and the point, in metres,
@@ -27,10 +33,10 @@
 //
 // Errors (one line, naming the file at fault): a missing file is IoError; a depth PNG that is
 // not 16-bit grey, a _crop.png or _maskcrop.png of another size than the depth crop, a
-// _loc.txt that is not two non-negative integers "x,y", a crop that does not fit in the frame
-// (frame_width x frame_height), a file that is not a PNG or is corrupt, and a crop without a
-// single valid depth pixel (all zero, or none inside the mask or the band) are FormatError;
-// invalid params are InvalidArgument.
+// _loc.txt that is not two non-negative integers "x,y", a corner outside the frame
+// (frame_width x frame_height) or a crop larger than it, a file that is not a PNG or is corrupt,
+// and a crop without a single valid depth pixel (all zero, or none inside the mask or the band)
+// are FormatError; invalid params are InvalidArgument.
 //
 // Threading: free functions without shared state; call them from any thread.
 #pragma once
