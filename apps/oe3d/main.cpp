@@ -73,6 +73,25 @@ evaluation::ProgressCallback ProgressLines(std::string label) {
 
 }  // namespace oe3d::cli
 
+namespace {
+
+// `oe3d NAME ...` with NAME no command's: a usage error naming it, with the commands (without
+// this, CLI11 reads NAME as a stray argument, and `oe3d NAME --help` prints the main help).
+int UnknownCommand(const std::string& name, const std::vector<oe3d::cli::Command>& commands) {
+    std::size_t width = 0;
+    for (const auto& command : commands) width = std::max(width, command.name.size());
+    std::string text = "oe3d: unknown command '" + name + "'; the commands are:\n";
+    for (const auto& command : commands) {
+        text += "  " + command.name + std::string(width + 2 - command.name.size(), ' ') +
+                command.description + "\n";
+    }
+    text += "(oe3d COMMAND --help lists a command's options)\n";
+    std::fputs(text.c_str(), stderr);
+    return 2;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
     using namespace oe3d;
     CLI::App app{"oe3d: open-ended 3D object category learning and recognition"};
@@ -86,11 +105,12 @@ int main(int argc, char** argv) {
     std::sort(commands.begin(), commands.end(),
               [](const auto& a, const auto& b) { return a.name < b.name; });
     // Only the command named on the line gets its options (building every command's costs a
-    // few milliseconds of start-up); without a known command name all get them, so that the
+    // few milliseconds of start-up); without a command name all get them, so that the
     // program's --help and its errors see them.
     const std::string named = argc > 1 ? argv[1] : "";
     const bool known = std::any_of(commands.begin(), commands.end(),
                                    [&](const auto& command) { return command.name == named; });
+    if (argc > 1 && argv[1][0] != '-' && !known) return UnknownCommand(named, commands);
     std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
     for (const auto& command : commands) {
         CLI::App* sub = app.add_subcommand(command.name, command.description);

@@ -1,12 +1,15 @@
 // oe3d and oe3d-full (apps/oe3d/drawing_commands.h): oe3d starts without the drawing and serving
-// libraries, lists every command, and hands `scene` and `serve` to oe3d-full beside it.
+// libraries, lists every command, hands `scene` and `serve` to oe3d-full beside it, and says
+// which name is no command.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "cli_runner.h"
 
@@ -67,6 +70,53 @@ TEST_F(Programs, WithoutOe3dFullTheDrawingCommandsAreAOneLineErrorNamingIt) {
     // The other commands do not need it.
     const std::string version = Quote((alone / "oe3d").string()) + " --version > /dev/null 2>&1";
     EXPECT_EQ(std::system(version.c_str()), 0);
+}
+
+// The command names a program's --help lists under "Subcommands:".
+std::vector<std::string> ListedCommands(const std::string& help) {
+    std::vector<std::string> names;
+    const auto start = help.find("Subcommands:\n");
+    if (start == std::string::npos) return names;
+    std::istringstream lines(help.substr(start + 13));
+    std::string line;
+    while (std::getline(lines, line) && line.starts_with("  ")) {
+        names.push_back(line.substr(2, line.find(' ', 2) - 2));
+    }
+    return names;
+}
+
+TEST_F(Programs, AnUnknownCommandIsAUsageErrorListingTheCommands) {
+    const fs::path full = fs::path(OE3D_CLI_PATH).parent_path() / "oe3d-full";
+    for (const fs::path& program : {fs::path(OE3D_CLI_PATH), full}) {
+        SCOPED_TRACE(program.string());
+        const auto run = [&](const std::string& args) {
+            const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
+            const std::string command = Quote(program.string()) + " " + args + " > " +
+                                        Quote(out.string()) + " 2> " + Quote(err.string()) +
+                                        " < /dev/null";
+            const int status = std::system(command.c_str());
+            return CliResult{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+        };
+        const CliResult help = run("--help");
+        ASSERT_EQ(help.code, 0) << help.err;
+        const std::vector<std::string> commands = ListedCommands(help.out);
+        ASSERT_GE(commands.size(), 10u) << help.out;
+        for (const char* args : {"nosuch", "nosuch --help", "nosuch view.pcd --json"}) {
+            SCOPED_TRACE(args);
+            const CliResult result = run(args);
+            EXPECT_EQ(result.code, 2);
+            EXPECT_EQ(result.out, "");
+            EXPECT_TRUE(result.err.starts_with("oe3d: unknown command 'nosuch'")) << result.err;
+            for (const std::string& command : commands) {
+                EXPECT_NE(result.err.find("\n  " + command + " "), std::string::npos)
+                    << command << " not listed in\n"
+                    << result.err;
+            }
+        }
+        // A known command is still itself, and an option before any command is CLI11's.
+        EXPECT_EQ(run("info --help").code, 0);
+        EXPECT_EQ(run("--no-such-option").code, 2);
+    }
 }
 
 }  // namespace
