@@ -112,9 +112,19 @@ void RunGnuplot(const std::string& program, const std::filesystem::path& script)
     const std::string script_text = script.string();
     std::vector<char*> argv = {const_cast<char*>(program.c_str()),
                                const_cast<char*>(script_text.c_str()), nullptr};
+    // The scripts are UTF-8 (set encoding utf8); under a locale whose character set has no
+    // degree sign (C, POSIX: a fresh machine's) gnuplot warns that it cannot convert one. The
+    // machine's locale is replaced by C.UTF-8 for gnuplot alone.
+    static char kLocale[] = "LC_ALL=C.UTF-8";
+    std::vector<char*> env;
+    for (char** entry = environ; *entry != nullptr; ++entry) {
+        if (std::strncmp(*entry, "LC_ALL=", 7) != 0) env.push_back(*entry);
+    }
+    env.push_back(kLocale);
+    env.push_back(nullptr);
     pid_t pid = 0;
     const int spawned =
-        ::posix_spawnp(&pid, program.c_str(), nullptr, nullptr, argv.data(), environ);
+        ::posix_spawnp(&pid, program.c_str(), nullptr, nullptr, argv.data(), env.data());
     if (spawned != 0) {
         throw IoError(script_text + ": cannot run " + program + " (" + std::strerror(spawned) +
                       "; install gnuplot-nox)");

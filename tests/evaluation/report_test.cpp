@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
 
 #include "oe3d/core/error.h"
 #include "test_data.h"
@@ -47,6 +50,30 @@ TEST(Report, DrawsEveryChartAndThePage) {
     }
     EXPECT_TRUE(std::filesystem::exists(index));
     EXPECT_THROW(MakeReport(std::vector<json>{}, dir.path()), InvalidInput);
+}
+
+// A fresh machine's locale is C (ASCII): gnuplot, given a UTF-8 script, must still draw it
+// without a word on standard error (it warned "iconv failed to convert degree sign").
+TEST(Report, GnuplotIsQuietUnderTheCLocale) {
+    if (std::system("gnuplot --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "no gnuplot";
+    oe3d::testing::TempDir dir;
+    const auto script = dir / "chart.gp";
+    std::ofstream(script) << "set encoding utf8\nset terminal svg\nset output \""
+                          << (dir / "chart.svg").string()
+                          << "\"\nset xlabel \"angle (°)\"\nplot x\nunset output\n";
+    const char* saved = std::getenv("LC_ALL");
+    const std::string previous = saved != nullptr ? saved : "";
+    ::setenv("LC_ALL", "C", 1);
+    ::testing::internal::CaptureStderr();  // fd 2, which gnuplot inherits
+    RunGnuplot("gnuplot", script);
+    const std::string said = ::testing::internal::GetCapturedStderr();
+    if (saved != nullptr) {
+        ::setenv("LC_ALL", previous.c_str(), 1);
+    } else {
+        ::unsetenv("LC_ALL");
+    }
+    EXPECT_EQ(said, "");
+    EXPECT_GT(std::filesystem::file_size(dir / "chart.svg"), 500u);
 }
 
 }  // namespace

@@ -28,7 +28,8 @@ std::filesystem::path MakeReport(std::span<const nlohmann::json> results,
                                  const std::filesystem::path& out_dir,
                                  const ReportOptions& options = {});
 
-// Runs `program script` and waits; IoError naming the script on any failure.
+// Runs `program script` with LC_ALL=C.UTF-8 (the scripts are UTF-8, whatever the machine's
+// locale) and waits; IoError naming the script on any failure.
 void RunGnuplot(const std::string& program, const std::filesystem::path& script);
 
 }  // namespace oe3d::evaluation
