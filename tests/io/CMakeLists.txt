@@ -2,17 +2,20 @@
 # a separate program that checks LoadPcd against pcl::io::loadPCDFile on the real fixtures.
 find_package(liblzf REQUIRED)
 find_package(PNG REQUIRED)  # tests/support/png_writer.h writes masks and bad depth crops
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)  # furniture_catalog_test.cpp writes zips
 
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(oe3d_io_tests ${sources})
 # oe3d::features only for wrgbd_crop_features_test.cpp (a crop view and its PCD give the same
 # spin images).
 target_link_libraries(oe3d_io_tests PRIVATE oe3d::io oe3d::features oe3d_test_support
-  GTest::gtest GTest::gtest_main liblzf::liblzf PNG::PNG)
+  GTest::gtest GTest::gtest_main liblzf::liblzf PNG::PNG PkgConfig::LIBZIP)
 # Crash inputs found by the fuzzers (fuzz/), replayed by regressions_test.cpp.
 target_compile_definitions(oe3d_io_tests PRIVATE
   OE3D_IO_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/regressions"
-  OE3D_IO_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../fuzz/corpus")
+  OE3D_IO_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../fuzz/corpus"
+  OE3D_CATALOGUE_TABLE="${PROJECT_SOURCE_DIR}/catalogue/sweethome3d-furniture.tsv")
 # The crop fuzzer's input layout (fuzz/wrgbd_crop_input.h), for replaying its regressions.
 target_include_directories(oe3d_io_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 oe3d_set_warnings(oe3d_io_tests)
