@@ -16,6 +16,9 @@ add_library(oe3d_cli_drawing_commands OBJECT ${drawing_sources})
 # `oe3d serve` finds the page in the source tree, else installed beside the program.
 target_compile_definitions(oe3d_cli_drawing_commands PRIVATE
   OE3D_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
+# `oe3d catalogue` finds its table in the source tree, else installed beside the program.
+target_compile_definitions(oe3d_cli_commands PRIVATE
+  OE3D_CATALOGUE_DIR="${PROJECT_SOURCE_DIR}/catalogue")
 
 add_executable(oe3d_cli_full main.cpp)
 set_target_properties(oe3d_cli_full PROPERTIES OUTPUT_NAME oe3d-full)
@@ -33,4 +36,6 @@ foreach(target oe3d_cli_commands oe3d_cli_drawing_commands oe3d_cli oe3d_cli_ful
   oe3d_set_warnings(${target})
 endforeach()
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/oe3d/web)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/catalogue/
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/oe3d/catalogue)
 install(TARGETS oe3d_cli oe3d_cli_full RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
