@@ -316,7 +316,8 @@ CatalogueRenderSummary RenderCatalogue(const CatalogueSelection& selection,
                 const auto& viewpoint = viewpoints[static_cast<std::size_t>(a)];
                 result.manifest_lines.push_back(
                     category.name + "/" + job.object + "/" + name + "\t" + job.model.catalogue +
-                    "\t" + job.model.id + "\t" + category.name + "\t" + job.object + "\t" +
+                    "\t" + job.model.id + "\t" + category.name + "\t" +
+                    io::SizeClassName(category.size_class) + "\t" + job.object + "\t" +
                     Vector3Text(viewpoint.eye) + "\t" + Vector3Text(viewpoint.target) + "\t" +
                     std::to_string(seed) + "\t" + std::to_string(cloud.size()));
                 result.points += cloud.size();
@@ -339,7 +340,8 @@ CatalogueRenderSummary RenderCatalogue(const CatalogueSelection& selection,
         // The manifest, in the order of the jobs.
         {
             std::ofstream manifest(temp / "manifest.tsv", std::ios::binary);
-            manifest << "view\tcatalogue\tmodel\tcategory\tobject\teye_x\teye_y\teye_z\ttarget_x"
+            manifest << "view\tcatalogue\tmodel\tcategory\tsize_class\tobject\teye_x\teye_y\teye_"
+                        "z\ttarget_x"
                         "\ttarget_y\ttarget_z\tseed\tpoints\n";
             for (const auto& result : results) {
                 for (const auto& line : result.manifest_lines) manifest << line << "\n";

@@ -501,7 +501,7 @@ FurnitureCatalog ReadFurnitureCatalog(const FurnitureArchive& archive) {
 TriangleMesh LoadFurnitureMesh(const FurnitureArchive& archive, const FurnitureModel& model) {
     const std::string folder = EntryFolder(model.model_path);
     const std::string name = archive.path().string() + ":" + model.model_path;
-    const ResourceReader resources = [&archive, &folder, &name](const std::string& relative) {
+    const ResourceReader resources = [&archive, &folder](const std::string& relative) {
         auto entry = ResolveEntry(folder, relative);
         // An absolute path written by the modeller's machine: the file of that name beside
         // the OBJ, when there is one.
@@ -515,7 +515,7 @@ TriangleMesh LoadFurnitureMesh(const FurnitureArchive& archive, const FurnitureM
             entry = ResolveEntry(folder, base);
         }
         if (!entry || !archive.Contains(*entry)) {
-            throw IoError(name + ": no " + Quoted(relative) + " in the archive");
+            throw IoError("no such entry in the archive");
         }
         return archive.Read(*entry);
     };

@@ -484,7 +484,7 @@ TEST(CatalogueTable, CommittedTableHasFortyCategoriesOfThreeModels) {
     EXPECT_FALSE(classes[SizeClass::kFurniture].empty());
 }
 
-TEST(CatalogueTable, EveryRowNamesADistinctModelOfThePackage) {
+TEST(CatalogueTable, EveryRowNamesADistinctModelOfThePackageThatLoads) {
     const fs::path dir = FURNITURE_DIR_OR_SKIP();
     const auto entries = LoadCatalogueTable(CommittedTable());
     const auto models = ResolveCatalogueEntries(entries, dir);
@@ -507,6 +507,8 @@ TEST(CatalogueTable, EveryRowNamesADistinctModelOfThePackage) {
                                                  entry.catalogue + " " + entry.model);
         EXPECT_TRUE(inserted) << entry.catalogue << " " << entry.model << " is the same OBJ as "
                               << it->second;
+        // The reader takes it whole: MTL, materials and textures.
+        EXPECT_FALSE(LoadFurnitureMesh(*archive, model).empty()) << entry.model;
     }
 }
 

@@ -8,8 +8,8 @@
 //   OUT/<category>/<category>_<k>/<category>_<k>_<view>.pcd   one folder per physical object
 //                                                               (k = 1.. in the table's order,
 //                                                               view = 1..V), binary_compressed
-//   OUT/manifest.tsv   one line per view: the view, catalogue, model, category, object, the
-//                      camera's eye and target, the noise seed, the points written
+//   OUT/manifest.tsv   one line per view: the view, catalogue, model, category, size class,
+//                      object, the camera's eye and target, the noise seed, the points written
 //   OUT/README.md      what was rendered, how, and every model's attribution (name, creator,
 //                      catalogue, licence, licence file): CC-BY models must keep it
 // The second-level folder is the object, so objects-held-out folds hold out whole models.
