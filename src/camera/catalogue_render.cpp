@@ -213,6 +213,21 @@ ViewpointRange ModelViewpointRange(const io::TriangleMesh& placed, io::SizeClass
     return range;
 }
 
+bool CheckRenderOutput(const fs::path& out, bool replace) {
+    std::error_code error;
+    if (!fs::exists(out, error)) return false;
+    if (!fs::is_directory(out, error)) throw IoError(out.string() + ": exists and is not a folder");
+    if (!HasEntries(out)) return false;
+    if (!replace)
+        throw IoError(out.string() +
+                      ": exists and is not empty (--force replaces an earlier render)");
+    if (!fs::exists(out / "manifest.tsv", error)) {
+        throw IoError(out.string() +
+                      ": exists, is not empty and is not a catalogue render (no manifest.tsv)");
+    }
+    return true;
+}
+
 CatalogueRenderSummary RenderCatalogue(const CatalogueSelection& selection,
                                        const fs::path& furniture_dir, const fs::path& out,
                                        const CatalogueRenderParams& params,
@@ -226,19 +241,7 @@ CatalogueRenderSummary RenderCatalogue(const CatalogueSelection& selection,
 
     std::error_code error;
     const bool out_exists = fs::exists(out, error);
-    bool replacing = false;
-    if (out_exists) {
-        if (!fs::is_directory(out, error))
-            throw IoError(out.string() + ": exists and is not a folder");
-        if (HasEntries(out)) {
-            if (!params.replace || !fs::exists(out / "manifest.tsv", error)) {
-                throw IoError(
-                    out.string() + ": exists and is not empty" +
-                    (params.replace ? " (and is not a catalogue render: no manifest.tsv)" : ""));
-            }
-            replacing = true;
-        }
-    }
+    const bool replacing = CheckRenderOutput(out, params.replace);
 
     // Every model, resolved before anything is written.
     std::vector<io::CatalogueEntry> entries;

@@ -156,6 +156,7 @@ int RunRender(const RenderOptions& options) {
     params.replace = options.force;
     params.Validate();
 
+    camera::CheckRenderOutput(options.out, options.force);
     const fs::path table_path = options.table.empty() ? DefaultTable() : fs::path(options.table);
     const auto table = io::LoadCatalogueTable(table_path);
     const camera::CatalogueSelection selection = camera::SelectCatalogue(table, params);

@@ -112,6 +112,11 @@ struct CatalogueRenderSummary {
     double seconds = 0.0;
 };
 
+// Whether RenderCatalogue may write `out`: true when it is an earlier render to replace (with
+// `replace`), false when it does not exist or is an empty folder; IoError otherwise (a file, a
+// folder that is not empty, one that is not a render even with `replace`).
+bool CheckRenderOutput(const std::filesystem::path& out, bool replace);
+
 // Renders `selection` into `out`, which must not exist or be an empty folder (or, with
 // params.replace, an earlier render). The set is
 // written into a sibling folder and renamed to `out` when complete: an error (a model that
