@@ -220,7 +220,10 @@ std::function<int()> Setup(CLI::App& app) {
         ->add_option("--views-per-category", o->views_per_category,
                      "Instead of --views-per-model: ceil(N / models) views of each model")
         ->excludes(per_model);
-    render->add_option("--seed", o->seed, "Seed of the viewpoints and the sensor noise")
+    render
+        ->add_option(
+            "--seed", o->seed,
+            "seed of every random choice: the viewpoints, the sensor noise and the point subsets")
         ->capture_default_str();
     render
         ->add_option("--min-models", o->min_models,
