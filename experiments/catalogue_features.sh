@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The feature pipeline's cost on a catalogue render (docs/catalogue.md "Timings"): for every
+# The feature pipeline's cost on a catalogue render (docs/camera.md "Catalogue timings"): for every
 # N-th view of OUT/manifest.tsv, the wall time of `oe3d features VIEW` on one thread (start-up,
 # PCD read, voxel keypoints, normals, spin images: what an evaluation pays per view, less the
 # start-up), with the view's points and keypoints, summarised per size class.

@@ -363,7 +363,7 @@ CatalogueRenderSummary RenderCatalogue(const CatalogueSelection& selection,
                  << " objects (one CAD model each), " << views
                  << " views, rendered by oe3d's virtual depth camera from the models of "
                     "Debian's sweethome3d-furniture package, as sorted by oe3d's catalogue "
-                    "table (docs/catalogue.md).\n\n";
+                    "table (docs/camera.md).\n\n";
             if (!command_line.empty()) text << "Command:\n\n    " << command_line << "\n\n";
             const Intrinsics& k = params.render.intrinsics;
             text << "Camera: " << k.width << " x " << k.height << ", fx " << NumberText(k.fx)

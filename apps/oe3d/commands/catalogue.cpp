@@ -1,7 +1,7 @@
 // `oe3d catalogue list` and `oe3d catalogue render`: the categories of the catalogue table
 // (catalogue/sweethome3d-furniture.tsv, Debian's Sweet Home 3D furniture sorted into object
 // categories) and an object-view data set rendered from them by the virtual depth camera
-// (camera/catalogue_render.h, docs/catalogue.md).
+// (camera/catalogue_render.h, docs/camera.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -1,6 +1,6 @@
 // Sweet Home 3D furniture catalogues (.sh3f files, as Debian's sweethome3d-furniture installs
 // them in /usr/share/sweethome3d/furniture) and the table that sorts their models into object
-// categories (catalogue/sweethome3d-furniture.tsv, docs/catalogue.md).
+// categories (catalogue/sweethome3d-furniture.tsv, docs/camera.md).
 //
 // A .sh3f file is a zip archive holding PluginFurnitureCatalog.properties (Java properties:
 // `key#N=value` for model N = 1, 2, ... until the first N without a name, as Sweet Home 3D
