@@ -11,7 +11,8 @@ order and the summary recomputed as oe3d computes it (mean, and the sample stand
 over runs). `oe3d report OUT/*.json` draws the curves from those files. It then writes
 OUT/table3.md and OUT/table3.json: QCI, ALC, AIC, GCA, APA (mean and std over runs), the end
 reason of every run, and the categories of the data set. Exit 1 naming the file on a missing,
-repeated or inconsistent run.
+repeated or inconsistent run; with --partial, a configuration whose runs are not all there yet
+is left out of the table (and named on standard error) instead.
 """
 import argparse
 import glob
@@ -31,6 +32,10 @@ def mean_std(values):
     return {"mean": mean, "std": math.sqrt(squares / (len(values) - 1))}
 
 
+class Incomplete(Exception):
+    pass
+
+
 def fail(message):
     sys.exit(f"pool_open_ended.py: {message}")
 
@@ -38,7 +43,7 @@ def fail(message):
 def pool(folder, expected_runs):
     files = sorted(glob.glob(os.path.join(folder, "runs*.json")))
     if not files:
-        fail(f"{folder}: no runs*.json")
+        raise Incomplete(f"{folder}: no runs*.json")
     pooled, runs, same = None, {}, None
     for path in files:
         with open(path) as f:
@@ -59,7 +64,7 @@ def pool(folder, expected_runs):
             runs[run["run"]] = run
     missing = [r for r in range(expected_runs) if r not in runs]
     if missing:
-        fail(f"{folder}: runs {missing} missing (of 0..{expected_runs - 1})")
+        raise Incomplete(f"{folder}: runs {missing} missing (of 0..{expected_runs - 1})")
     extra = sorted(r for r in runs if r >= expected_runs)
     if extra:
         fail(f"{folder}: runs {extra} beyond 0..{expected_runs - 1}")
@@ -77,13 +82,21 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("out")
     parser.add_argument("--runs", type=int, default=10)
+    parser.add_argument("--partial", action="store_true",
+                        help="leave out configurations whose runs are not all there")
     args = parser.parse_args()
     table, rows = [], []
     names = sorted(d for d in os.listdir(args.out) if os.path.isdir(os.path.join(args.out, d)))
     if not names:
         fail(f"{args.out}: no configuration folders")
     for name in names:
-        result = pool(os.path.join(args.out, name), args.runs)
+        try:
+            result = pool(os.path.join(args.out, name), args.runs)
+        except Incomplete as missing:
+            if not args.partial:
+                fail(str(missing))
+            print(f"pool_open_ended.py: left out: {missing}", file=sys.stderr)
+            continue
         with open(os.path.join(args.out, name + ".json"), "w") as f:
             json.dump({"results": [result]}, f, indent=1)
             f.write("\n")
