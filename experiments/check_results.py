@@ -362,6 +362,33 @@ def table_open_ended():
     return rows + ["| " + " | ".join([label] + open_ended_cells(f"oe.{m}")) + " |" for m, label in METHODS]
 
 
+# --- Section 4, at scale: Table III on 40 rendered categories ----------------------------------
+
+TABLE3_DIR = "table3_catalogue40"
+TABLE3 = [("bow", "BoW"), ("hybrid", "Hybrid (the paper's)"), ("recommended", "`recommended`"),
+          ("lifetime", "`lifetime`"), ("generic", "Generic Rep."), ("local-lda", "Local-LDA"),
+          ("lda", "open-ended LDA"), ("race", "RACE")]
+TABLE3_DONE = [(m, label) for m, label in TABLE3 if (RESULTS / TABLE3_DIR / f"{m}.json").exists()]
+for m, _ in TABLE3_DONE:
+    declare_open_ended(f"t3.{m}", f"{TABLE3_DIR}/{m}.json")
+    figure(f"t3.{m}.categories", f"{TABLE3_DIR}/{m}.json",
+           lambda m=m: len(result(f"{TABLE3_DIR}/{m}.json")["categories"]), "i")
+
+
+def table3_ends(m):
+    ends = {}
+    for run in result(f"{TABLE3_DIR}/{m}.json")["runs"]:
+        ends[run["end"]] = ends.get(run["end"], 0) + 1
+    return ", ".join(f"{name} {count}" for name, count in sorted(ends.items()))
+
+
+def table_table3():
+    rows = ["| method | QCI | ALC (of 40) | AIC | GCA | APA | time, the 10 runs summed | ends of the 10 runs |",
+            "|---|---|---|---|---|---|---|---|"]
+    return rows + ["| " + " | ".join([label] + open_ended_cells(f"t3.{m}", ".seconds.0") + [table3_ends(m)])
+                   + " |" for m, label in TABLE3_DONE]
+
+
 # --- Section 6: scenes ------------------------------------------------------------------------
 
 SCENES = {"convex": "scene_mosd_learn_convex.json", "euclidean": "scene_mosd_learn_euclidean.json"}
@@ -1087,7 +1114,7 @@ TABLES = {"cv_shape": table_cv_shape, "cv_seeds": table_cv_seeds, "local_lda": t
           "esf_preset": lambda: table_esf_seeds(keys=PRESET_ROWS), "esf_pcl": table_esf_pcl,
           "nested_weights": lambda: table_nested("weights"), "nested_size": lambda: table_nested("size"),
           "errors": table_errors, "open_ended_esf": table_open_ended_esf, "dict_update": table_dict_update,
-          "fast": table_fast, "readme_glance": table_readme_glance}
+          "fast": table_fast, "readme_glance": table_readme_glance, "table3": table_table3}
 
 # Texts (not numbers) that sit in the prose: the sweep's best and worst configurations.
 TEXTS = {"sweep.best.config": lambda: sweep_config_text(True), "sweep.worst.config": lambda: sweep_config_text(False)}
