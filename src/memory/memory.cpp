@@ -190,7 +190,9 @@ struct Memory::State {
                 if (loaded) {
                     in.ExpectEnd();
                     caches().ExpectEnd();
-                    if (need_features) loaded->AttachFeatures(ReadViews(categories));
+                    if (need_features && !loaded->HasFeatures()) {
+                        loaded->AttachFeatures(ReadViews(categories));
+                    }
                 }
             } catch (const NoCaches&) {
                 loaded.reset();
@@ -414,7 +416,7 @@ Memory& Memory::operator=(Memory&&) noexcept = default;
 
 Memory Memory::Create(const std::filesystem::path& path, const learning::AgentParams& params,
                       const FeatureMatrix& pool, const std::string& pool_source,
-                      std::chrono::milliseconds timeout) {
+                      std::chrono::milliseconds timeout, const std::string& vfs) {
     TimeoutMs(timeout);  // validates
     params.Validate();
     std::error_code error;
@@ -433,18 +435,18 @@ Memory Memory::Create(const std::filesystem::path& path, const learning::AgentPa
                                  {"modified", now},
                                  {"generation", "0"},
                                  {"oe3d_version", "0.1.0"}};
-    detail::Store::CreateFile(path, meta, params.Fields(), out.bytes(), caches.bytes());
-    Memory memory = Open(path, Mode::kWrite, timeout);
+    detail::Store::CreateFile(path, meta, params.Fields(), out.bytes(), caches.bytes(), vfs);
+    Memory memory = Open(path, Mode::kWrite, timeout, vfs);
     memory.state_->agent.emplace(std::move(agent));
     memory.state_->agent->SetThreads(memory.state_->threads);
     memory.state_->loaded_generation = 0;
     return memory;
 }
 
-Memory Memory::Open(const std::filesystem::path& path, Mode mode,
-                    std::chrono::milliseconds timeout) {
+Memory Memory::Open(const std::filesystem::path& path, Mode mode, std::chrono::milliseconds timeout,
+                    const std::string& vfs) {
     auto state = std::unique_ptr<State>(
-        new State{detail::Store::Open(path, mode == Mode::kWrite, TimeoutMs(timeout)),
+        new State{detail::Store::Open(path, mode == Mode::kWrite, TimeoutMs(timeout), vfs),
                   mode,
                   {},
                   std::nullopt,

@@ -7,12 +7,16 @@
 
 namespace oe3d::memory::detail {
 
-Database::Database(const std::filesystem::path& path, bool read_only, bool create, int timeout_ms)
+Database::Database(const std::filesystem::path& path, bool read_only, bool create, int timeout_ms,
+                   const std::string& vfs)
     : path_(path), timeout_ms_(timeout_ms) {
+    if (!vfs.empty() && sqlite3_vfs_find(vfs.c_str()) == nullptr) {
+        throw InvalidArgument(path.string() + ": no SQLite VFS named '" + vfs + "'");
+    }
     int flags = read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
     if (create && !read_only) flags |= SQLITE_OPEN_CREATE;
     flags |= SQLITE_OPEN_NOMUTEX;
-    const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
+    const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, vfs.empty() ? nullptr : vfs.c_str());
     if (rc != SQLITE_OK) {
         const std::string message = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
         sqlite3_close(db_);
@@ -64,7 +68,11 @@ void Database::Exec(const std::string& sql) {
     char* error = nullptr;
     const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error);
     if (error) sqlite3_free(error);
-    if (rc != SQLITE_OK) Fail(rc, sql.substr(0, sql.find_first_of(" ;")));
+    if (rc != SQLITE_OK) {
+        // The statement's first word names the step (the schema's text starts with a newline).
+        const auto start = std::min(sql.find_first_not_of(" \n\t"), sql.size());
+        Fail(rc, sql.substr(start, sql.find_first_of(" \n;", start) - start));
+    }
 }
 
 Statement Database::Prepare(const std::string& sql) { return Statement(*this, sql); }

@@ -23,7 +23,9 @@ class Statement;
 class Database {
   public:
     // Opens an existing file (never creates one unless `create`); `read_only` opens it so.
-    Database(const std::filesystem::path& path, bool read_only, bool create, int timeout_ms);
+    // `vfs`: the SQLite VFS by name (empty: the default); an unknown one is InvalidArgument.
+    Database(const std::filesystem::path& path, bool read_only, bool create, int timeout_ms,
+             const std::string& vfs = {});
     ~Database();
     Database(Database&& other) noexcept;
     Database& operator=(Database&& other) noexcept;

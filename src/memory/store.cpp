@@ -649,7 +649,7 @@ int CheckFileHeader(const std::filesystem::path& path, bool check_size) {
 
 void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, const Fields& params,
                        std::span<const std::uint8_t> state_blob,
-                       std::span<const std::uint8_t> caches_blob) {
+                       std::span<const std::uint8_t> caches_blob, const std::string& vfs) {
     const std::string name = path.string();
     std::error_code error;
     if (std::filesystem::exists(std::filesystem::symlink_status(path, error))) {
@@ -670,7 +670,7 @@ void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, co
     const auto temp = (dir.empty() ? std::filesystem::path(".") : dir) / temp_name;
     try {
         {
-            Database db(temp, false, true, 1000);
+            Database db(temp, false, true, 1000, vfs);
             db.Exec("PRAGMA journal_mode=DELETE");
             db.Exec("PRAGMA synchronous=FULL");
             db.Exec("PRAGMA application_id=" + std::to_string(kApplicationId));
@@ -705,6 +705,13 @@ void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, co
         }
         std::filesystem::remove(temp, error);
         FsyncDirectory(dir);
+    } catch (const IoError& failure) {
+        std::filesystem::remove(temp, error);
+        std::filesystem::remove(temp.string() + "-journal", error);
+        // SQLite's errors name the temporary file, which the user never named: name the memory.
+        const std::string what = failure.what();
+        if (what.rfind(temp.string(), 0) != 0) throw;
+        throw IoError(name + ": cannot create" + what.substr(temp.string().size()));
     } catch (...) {
         std::filesystem::remove(temp, error);
         std::filesystem::remove(temp.string() + "-journal", error);
@@ -712,7 +719,8 @@ void Store::CreateFile(const std::filesystem::path& path, const Fields& meta, co
     }
 }
 
-Store Store::Open(const std::filesystem::path& path, bool writable, int timeout_ms) {
+Store Store::Open(const std::filesystem::path& path, bool writable, int timeout_ms,
+                  const std::string& vfs) {
     CheckFileHeader(path, false);
     // Validate through a read-only connection first: whatever the file holds, this never
     // writes it. A hot journal left by a killed writer needs a writable connection to roll
@@ -740,7 +748,7 @@ Store Store::Open(const std::filesystem::path& path, bool writable, int timeout_
         db.Exec("COMMIT");
     };
     try {
-        Database reader(path, true, false, timeout_ms);
+        Database reader(path, true, false, timeout_ms, vfs);
         validate(reader);
         if (!writable) {
             Configure(reader, false);
@@ -750,15 +758,15 @@ Store Store::Open(const std::filesystem::path& path, bool writable, int timeout_
         // SQLITE_READONLY_ROLLBACK: a hot journal; recover through a writable connection.
         std::error_code missing;
         if (!std::filesystem::exists(path.string() + "-journal", missing)) throw;
-        Database recover(path, false, false, timeout_ms);
+        Database recover(path, false, false, timeout_ms, vfs);
         validate(recover);
         if (!writable) {
-            Database reader(path, true, false, timeout_ms);
+            Database reader(path, true, false, timeout_ms, vfs);
             Configure(reader, false);
             return Store(std::move(reader), false);
         }
     }
-    Database db(path, false, false, timeout_ms);
+    Database db(path, false, false, timeout_ms, vfs);
     Configure(db, true);
     return Store(std::move(db), true);
 }

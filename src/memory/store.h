@@ -118,12 +118,14 @@ int CheckFileHeader(const std::filesystem::path& path, bool check_size);
 class Store {
   public:
     // Writes a complete new memory file at `path` atomically (a temporary file beside it, then
-    // a hard link that fails when `path` exists: InvalidInput, nothing overwritten).
+    // a hard link that fails when `path` exists: InvalidInput, nothing overwritten). `vfs`: the
+    // SQLite VFS the file is written through (empty: the default).
     static void CreateFile(const std::filesystem::path& path, const Fields& meta,
                            const Fields& params, std::span<const std::uint8_t> state_blob,
-                           std::span<const std::uint8_t> caches_blob);
-    // Opens and validates an existing memory (see memory.h for the errors).
-    static Store Open(const std::filesystem::path& path, bool writable, int timeout_ms);
+                           std::span<const std::uint8_t> caches_blob, const std::string& vfs = {});
+    // Opens and validates an existing memory (see memory.h for the errors) through `vfs`.
+    static Store Open(const std::filesystem::path& path, bool writable, int timeout_ms,
+                      const std::string& vfs = {});
 
     void BeginRead();
     void BeginWrite();

@@ -651,6 +651,21 @@ TEST(Memory, CreateNeverOverwritesAndOpenNeverCreates) {
     EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 2);
 }
 
+// A memory with nothing taught yet gives its agent (with every instance's features: none), as
+// `oe3d scene recognize` asks for it, and recognizes nothing.
+TEST(Memory, AnEmptyMemoryGivesItsAgent) {
+    oe3d::testing::TempDir dir;
+    for (const auto& method : representation::MethodNames()) {
+        const auto path = dir / (method + ".oe3d");
+        Memory::Create(path, SmallParams(method), SyntheticPool(3, 2), "synthetic");
+        for (const Mode mode : {Mode::kRead, Mode::kWrite}) {
+            Memory memory = Memory::Open(path, mode);
+            EXPECT_EQ(memory.agent().TotalInstances(), 0) << method;
+            EXPECT_TRUE(memory.Recognize(SyntheticView(0, 1)).ranking.empty()) << method;
+        }
+    }
+}
+
 // Each bad file is refused with a one-line FormatError (or IoError) and left byte for byte.
 TEST(Memory, BadFilesAreRefusedAndLeftUntouched) {
     oe3d::testing::TempDir dir;

@@ -113,14 +113,20 @@ class Memory {
     // pool views' spin images, may be empty for race). `pool_source` is recorded for Info.
     // The file appears atomically, complete or not at all; an existing file is never
     // overwritten (InvalidInput). Throws InvalidArgument for bad params.
+    //
+    // `vfs`, here and in Open: the SQLite VFS (virtual file system, sqlite3_vfs_register) the
+    // file is read and written through, by name; empty (the default) is SQLite's own. The tests
+    // inject I/O errors through one (docs/faults.md); an unknown name is InvalidArgument.
     static Memory Create(const std::filesystem::path& path, const learning::AgentParams& params,
                          const FeatureMatrix& pool, const std::string& pool_source = "",
-                         std::chrono::milliseconds timeout = kDefaultTimeout);
+                         std::chrono::milliseconds timeout = kDefaultTimeout,
+                         const std::string& vfs = {});
     // Opens an existing memory. Missing file: IoError; not a memory, newer schema, truncated
     // or corrupted: FormatError; the write lock (or a read during a commit) not obtained
     // within `timeout`: BusyError. The agent is loaded on first use.
     static Memory Open(const std::filesystem::path& path, Mode mode,
-                       std::chrono::milliseconds timeout = kDefaultTimeout);
+                       std::chrono::milliseconds timeout = kDefaultTimeout,
+                       const std::string& vfs = {});
 
     ~Memory();
     Memory(Memory&&) noexcept;
