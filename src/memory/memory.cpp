@@ -334,16 +334,25 @@ struct Memory::State {
         }
     }
 
+    // One read transaction. A writer that died mid-commit since this memory was opened leaves
+    // a hot journal, which a read-only connection cannot roll back (its first read fails, before
+    // `query` has read anything): it is rolled back and the query run again.
     template <typename Query>
     auto Read(Query&& query) {
-        store.BeginRead();
-        try {
-            auto result = query();
-            store.Commit();
-            return result;
-        } catch (...) {
-            store.Rollback();
-            throw;
+        for (int attempt = 1;; ++attempt) {
+            store.BeginRead();
+            try {
+                auto result = query();
+                store.Commit();
+                return result;
+            } catch (const detail::HotJournal&) {
+                store.Rollback();
+                if (attempt == 10) throw;  // writers dying again and again
+                store.RollBackHotJournal();
+            } catch (...) {
+                store.Rollback();
+                throw;
+            }
         }
     }
 

@@ -9,7 +9,7 @@ namespace oe3d::memory::detail {
 
 Database::Database(const std::filesystem::path& path, bool read_only, bool create, int timeout_ms,
                    const std::string& vfs)
-    : path_(path), timeout_ms_(timeout_ms) {
+    : path_(path), timeout_ms_(timeout_ms), vfs_(vfs) {
     if (!vfs.empty() && sqlite3_vfs_find(vfs.c_str()) == nullptr) {
         throw InvalidArgument(path.string() + ": no SQLite VFS named '" + vfs + "'");
     }
@@ -34,7 +34,8 @@ Database::~Database() {
 Database::Database(Database&& other) noexcept
     : db_(std::exchange(other.db_, nullptr)),
       path_(std::move(other.path_)),
-      timeout_ms_(other.timeout_ms_) {}
+      timeout_ms_(other.timeout_ms_),
+      vfs_(std::move(other.vfs_)) {}
 
 Database& Database::operator=(Database&& other) noexcept {
     if (this != &other) {
@@ -42,6 +43,7 @@ Database& Database::operator=(Database&& other) noexcept {
         db_ = std::exchange(other.db_, nullptr);
         path_ = std::move(other.path_);
         timeout_ms_ = other.timeout_ms_;
+        vfs_ = std::move(other.vfs_);
     }
     return *this;
 }
@@ -49,6 +51,11 @@ Database& Database::operator=(Database&& other) noexcept {
 void Database::Fail(int code, std::string_view what) const {
     const std::string message = path_.string() + ": " + std::string(what) + ": " +
                                 (db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(code));
+    if (code == SQLITE_READONLY_ROLLBACK) {
+        throw HotJournal(path_.string() +
+                         ": a change was interrupted and its journal is left to roll back, "
+                         "which needs write access to the file and its folder");
+    }
     switch (code & 0xff) {
         case SQLITE_BUSY:
         case SQLITE_LOCKED:

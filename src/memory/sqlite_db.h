@@ -1,7 +1,8 @@
 // A thin RAII layer over the SQLite C API for the memory module (private to src/memory).
 //
 // Every SQLite failure becomes one of oe3d's errors, naming the file: SQLITE_BUSY/LOCKED ->
-// BusyError, SQLITE_CORRUPT/NOTADB -> FormatError, everything else -> IoError.
+// BusyError, SQLITE_CORRUPT/NOTADB -> FormatError, SQLITE_READONLY_ROLLBACK -> HotJournal (an
+// IoError), everything else -> IoError.
 //
 // Threading: a Database is one connection; use it from one thread at a time.
 #pragma once
@@ -16,9 +17,18 @@
 #include <string_view>
 #include <vector>
 
+#include "oe3d/core/error.h"
+
 namespace oe3d::memory::detail {
 
 class Statement;
+
+// A read-only connection found a hot journal: a writer died mid-commit and the journal beside
+// the file must be rolled back, which needs write access (Store::RollBackHotJournal).
+class HotJournal : public IoError {
+  public:
+    using IoError::IoError;
+};
 
 class Database {
   public:
@@ -47,11 +57,13 @@ class Database {
     sqlite3* handle() const { return db_; }
     const std::filesystem::path& path() const { return path_; }
     int timeout_ms() const { return timeout_ms_; }
+    const std::string& vfs() const { return vfs_; }
 
   private:
     sqlite3* db_ = nullptr;
     std::filesystem::path path_;
     int timeout_ms_ = 0;
+    std::string vfs_;
 };
 
 // Reads whole blobs of one column, row after row, through one incremental-blob handle: the

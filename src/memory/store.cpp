@@ -776,6 +776,14 @@ void Store::BeginRead() {
     in_transaction_ = true;
 }
 
+void Store::RollBackHotJournal() {
+    // SQLite rolls a hot journal back when a connection that may write takes its first lock.
+    Database recover(db_.path(), false, false, db_.timeout_ms(), db_.vfs());
+    recover.Exec("BEGIN");
+    recover.Prepare("SELECT count(*) FROM sqlite_schema").Step();
+    recover.Exec("COMMIT");
+}
+
 void Store::BeginWrite() {
     if (!writable_) throw InvalidArgument(path().string() + ": opened read-only");
     db_.Exec("BEGIN IMMEDIATE");

@@ -127,7 +127,11 @@ class Store {
     static Store Open(const std::filesystem::path& path, bool writable, int timeout_ms,
                       const std::string& vfs = {});
 
+    // A read transaction. Its first read on a read-only connection throws HotJournal when a
+    // writer died mid-commit; RollBackHotJournal then restores the last committed state (through
+    // a connection of its own that may write) and the transaction can be begun again.
     void BeginRead();
+    void RollBackHotJournal();
     void BeginWrite();
     void Commit();
     void Rollback() noexcept;

@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <optional>
 
@@ -139,6 +140,13 @@ bool Same(const Held& a, const Held& b, const Held& before, std::string* why) {
         }
     }
     return true;
+}
+
+void ExpectAnswerIs(Memory& memory, const Held& held) {
+    Held now = held;
+    now.answer = memory.Recognize(Probe());
+    std::string why;
+    EXPECT_TRUE(Same(now, held, held, &why)) << why;
 }
 
 // A memory of three categories of kViews views (plus, for compaction, a forgotten fourth: free
@@ -342,6 +350,52 @@ TEST(IoFaults, Forget) { TryEveryFaultPoint(ForgetCase()); }
 TEST(IoFaults, Rename) { TryEveryFaultPoint(RenameCase()); }
 TEST(IoFaults, UpdateTopics) { TryEveryFaultPoint(UpdateTopicsCase()); }
 TEST(IoFaults, Compact) { TryEveryFaultPoint(CompactCase()); }
+
+// A reader opened before a writer died mid-commit meets the writer's hot journal at its next
+// read, on a connection that cannot write: it rolls the journal back and reads the state that
+// was committed, never an error (the kill tests of tests/apps found `oe3d recognize` failing
+// so). The half-written file and its journal are made by SQLite itself: a transaction's pages
+// flushed into the file before its commit (sqlite3_db_cacheflush), copied with the journal
+// while the writer still holds its lock.
+TEST(IoFaults, AReaderMeetingTheJournalOfAWriterThatDiedRollsItBack) {
+    oe3d::testing::TempDir dir;
+    const auto writer_path = dir / "writer.oe3d";
+    const auto path = dir / "reader.oe3d";
+    MakeMemory(writer_path, false);
+    std::filesystem::copy_file(writer_path, path);
+    const Held before = Read(path);
+    Memory reader = Memory::Open(path, Mode::kRead, kTimeout);
+    ASSERT_EQ(reader.Categories().size(), 3u);
+
+    sqlite3* writer = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(writer_path.c_str(), &writer, SQLITE_OPEN_READWRITE, nullptr),
+              SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(writer,
+                           "BEGIN IMMEDIATE; DELETE FROM instances; DELETE FROM chunks; "
+                           "UPDATE categories SET name = name || ' half';",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    ASSERT_EQ(sqlite3_db_cacheflush(writer), SQLITE_OK);
+    const auto journal = writer_path.string() + "-journal";
+    ASSERT_TRUE(std::filesystem::exists(journal));
+    {
+        // The half-written file over the reader's (in place: the reader keeps it open).
+        std::ifstream half(writer_path, std::ios::binary);
+        std::ofstream over(path, std::ios::binary | std::ios::in | std::ios::out);
+        over << half.rdbuf();
+    }
+    std::filesystem::copy_file(journal, path.string() + "-journal");
+    sqlite3_close(writer);  // rolls its own file back
+
+    std::vector<CategoryInfo> categories;
+    ASSERT_NO_THROW(categories = reader.Categories());
+    ASSERT_EQ(categories.size(), 3u);
+    EXPECT_EQ(categories[0].name, "cup");
+    EXPECT_FALSE(std::filesystem::exists(path.string() + "-journal"));
+    std::string why;
+    EXPECT_TRUE(Same(Read(path), before, before, &why)) << why;
+    ExpectAnswerIs(reader, before);
+}
 
 // The fault VFS itself: a fault it is told to inject reaches the memory as an IoError, and the
 // count of calls is the same run after run (what makes every fault point reproducible).
