@@ -15,3 +15,13 @@ add_test(NAME oe3d_serve_browser
     OE3D_NODE=${OE3D_NODE}
     sh ${PROJECT_SOURCE_DIR}/tests/browser/run.sh)
 set_tests_properties(oe3d_serve_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+
+# The server under 8 clients and slow ones for 30 s (experiments/soak/soak.py; the 10-minute run
+# by hand: docs/faults.md). SKIPPED (exit 77) without the mOSD scenes unless OE3D_REQUIRE_DATA=1.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME oe3d_serve_soak
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/experiments/soak/soak.py
+      --oe3d $<TARGET_FILE:oe3d_cli> --duration 30 --warmup 15 --rss-margin 0.25)
+  set_tests_properties(oe3d_serve_soak PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+endif()
