@@ -23,6 +23,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <optional>
 
 #include "fault_vfs.h"
@@ -395,6 +396,56 @@ TEST(IoFaults, AReaderMeetingTheJournalOfAWriterThatDiedRollsItBack) {
     std::string why;
     EXPECT_TRUE(Same(Read(path), before, before, &why)) << why;
     ExpectAnswerIs(reader, before);
+}
+
+// A memory on a file system that is read-only from the start (the VFS's read-only fault at
+// every call it can hit): every read works and answers as before, every change is refused with
+// a one-line IoError, and the file is left byte for byte.
+TEST(IoFaults, OnAReadOnlyFileSystemReadsWorkAndChangesAreRefused) {
+    FaultVfs& vfs = FaultVfs::Get();
+    oe3d::testing::TempDir dir;
+    const auto path = dir / "m.oe3d";
+    MakeMemory(path, true);
+    const Held before = Read(path);
+    const auto bytes = [&] {
+        std::ifstream file(path, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(file), {});
+    };
+    const std::string original = bytes();
+    vfs.Arm(Fault::kReadOnly, 1, true);
+    for (const Mode mode : {Mode::kRead, Mode::kWrite}) {
+        Memory memory = Memory::Open(path, mode, kTimeout, FaultVfs::kName);
+        Held now;
+        now.exists = true;
+        now.generation = memory.Info().generation;
+        now.categories = memory.Categories();
+        now.instances = memory.Instances();
+        now.answer = memory.Recognize(Probe());
+        EXPECT_EQ(memory.agent().TotalInstances(), static_cast<int>(before.instances.size()));
+        std::string why;
+        EXPECT_TRUE(Same(now, before, before, &why)) << why;
+    }
+    for (const Case& op : {TeachCase(), CorrectCase(), ForgetCase(), RenameCase(),
+                           UpdateTopicsCase(), CompactCase()}) {
+        try {
+            op.run(path, FaultVfs::kName);
+            ADD_FAILURE() << op.name << " succeeded on a read-only file system";
+        } catch (const IoError& error) {
+            const std::string message = error.what();
+            EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+            EXPECT_EQ(message.rfind(path.string() + ": ", 0), 0) << message;
+            std::printf("[ faults   ] %s on a read-only file system: %s\n", op.name.c_str(),
+                        message.substr(path.string().size()).c_str());
+        }
+        EXPECT_EQ(bytes(), original) << op.name;
+    }
+    EXPECT_THROW(InitCase().run(dir / "new.oe3d", FaultVfs::kName), IoError);
+    const auto failed = vfs.Failed();
+    vfs.Disarm();
+    EXPECT_GT(failed, 0);
+    EXPECT_FALSE(std::filesystem::exists(dir / "new.oe3d"));
+    EXPECT_FALSE(std::filesystem::exists(path.string() + "-journal"));
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);
 }
 
 // The fault VFS itself: a fault it is told to inject reaches the memory as an IoError, and the
