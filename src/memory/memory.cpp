@@ -319,7 +319,18 @@ struct Memory::State {
             // The caches row's previous content is that of loaded_generation only (a version 1
             // or 2 file's caches, or stale ones, are not what the chunks hold: no reuse).
             store.SetCaches(generation, caches->Pieces(), caches_content.pieces);
-            store.Commit();
+            try {
+                store.Commit();
+            } catch (const IoError& failure) {
+                // A failure past the commit point leaves the change in the file: reported as a
+                // failure, a caller would make it twice (a teach retried stores the view again).
+                const std::optional<bool> committed = store.CommittedAfterAll(generation);
+                if (!committed) {
+                    throw IoError(std::string(failure.what()) +
+                                  " (whether the change reached the file could not be read back)");
+                }
+                if (!*committed) throw;
+            }
             loaded_generation = generation;
             state_content = KnownContent(std::shared_ptr<const ByteWriter>(std::move(out)));
             caches_content = KnownContent(std::shared_ptr<const ByteWriter>(std::move(caches)));

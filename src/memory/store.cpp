@@ -795,6 +795,19 @@ void Store::Commit() {
     in_transaction_ = false;
 }
 
+std::optional<bool> Store::CommittedAfterAll(std::int64_t generation) {
+    Rollback();  // whatever is left of the transaction
+    try {
+        BeginRead();
+        const bool committed = Generation() == generation && Meta("modified") == bumped_at_;
+        Commit();
+        return committed;
+    } catch (const Error&) {
+        Rollback();
+        return std::nullopt;
+    }
+}
+
 void Store::Rollback() noexcept {
     if (!in_transaction_) return;
     in_transaction_ = false;
@@ -1073,7 +1086,8 @@ std::int64_t Store::AddInstance(std::int64_t category_id, int ordinal, const std
 std::int64_t Store::BumpGeneration() {
     const std::int64_t generation = Generation() + 1;
     SetMeta("generation", std::to_string(generation));
-    SetMeta("modified", NowUtc());
+    bumped_at_ = NowUtc();
+    SetMeta("modified", bumped_at_);
     return generation;
 }
 

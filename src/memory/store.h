@@ -134,6 +134,10 @@ class Store {
     void RollBackHotJournal();
     void BeginWrite();
     void Commit();
+    // After a Commit of a change that threw: whether the change is in the file nonetheless (the
+    // failure came past the commit point, e.g. the unlock once the journal was deleted), read
+    // back as the generation and time of BumpGeneration; nullopt when that cannot be read.
+    std::optional<bool> CommittedAfterAll(std::int64_t generation);
     void Rollback() noexcept;
 
     std::int64_t Generation();
@@ -210,6 +214,7 @@ class Store {
     Database db_;
     bool writable_ = false;
     bool in_transaction_ = false;
+    std::string bumped_at_;  // the time the last BumpGeneration wrote
 };
 
 }  // namespace oe3d::memory::detail

@@ -11,8 +11,8 @@
 // every answer is the answer of a committed state that the memory held while the reader ran
 // (each state's answers recorded once the writer is gone): none comes from a half-written one.
 //
-// OE3D_CRASH_KILLS sets the number of kills (default 8, for ctest; 40 with readers); the full
-// run is
+// OE3D_CRASH_KILLS sets the number of kills (default 8, for ctest; 40 with readers) and
+// OE3D_CRASH_SEED the kill moments' seed of the test with readers; the full run is
 //   OE3D_CRASH_KILLS=1000 build-memory/tests/apps/oe3d_apps_tests --gtest_filter='*KilledTeach*'
 #include <arpa/inet.h>
 #include <fcntl.h>
@@ -448,7 +448,9 @@ TEST_F(KilledTeach, ReadersMeetOnlyCommittedStatesAndNoErrorButBusy) {
         known = static_cast<int>(expected.size());
     }
 
-    Rng rng(20261225);
+    std::uint64_t seed = 20261225;
+    if (const char* text = std::getenv("OE3D_CRASH_SEED")) seed = std::strtoull(text, nullptr, 10);
+    Rng rng(seed);
     int kills = 0;
     int acknowledged = 0;
     int killed_but_committed = 0;
@@ -488,6 +490,12 @@ TEST_F(KilledTeach, ReadersMeetOnlyCommittedStatesAndNoErrorButBusy) {
         }
         if (attempt % 20 == 0) {
             ASSERT_EQ(Integrity(memory), "ok") << "attempt " << attempt;
+        }
+        if (!ok && kills % 250 == 0) {
+            std::printf(
+                "[ crash    ] readers: %d kills, %zu instances, %.0f s\n", kills, expected.size(),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+            std::fflush(stdout);
         }
     }
     const double seconds =

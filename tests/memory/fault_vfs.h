@@ -65,6 +65,7 @@ class FaultVfs {
         persistent_ = persistent;
         calls_ = 0;
         failed_ = 0;
+        first_failed_.clear();
     }
     // Stops failing (the count goes on).
     void Disarm() {
@@ -79,6 +80,11 @@ class FaultVfs {
     std::int64_t Failed() {
         std::lock_guard lock(mutex_);
         return failed_;
+    }
+    // What the first call made to fail was ("write", "unlock", ...; empty if none).
+    std::string FirstFailedCall() {
+        std::lock_guard lock(mutex_);
+        return first_failed_;
     }
 
   private:
@@ -114,6 +120,13 @@ class FaultVfs {
         sqlite3_vfs_register(&vfs_, 0);
     }
 
+    static const char* CallName(Call call) {
+        static constexpr const char* kNames[] = {"open",          "read",      "write", "sync",
+                                                 "truncate",      "file size", "lock",  "unlock",
+                                                 "reserved lock", "delete",    "access"};
+        return kNames[static_cast<int>(call)];
+    }
+
     static std::size_t RealOffset() { return (sizeof(File) + 15) / 16 * 16; }
     static FaultVfs& Of(sqlite3_vfs* vfs) { return *static_cast<FaultVfs*>(vfs->pAppData); }
     static File& Of(sqlite3_file* file) { return *reinterpret_cast<File*>(file); }
@@ -139,7 +152,7 @@ class FaultVfs {
         ++calls_;
         const bool fails =
             fail_at_ > 0 && (calls_ == fail_at_ || (persistent_ && calls_ > fail_at_));
-        if (fails) ++failed_;
+        if (fails && failed_++ == 0) first_failed_ = CallName(call);
         return fails;
     }
     Fault fault() {
@@ -331,6 +344,7 @@ class FaultVfs {
     bool persistent_ = false;
     std::int64_t calls_ = 0;
     std::int64_t failed_ = 0;
+    std::string first_failed_;
 };
 
 }  // namespace oe3d::memory::testing

@@ -176,13 +176,19 @@ struct Case {
     bool exists_before = true;  // false: init, which creates the memory
     bool free_pages = false;
     Operation run;
+    // The change is the command's last use of the memory: a failure leaves it as before (else
+    // a later step may fail with the change made: init's open of the new file, update-topics'
+    // info).
+    bool change_is_last = true;
 };
 
 Case InitCase() {
-    return {"init", false, false, [](const std::filesystem::path& path, const std::string& vfs) {
+    return {"init", false, false,
+            [](const std::filesystem::path& path, const std::string& vfs) {
                 Memory::Create(path, SmallParams("hybrid"), SyntheticPool(3, 2, 99), "synthetic",
                                kTimeout, vfs);
-            }};
+            },
+            false};
 }
 
 Case TeachCase() {
@@ -222,7 +228,8 @@ Case UpdateTopicsCase() {
                 Memory memory = Memory::Open(path, Mode::kWrite, kTimeout, vfs);
                 memory.UpdateTopics();
                 memory.Info();
-            }};
+            },
+            false};
 }
 
 Case CompactCase() {
@@ -235,8 +242,9 @@ struct Tally {
     int points = 0;
     int succeeded = 0;
     int refused = 0;
-    int left_before = 0;  // refused, the memory as before
-    int left_after = 0;   // refused after the change had reached the disk
+    int left_before = 0;   // refused, the memory as before
+    int left_after = 0;    // refused after the change had reached the disk
+    std::string after_at;  // the fault points that were so ("+": from that call on)
 };
 
 // Every fault point of `op`: each fault, once and from then on, at every call it can hit.
@@ -291,6 +299,7 @@ void TryEveryFaultPoint(const Case& op) {
                     FAIL() << "not an IoError: " << error.what();
                 }
                 const std::int64_t failed = vfs.Failed();
+                const std::string first_failed = vfs.FirstFailedCall();
                 vfs.Disarm();
                 ++tally.points;
                 ASSERT_GE(failed, 1) << "the fault point was never reached";
@@ -320,19 +329,31 @@ void TryEveryFaultPoint(const Case& op) {
                     ASSERT_TRUE(is_before || is_after)
                         << "holds neither the state before (" << differs_before << ") nor after ("
                         << differs_after << "): " << message;
+                    // ... unless the failure says it could not tell.
+                    ASSERT_TRUE(is_before || !op.change_is_last ||
+                                message.find("could not be read back") != std::string::npos)
+                        << "refused, but the change was made: " << message;
                     if (is_before) {
                         ++tally.left_before;
                     } else {
                         ++tally.left_after;
+                        if (tally.left_after <= 6) {
+                            tally.after_at += (tally.after_at.empty() ? "" : ", ") +
+                                              std::to_string(n) + (persistent ? "+ " : " ") +
+                                              first_failed;
+                        } else if (tally.left_after == 7) {
+                            tally.after_at += ", ...";
+                        }
                     }
                 }
             }
         }
         std::printf(
             " %s %lld calls, %d points (%d succeeded, %d refused: %d as before, %d as "
-            "after);",
+            "after%s%s);",
             FaultName(fault), static_cast<long long>(calls), tally.points, tally.succeeded,
-            tally.refused, tally.left_before, tally.left_after);
+            tally.refused, tally.left_before, tally.left_after,
+            tally.after_at.empty() ? "" : " at ", tally.after_at.c_str());
     }
     // The memory is still usable after all that: one more teach through the real file system.
     reset();
