@@ -190,7 +190,9 @@ struct Memory::State {
                 if (loaded) {
                     in.ExpectEnd();
                     caches().ExpectEnd();
-                    if (need_features) loaded->AttachFeatures(ReadViews(categories));
+                    if (need_features && !loaded->HasFeatures()) {
+                        loaded->AttachFeatures(ReadViews(categories));
+                    }
                 }
             } catch (const NoCaches&) {
                 loaded.reset();
@@ -317,7 +319,18 @@ struct Memory::State {
             // The caches row's previous content is that of loaded_generation only (a version 1
             // or 2 file's caches, or stale ones, are not what the chunks hold: no reuse).
             store.SetCaches(generation, caches->Pieces(), caches_content.pieces);
-            store.Commit();
+            try {
+                store.Commit();
+            } catch (const IoError& failure) {
+                // A failure past the commit point leaves the change in the file: reported as a
+                // failure, a caller would make it twice (a teach retried stores the view again).
+                const std::optional<bool> committed = store.CommittedAfterAll(generation);
+                if (!committed) {
+                    throw IoError(std::string(failure.what()) +
+                                  " (whether the change reached the file could not be read back)");
+                }
+                if (!*committed) throw;
+            }
             loaded_generation = generation;
             state_content = KnownContent(std::shared_ptr<const ByteWriter>(std::move(out)));
             caches_content = KnownContent(std::shared_ptr<const ByteWriter>(std::move(caches)));
@@ -332,16 +345,25 @@ struct Memory::State {
         }
     }
 
+    // One read transaction. A writer that died mid-commit since this memory was opened leaves
+    // a hot journal, which a read-only connection cannot roll back (its first read fails, before
+    // `query` has read anything): it is rolled back and the query run again.
     template <typename Query>
     auto Read(Query&& query) {
-        store.BeginRead();
-        try {
-            auto result = query();
-            store.Commit();
-            return result;
-        } catch (...) {
-            store.Rollback();
-            throw;
+        for (int attempt = 1;; ++attempt) {
+            store.BeginRead();
+            try {
+                auto result = query();
+                store.Commit();
+                return result;
+            } catch (const detail::HotJournal&) {
+                store.Rollback();
+                if (attempt == 10) throw;  // writers dying again and again
+                store.RollBackHotJournal();
+            } catch (...) {
+                store.Rollback();
+                throw;
+            }
         }
     }
 
@@ -414,7 +436,7 @@ Memory& Memory::operator=(Memory&&) noexcept = default;
 
 Memory Memory::Create(const std::filesystem::path& path, const learning::AgentParams& params,
                       const FeatureMatrix& pool, const std::string& pool_source,
-                      std::chrono::milliseconds timeout) {
+                      std::chrono::milliseconds timeout, const std::string& vfs) {
     TimeoutMs(timeout);  // validates
     params.Validate();
     std::error_code error;
@@ -433,18 +455,18 @@ Memory Memory::Create(const std::filesystem::path& path, const learning::AgentPa
                                  {"modified", now},
                                  {"generation", "0"},
                                  {"oe3d_version", "0.1.0"}};
-    detail::Store::CreateFile(path, meta, params.Fields(), out.bytes(), caches.bytes());
-    Memory memory = Open(path, Mode::kWrite, timeout);
+    detail::Store::CreateFile(path, meta, params.Fields(), out.bytes(), caches.bytes(), vfs);
+    Memory memory = Open(path, Mode::kWrite, timeout, vfs);
     memory.state_->agent.emplace(std::move(agent));
     memory.state_->agent->SetThreads(memory.state_->threads);
     memory.state_->loaded_generation = 0;
     return memory;
 }
 
-Memory Memory::Open(const std::filesystem::path& path, Mode mode,
-                    std::chrono::milliseconds timeout) {
+Memory Memory::Open(const std::filesystem::path& path, Mode mode, std::chrono::milliseconds timeout,
+                    const std::string& vfs) {
     auto state = std::unique_ptr<State>(
-        new State{detail::Store::Open(path, mode == Mode::kWrite, TimeoutMs(timeout)),
+        new State{detail::Store::Open(path, mode == Mode::kWrite, TimeoutMs(timeout), vfs),
                   mode,
                   {},
                   std::nullopt,

@@ -118,16 +118,26 @@ int CheckFileHeader(const std::filesystem::path& path, bool check_size);
 class Store {
   public:
     // Writes a complete new memory file at `path` atomically (a temporary file beside it, then
-    // a hard link that fails when `path` exists: InvalidInput, nothing overwritten).
+    // a hard link that fails when `path` exists: InvalidInput, nothing overwritten). `vfs`: the
+    // SQLite VFS the file is written through (empty: the default).
     static void CreateFile(const std::filesystem::path& path, const Fields& meta,
                            const Fields& params, std::span<const std::uint8_t> state_blob,
-                           std::span<const std::uint8_t> caches_blob);
-    // Opens and validates an existing memory (see memory.h for the errors).
-    static Store Open(const std::filesystem::path& path, bool writable, int timeout_ms);
+                           std::span<const std::uint8_t> caches_blob, const std::string& vfs = {});
+    // Opens and validates an existing memory (see memory.h for the errors) through `vfs`.
+    static Store Open(const std::filesystem::path& path, bool writable, int timeout_ms,
+                      const std::string& vfs = {});
 
+    // A read transaction. Its first read on a read-only connection throws HotJournal when a
+    // writer died mid-commit; RollBackHotJournal then restores the last committed state (through
+    // a connection of its own that may write) and the transaction can be begun again.
     void BeginRead();
+    void RollBackHotJournal();
     void BeginWrite();
     void Commit();
+    // After a Commit of a change that threw: whether the change is in the file nonetheless (the
+    // failure came past the commit point, e.g. the unlock once the journal was deleted), read
+    // back as the generation and time of BumpGeneration; nullopt when that cannot be read.
+    std::optional<bool> CommittedAfterAll(std::int64_t generation);
     void Rollback() noexcept;
 
     std::int64_t Generation();
@@ -204,6 +214,7 @@ class Store {
     Database db_;
     bool writable_ = false;
     bool in_transaction_ = false;
+    std::string bumped_at_;  // the time the last BumpGeneration wrote
 };
 
 }  // namespace oe3d::memory::detail
