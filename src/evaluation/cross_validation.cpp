@@ -23,10 +23,19 @@ void CrossValParams::Validate() const {
         throw InvalidArgument("--pool-fraction must be in (0, 1], got " +
                               std::to_string(pool_fraction));
     }
+    if (pool_max_rows < 1) {
+        throw InvalidArgument("--pool-max-rows must be at least 1, got " +
+                              std::to_string(pool_max_rows));
+    }
 }
 
 CrossValResult CrossValidate(const LabelledSet& set,
                              std::span<const features::ViewFeatures> features,
+                             const learning::AgentParams& params, const CrossValParams& cv) {
+    return CrossValidate(set, MemoryFeatureSource(features), params, cv);
+}
+
+CrossValResult CrossValidate(const LabelledSet& set, const FeatureSource& features,
                              const learning::AgentParams& params, const CrossValParams& cv) {
     const auto start = std::chrono::steady_clock::now();
     cv.Validate();
@@ -65,24 +74,33 @@ CrossValResult CrossValidate(const LabelledSet& set,
         out.pool_seed = root.Fork(kPoolStream + f).Next();
         FeatureMatrix pool;
         if (needs_pool) {
-            const auto pool_views = SamplePool(train, cv.pool_fraction, out.pool_seed);
+            const auto pool_views =
+                SamplePool(train, cv.pool_fraction, out.pool_seed, cv.pool_max_rows,
+                           [&](std::size_t v) { return features.SpinImageRows(v); });
             out.pool_views = pool_views.size();
-            pool = representation::StackPool(features, pool_views);
+            pool = StackSpinImages(features, pool_views);
+            out.pool_rows = static_cast<std::size_t>(pool.rows());
         }
         learning::Agent agent(fold_params, pool);
-        std::vector<std::vector<features::ViewFeatures>> per_category(
+        pool = FeatureMatrix();  // the method keeps what it learned from it, not the pool
+        // One category's training views at a time (their Teach holds them; the agent keeps a
+        // copy of each).
+        std::vector<std::vector<std::size_t>> per_category(
             static_cast<std::size_t>(set.NumCategories()));
-        for (const auto v : train) {
-            per_category[static_cast<std::size_t>(set.category[v])].push_back(features[v]);
-        }
+        for (const auto v : train)
+            per_category[static_cast<std::size_t>(set.category[v])].push_back(v);
         for (int c = 0; c < set.NumCategories(); ++c) {
-            const auto& views = per_category[static_cast<std::size_t>(c)];
-            if (!views.empty()) agent.Teach(set.category_names[static_cast<std::size_t>(c)], views);
+            const auto& indices = per_category[static_cast<std::size_t>(c)];
+            if (indices.empty()) continue;
+            std::vector<features::ViewFeatures> views;
+            views.reserve(indices.size());
+            for (const auto v : indices) views.push_back(features.Get(v));
+            agent.Teach(set.category_names[static_cast<std::size_t>(c)], views);
         }
         agent.UpdateTopics();
         out.confusion = ConfusionMatrix(set.NumCategories());
         for (const auto v : test) {
-            const auto answer = agent.Recognize(features[v]);
+            const auto answer = agent.Recognize(features.Get(v));
             int index = ConfusionMatrix::kUnknownAnswer;
             for (int c = 0; c < set.NumCategories(); ++c) {
                 if (set.category_names[static_cast<std::size_t>(c)] == answer.category) index = c;

@@ -159,39 +159,53 @@ void FeatureCache::Store(const std::string& content_hash,
     WriteFileAtomically(EntryPath(content_hash), out.bytes());
 }
 
-std::vector<features::ViewFeatures> LoadFeatures(std::span<const std::filesystem::path> files,
-                                                 const features::FeatureParams& params,
-                                                 const std::filesystem::path& cache_dir,
-                                                 int threads, const ComputeFeatures& compute,
-                                                 CacheStats* stats) {
+void VisitFeatures(std::span<const std::filesystem::path> files,
+                   const features::FeatureParams& params, const std::filesystem::path& cache_dir,
+                   int threads, const ComputeFeatures& compute, const FeaturesVisitor& visit,
+                   CacheStats* stats) {
     params.Validate();
     std::optional<FeatureCache> cache;
     if (!cache_dir.empty()) cache.emplace(cache_dir, params.Key());
-    std::vector<features::ViewFeatures> result(files.size());
     std::atomic<int> hits{0}, computed{0}, corrupt{0};
     ParallelForDynamic(files.size(), threads, [&](std::size_t i) {
         if (!cache) {
-            result[i] = compute(files[i]);
+            auto features = compute(files[i]);
             ++computed;
+            visit(i, std::string(), std::move(features));
             return;
         }
         const auto hash = ViewContentHash(files[i]);
         if (auto cached = cache->Load(hash)) {
-            result[i] = std::move(*cached);
             ++hits;
+            visit(i, hash, std::move(*cached));
             return;
         }
         std::error_code error;
         if (std::filesystem::exists(cache->EntryPath(hash), error)) ++corrupt;
-        result[i] = compute(files[i]);
-        cache->Store(hash, result[i]);
+        auto features = compute(files[i]);
+        cache->Store(hash, features);
         ++computed;
+        visit(i, hash, std::move(features));
     });
     if (stats) {
         stats->hits = hits;
         stats->computed = computed;
         stats->corrupt = corrupt;
     }
+}
+
+std::vector<features::ViewFeatures> LoadFeatures(std::span<const std::filesystem::path> files,
+                                                 const features::FeatureParams& params,
+                                                 const std::filesystem::path& cache_dir,
+                                                 int threads, const ComputeFeatures& compute,
+                                                 CacheStats* stats) {
+    std::vector<features::ViewFeatures> result(files.size());
+    VisitFeatures(
+        files, params, cache_dir, threads, compute,
+        [&](std::size_t i, const std::string&, features::ViewFeatures&& features) {
+            result[i] = std::move(features);
+        },
+        stats);
     return result;
 }
 

@@ -21,22 +21,26 @@ void OpenEndedParams::Validate() const {
         throw InvalidArgument("--pool-fraction must be in (0, 1], got " +
                               std::to_string(pool_fraction));
     }
+    if (pool_max_rows < 1) {
+        throw InvalidArgument("--pool-max-rows must be at least 1, got " +
+                              std::to_string(pool_max_rows));
+    }
     teacher.Validate();
 }
 
 AgentLearner::AgentLearner(learning::Agent agent, const LabelledSet& set,
-                           std::span<const features::ViewFeatures> features)
+                           const FeatureSource& features)
     : agent_(std::move(agent)), set_(set), features_(features) {}
 
 void AgentLearner::Teach(int category, std::span<const std::size_t> views) {
     std::vector<features::ViewFeatures> taught;
     taught.reserve(views.size());
-    for (const auto v : views) taught.push_back(features_[v]);
+    for (const auto v : views) taught.push_back(features_.Get(v));
     agent_.Teach(set_.category_names[static_cast<std::size_t>(category)], taught);
 }
 
 int AgentLearner::Ask(std::size_t view) {
-    const auto answer = agent_.Recognize(features_[view]);
+    const auto answer = agent_.Recognize(features_.Get(view));
     for (int c = 0; c < set_.NumCategories(); ++c) {
         if (set_.category_names[static_cast<std::size_t>(c)] == answer.category) return c;
     }
@@ -44,11 +48,17 @@ int AgentLearner::Ask(std::size_t view) {
 }
 
 void AgentLearner::Correct(std::size_t view, int true_category) {
-    agent_.Correct(features_[view], set_.category_names[static_cast<std::size_t>(true_category)]);
+    agent_.Correct(features_.Get(view),
+                   set_.category_names[static_cast<std::size_t>(true_category)]);
 }
 
 OpenEndedResult RunOpenEnded(const LabelledSet& set,
                              std::span<const features::ViewFeatures> features,
+                             const learning::AgentParams& params, const OpenEndedParams& protocol) {
+    return RunOpenEnded(set, MemoryFeatureSource(features), params, protocol);
+}
+
+OpenEndedResult RunOpenEnded(const LabelledSet& set, const FeatureSource& features,
                              const learning::AgentParams& params, const OpenEndedParams& protocol) {
     const auto start = std::chrono::steady_clock::now();
     protocol.Validate();
@@ -68,9 +78,12 @@ OpenEndedResult RunOpenEnded(const LabelledSet& set,
         std::vector<std::size_t> all(set.size());
         for (std::size_t v = 0; v < all.size(); ++v) all[v] = v;
         const auto pool_seed = Rng(protocol.teacher.seed).Fork(kOpenEndedPoolStream).Next();
-        const auto pool_views = SamplePool(all, protocol.pool_fraction, pool_seed);
+        const auto pool_views =
+            SamplePool(all, protocol.pool_fraction, pool_seed, protocol.pool_max_rows,
+                       [&](std::size_t v) { return features.SpinImageRows(v); });
         result.pool_views = pool_views.size();
-        pool = representation::StackPool(features, pool_views);
+        pool = StackSpinImages(features, pool_views);
+        result.pool_rows = static_cast<std::size_t>(pool.rows());
     }
     learning::AgentParams run_params = params;
     run_params.method.threads = 1;  // the runs are the parallel axis

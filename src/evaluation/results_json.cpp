@@ -40,6 +40,7 @@ json ToJson(const CrossValResult& r) {
                          {"train_views", f.train_views},
                          {"test_views", f.test_views},
                          {"pool_views", f.pool_views},
+                         {"pool_rows", f.pool_rows},
                          {"pool_seed", f.pool_seed},
                          {"seconds", f.seconds}});
     }
@@ -55,6 +56,7 @@ json ToJson(const CrossValResult& r) {
               {"seed", r.cv.seed},
               {"split", std::string(SplitKindName(r.cv.split))},
               {"pool_fraction", r.cv.pool_fraction},
+              {"pool_max_rows", r.cv.pool_max_rows},
               {"pool_stream", kPoolStream},
               {"threads", r.cv.threads}}},
             {"categories", r.categories},
@@ -110,7 +112,9 @@ json ToJson(const OpenEndedResult& r) {
               {"window_factor", t.window_factor},
               {"break_questions", t.break_questions},
               {"pool_fraction", r.protocol.pool_fraction},
+              {"pool_max_rows", r.protocol.pool_max_rows},
               {"pool_views", r.pool_views},
+              {"pool_rows", r.pool_rows},
               {"pool_stream", kOpenEndedPoolStream},
               {"threads", r.protocol.threads}}},
             {"categories", r.categories},

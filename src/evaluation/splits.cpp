@@ -123,8 +123,12 @@ std::vector<std::size_t> Complement(std::size_t n, std::span<const std::size_t> 
     return rest;
 }
 
-std::vector<std::size_t> SamplePool(std::span<const std::size_t> views, double fraction,
-                                    std::uint64_t seed) {
+namespace {
+
+// The seeded order of the pool's candidates: `views` shuffled with Rng(seed), the first
+// round(fraction * |views|) (at least one) kept.
+std::vector<std::size_t> PoolOrder(std::span<const std::size_t> views, double fraction,
+                                   std::uint64_t seed) {
     if (!(fraction > 0.0 && fraction <= 1.0)) {
         throw InvalidArgument("pool fraction must be in (0, 1], got " + std::to_string(fraction));
     }
@@ -135,6 +139,35 @@ std::vector<std::size_t> SamplePool(std::span<const std::size_t> views, double f
     const auto keep = std::max<std::size_t>(
         1, static_cast<std::size_t>(std::llround(fraction * static_cast<double>(pool.size()))));
     pool.resize(std::min(keep, pool.size()));
+    return pool;
+}
+
+}  // namespace
+
+std::vector<std::size_t> SamplePool(std::span<const std::size_t> views, double fraction,
+                                    std::uint64_t seed) {
+    auto pool = PoolOrder(views, fraction, seed);
+    std::sort(pool.begin(), pool.end());
+    return pool;
+}
+
+std::vector<std::size_t> SamplePool(std::span<const std::size_t> views, double fraction,
+                                    std::uint64_t seed, std::int64_t max_rows,
+                                    const std::function<std::size_t(std::size_t)>& rows) {
+    if (max_rows < 1) {
+        throw InvalidArgument("pool: the most spin images must be at least 1, got " +
+                              std::to_string(max_rows));
+    }
+    auto pool = PoolOrder(views, fraction, seed);
+    std::size_t taken = 0;
+    std::int64_t total = 0;
+    while (taken < pool.size()) {
+        const auto next = static_cast<std::int64_t>(rows(pool[taken]));
+        if (taken > 0 && total + next > max_rows) break;
+        total += next;
+        ++taken;
+    }
+    pool.resize(taken);
     std::sort(pool.begin(), pool.end());
     return pool;
 }

@@ -13,6 +13,7 @@
 #include "agent_options.h"
 #include "bad_views.h"
 #include "oe3d/evaluation/feature_cache.h"
+#include "oe3d/evaluation/feature_source.h"
 #include "oe3d/evaluation/labelled_set.h"
 #include "oe3d/learning/agent.h"
 
@@ -25,18 +26,21 @@ struct CacheOptions {
     std::filesystem::path Resolve() const;  // empty path = no cache
 };
 
-// A dataset with its views' features.
+// A dataset with its views' features: with a cache, read from it one view at a time
+// (evaluation::CachedFeatureSource: the views' features are not held), without one, held.
 struct EvaluationData {
     std::filesystem::path root;
     evaluation::LabelledSet set;
-    std::vector<features::ViewFeatures> features;
+    std::shared_ptr<const std::vector<features::ViewFeatures>> held;  // without a cache
+    std::unique_ptr<evaluation::FeatureSource> features;              // view v of set: Get(v)
     evaluation::CacheStats cache;
     double seconds = 0.0;
     std::vector<BadView> skipped;  // --skip-bad-views: the views left out (bad_views.h)
 };
 
-// Lists the dataset (io::LoadDataset) and loads every view's features through the cache; a view
-// that cannot be read fails the command unless bad_views.skip (bad_views.h).
+// Lists the dataset (io::LoadDataset) and makes every view's features through the cache (or, with
+// no cache, computes and holds them); a view that cannot be read fails the command unless
+// bad_views.skip (bad_views.h).
 EvaluationData LoadEvaluationData(const std::filesystem::path& root,
                                   const features::FeatureParams& params,
                                   const std::filesystem::path& cache_dir, int threads,

@@ -32,6 +32,7 @@ struct EvaluateOptions {
     int threads = 0;
     std::uint64_t seed = 1;
     double pool_fraction = 0.75;
+    std::int64_t pool_max_rows = evaluation::kDefaultPoolMaxRows;
     evaluation::TeacherParams teacher;
     AgentOptions agent;
     CacheOptions cache;
@@ -58,6 +59,10 @@ void AddCommon(CLI::App& sub, EvaluateOptions& o) {
         ->type_name("FILE");
     sub.add_option("--threads", o.threads, "threads (0 = every core)")->capture_default_str();
     sub.add_option("--pool-fraction", o.pool_fraction, "fraction of views in the dictionary pool")
+        ->capture_default_str();
+    sub.add_option("--pool-max-rows", o.pool_max_rows,
+                   "at most this many spin images in the dictionary pool: the pool's views are "
+                   "taken in their seeded order while they fit")
         ->capture_default_str();
     o.cache.Add(sub);
     o.bad_views.Add(sub);
@@ -115,6 +120,7 @@ int RunCrossval(const EvaluateOptions& o) {
     cv.seed = o.seed;
     cv.split = evaluation::ParseSplitKind(o.split);
     cv.pool_fraction = o.pool_fraction;
+    cv.pool_max_rows = o.pool_max_rows;
     cv.threads = o.threads;
     cv.Validate();
     std::vector<learning::AgentParams> params;
@@ -132,7 +138,7 @@ int RunCrossval(const EvaluateOptions& o) {
                                                               : 0);
     for (std::size_t m = 0; m < methods.size(); ++m) {
         cv.progress = ProgressLines("crossval " + methods[m]);
-        const auto result = evaluation::CrossValidate(data.set, data.features, params[m], cv);
+        const auto result = evaluation::CrossValidate(data.set, *data.features, params[m], cv);
         if (!o.json) {
             std::printf("%-10s %-8s %5d  %.4f ± %.4f  %8.4f %8.2f\n", methods[m].c_str(),
                         o.split.c_str(), cv.folds, result.accuracy.mean, result.accuracy.std,
@@ -156,6 +162,7 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
     protocol.teacher = o.teacher;
     protocol.teacher.seed = o.seed;
     protocol.pool_fraction = o.pool_fraction;
+    protocol.pool_max_rows = o.pool_max_rows;
     protocol.threads = o.threads;
     protocol.Validate();
     std::vector<learning::AgentParams> params;
@@ -167,11 +174,12 @@ int RunOpenEndedCommand(const EvaluateOptions& o) {
         std::printf("%-10s %4s  %-17s %-13s %-13s %-13s %-13s %8s\n", "method", "runs", "QCI",
                     "ALC", "AIC", "GCA", "APA", "seconds");
     }
-    const dictionary::KMeansMemoScope memo(methods.size() > 1 ? evaluation::kSweepKMeansMemoBytes
-                                                              : 0);
+    // Every run's agent clusters the same pool with the same seed, and methods share theirs:
+    // the k-means runs once per method (or once for several) instead of once per run.
+    const dictionary::KMeansMemoScope memo(evaluation::kSweepKMeansMemoBytes);
     for (std::size_t m = 0; m < methods.size(); ++m) {
         protocol.progress = ProgressLines("open-ended " + methods[m]);
-        const auto result = evaluation::RunOpenEnded(data.set, data.features, params[m], protocol);
+        const auto result = evaluation::RunOpenEnded(data.set, *data.features, params[m], protocol);
         const auto& s = result.summary;
         if (!o.json) {
             std::printf(

@@ -74,9 +74,21 @@ struct CacheStats {
 // the command line is io's loader + features::ExtractFeatures.
 using ComputeFeatures = std::function<features::ViewFeatures(const std::filesystem::path&)>;
 
-// The features of every file, in order: from the cache when present, else computed (in
-// parallel over `threads` threads, 0 = every core) and stored. With an empty cache_dir nothing
-// is cached.
+// Called with the features of file `index` and its content hash (ViewContentHash; empty when
+// nothing is cached), once per file, from the worker threads (never twice at once for one file).
+using FeaturesVisitor = std::function<void(std::size_t index, const std::string& content_hash,
+                                           features::ViewFeatures&& features)>;
+
+// The features of every file, from the cache when present, else computed (in parallel over
+// `threads` threads, 0 = every core) and stored, each handed to `visit` and then dropped: the
+// pass of LoadFeatures that keeps nothing (CachedFeatureSource, feature_source.h). With an empty
+// cache_dir nothing is cached.
+void VisitFeatures(std::span<const std::filesystem::path> files,
+                   const features::FeatureParams& params, const std::filesystem::path& cache_dir,
+                   int threads, const ComputeFeatures& compute, const FeaturesVisitor& visit,
+                   CacheStats* stats = nullptr);
+
+// The features of every file, in order, as VisitFeatures finds them.
 std::vector<features::ViewFeatures> LoadFeatures(std::span<const std::filesystem::path> files,
                                                  const features::FeatureParams& params,
                                                  const std::filesystem::path& cache_dir,

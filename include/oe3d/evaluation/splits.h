@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -43,5 +44,18 @@ std::vector<std::size_t> Complement(std::size_t n, std::span<const std::size_t> 
 // the shared dictionary's pool. fraction in (0, 1]; InvalidArgument else.
 std::vector<std::size_t> SamplePool(std::span<const std::size_t> views, double fraction,
                                     std::uint64_t seed);
+
+// The pool's size limit by default: a million spin images (612 MB at the paper's 153 bins), far
+// above restaurant20's pools (under 80,000), so that it binds only on sets of about ten thousand
+// views and more, where an uncapped pool would take gigabytes and its k-means hours.
+inline constexpr std::int64_t kDefaultPoolMaxRows = 1000000;
+
+// SamplePool's sample capped at `max_rows` spin images (rows(v): view v's): the sample's views
+// are taken in their seeded order while the rows taken fit, and returned sorted, so that a
+// sample within the cap is SamplePool's exactly; at least one view. max_rows >= 1, else
+// InvalidArgument.
+std::vector<std::size_t> SamplePool(std::span<const std::size_t> views, double fraction,
+                                    std::uint64_t seed, std::int64_t max_rows,
+                                    const std::function<std::size_t(std::size_t)>& rows);
 
 }  // namespace oe3d::evaluation
