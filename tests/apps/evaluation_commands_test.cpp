@@ -131,6 +131,54 @@ TEST_F(EvaluationCli, OpenEndedReportsEachRunAndTheReportReadsEveryShape) {
     EXPECT_TRUE(std::filesystem::exists(dir_ / "report" / "index.html"));
 }
 
+// The features read from the cache one view at a time give the answers of the features held
+// (--no-cache); a bad view stops either with one line naming it, or is left out.
+TEST_F(EvaluationCli, CachedAndHeldFeaturesGiveOneResultAndABadViewIsNamedOrLeftOut) {
+    const auto data = OE3D_DATA_OR_SKIP("restaurant20");
+    const auto set = SmallDataset(data);
+    const auto folds = [](const json& result) {
+        std::vector<double> accuracies;
+        for (const auto& fold : result["folds"]) accuracies.push_back(fold["accuracy"]);
+        return accuracies;
+    };
+    const std::vector<std::string> crossval = {"evaluate", "crossval", set, "--methods",
+                                               "bow,lda",  "--folds",  "3", "--json"};
+    auto with_cache = crossval;
+    with_cache.insert(with_cache.end(), {"--cache", Cache()});
+    auto held = crossval;
+    held.emplace_back("--no-cache");
+    const auto cached = Run(Small(with_cache));
+    ASSERT_EQ(cached.code, 0) << cached.err;
+    const auto in_memory = Run(Small(held));
+    ASSERT_EQ(in_memory.code, 0) << in_memory.err;
+    const auto a = json::parse(cached.out)["results"], b = json::parse(in_memory.out)["results"];
+    ASSERT_EQ(a.size(), 2u);
+    for (std::size_t m = 0; m < 2; ++m) {
+        EXPECT_EQ(folds(a[m]), folds(b[m]));
+        EXPECT_EQ(a[m]["confusion"], b[m]["confusion"]);
+        EXPECT_EQ(a[m]["folds"][0]["pool_rows"], b[m]["folds"][0]["pool_rows"]);
+    }
+    EXPECT_EQ(a[0]["protocol"]["pool_max_rows"], 1000000);
+
+    std::ofstream(std::filesystem::path(set) / "bowl" / "bad.pcd") << "not a point cloud\n";
+    for (const auto& args : {with_cache, held}) {
+        const auto stopped = Run(Small(args));
+        EXPECT_EQ(stopped.code, 1) << stopped.err;
+        const auto last = stopped.err.substr(stopped.err.rfind('\n', stopped.err.size() - 2) + 1);
+        EXPECT_NE(last.find("bad.pcd"), std::string::npos) << stopped.err;
+        EXPECT_NE(last.find("1 of 28 views"), std::string::npos) << stopped.err;
+        auto skip = args;
+        skip.emplace_back("--skip-bad-views");
+        const auto skipped = Run(Small(skip));
+        ASSERT_EQ(skipped.code, 0) << skipped.err;
+        const auto result = json::parse(skipped.out)["results"];
+        ASSERT_EQ(result[0]["skipped_views"].size(), 1u);
+        EXPECT_EQ(result[0]["skipped_views"][0]["view"], "bowl/bad.pcd");
+        EXPECT_EQ(result[0]["views"], 27);
+        for (std::size_t m = 0; m < 2; ++m) EXPECT_EQ(folds(result[m]), folds(a[m]));
+    }
+}
+
 TEST_F(EvaluationCli, UsageErrorsNameTheProblem) {
     const auto data = OE3D_DATA_OR_SKIP("restaurant20");
     const auto set = SmallDataset(data, 3);

@@ -13,6 +13,7 @@
 
 #include "oe3d/core/error.h"
 #include "synthetic_set.h"
+#include "test_data.h"
 
 namespace oe3d::evaluation {
 namespace {
@@ -156,6 +157,55 @@ TEST(CrossValidate, ReportsProgressOncePerFold) {
     cv.progress = [](const ProgressStep&) { throw std::runtime_error("log full"); };
     EXPECT_EQ(CrossValidate(data.set, data.features, SmallParams("bow"), cv).accuracy.mean,
               result.accuracy.mean);
+}
+
+TEST(CrossValidate, FromTheFeatureCacheTheSameFoldsAsFromMemory) {
+    const auto data = MakeSyntheticSet(4, 2, 5);
+    const oe3d::testing::TempDir dir;
+    const auto cached = testing::CachedSource(data, dir.path());
+    for (const std::string method : {"bow", "hybrid", "race"}) {
+        const auto held = CrossValidate(data.set, data.features, SmallParams(method), Folds(5));
+        const auto read = CrossValidate(data.set, *cached, SmallParams(method), Folds(5));
+        ASSERT_EQ(read.folds.size(), held.folds.size());
+        for (std::size_t f = 0; f < held.folds.size(); ++f) {
+            EXPECT_EQ(read.folds[f].accuracy, held.folds[f].accuracy) << method;
+            EXPECT_EQ(read.folds[f].pool_rows, held.folds[f].pool_rows) << method;
+        }
+        const int n = held.confusion.categories();
+        for (int truth = 0; truth < n; ++truth) {
+            for (int answer = 0; answer <= n; ++answer) {
+                EXPECT_EQ(read.confusion.count(truth, answer), held.confusion.count(truth, answer));
+            }
+        }
+    }
+}
+
+// A fold reads each view once to teach or test it, and its pool's once.
+TEST(CrossValidate, ReadsEachViewOncePerFoldAndThePool) {
+    const auto data = MakeSyntheticSet(4, 2, 5);
+    const MemoryFeatureSource memory(data.features);
+    const testing::CountingSource source(memory);
+    const auto result = CrossValidate(data.set, source, SmallParams("bow"), Folds(5));
+    int expected = 0;
+    for (const auto& fold : result.folds) {
+        expected += static_cast<int>(fold.train_views + fold.test_views + fold.pool_views);
+    }
+    EXPECT_EQ(source.reads(), expected);
+}
+
+TEST(CrossValidate, ThePoolCapBoundsEveryFoldsPool) {
+    const auto data = MakeSyntheticSet(4, 2, 5);  // 24 spin images a view
+    auto cv = Folds(5);
+    const auto uncapped = CrossValidate(data.set, data.features, SmallParams("bow"), cv);
+    for (const auto& fold : uncapped.folds) EXPECT_EQ(fold.pool_rows, fold.pool_views * 24);
+    cv.pool_max_rows = 200;
+    const auto capped = CrossValidate(data.set, data.features, SmallParams("bow"), cv);
+    for (const auto& fold : capped.folds) {
+        EXPECT_EQ(fold.pool_views, 8u);  // 8 x 24 = 192 <= 200
+        EXPECT_EQ(fold.pool_rows, 192u);
+    }
+    cv.pool_max_rows = -5;
+    EXPECT_THROW(CrossValidate(data.set, data.features, SmallParams("bow"), cv), InvalidArgument);
 }
 
 TEST(CrossValidate, RejectsBadParametersAndMismatchedFeatures) {

@@ -11,6 +11,7 @@
 
 #include "oe3d/core/error.h"
 #include "synthetic_set.h"
+#include "test_data.h"
 
 namespace oe3d::evaluation {
 namespace {
@@ -105,6 +106,64 @@ TEST(RunOpenEnded, ReportsProgressOncePerRun) {
         runs.insert(steps[i].index);
     }
     EXPECT_EQ(runs.size(), 4u);
+}
+
+TEST(RunOpenEnded, FromTheFeatureCacheTheSameRunsAsFromMemory) {
+    const auto data = MakeSyntheticSet(3, 2, 6);
+    const oe3d::testing::TempDir dir;
+    const auto cached = testing::CachedSource(data, dir.path());
+    for (const std::string method : {"bow", "hybrid", "race"}) {
+        const auto params = SmallParams(method);
+        const auto held = RunOpenEnded(data.set, data.features, params, Runs(3));
+        const auto read = RunOpenEnded(data.set, *cached, params, Runs(3));
+        EXPECT_EQ(read.pool_views, held.pool_views) << method;
+        EXPECT_EQ(read.pool_rows, held.pool_rows) << method;
+        ASSERT_EQ(read.runs.size(), held.runs.size());
+        for (std::size_t r = 0; r < held.runs.size(); ++r) {
+            EXPECT_EQ(read.runs[r].questions, held.runs[r].questions) << method;
+            EXPECT_EQ(read.runs[r].answers, held.runs[r].answers) << method;
+            EXPECT_EQ(read.runs[r].gca, held.runs[r].gca) << method;
+        }
+    }
+}
+
+// A run reads the views it teaches, asks and corrects with, and the pool's once: never the set.
+TEST(RunOpenEnded, ReadsOnlyThePoolAndTheViewsItShows) {
+    const auto data = MakeSyntheticSet(4, 2, 12);  // 96 views
+    const MemoryFeatureSource memory(data.features);
+    const testing::CountingSource source(memory);
+    auto protocol = Runs(2, 1);
+    const auto result = RunOpenEnded(data.set, source, SmallParams("bow"), protocol);
+    int shown = static_cast<int>(result.pool_views);
+    for (const auto& run : result.runs) {
+        int wrong = 0;
+        for (std::size_t q = 0; q < run.questions.size(); ++q) {
+            wrong += run.answers[q] != data.set.category[run.questions[q]] ? 1 : 0;
+        }
+        shown += protocol.teacher.intro_views * static_cast<int>(run.introductions.size()) +
+                 run.qci + wrong;  // a corrected view is read again to be taught
+    }
+    EXPECT_EQ(source.reads(), shown);
+    EXPECT_LT(source.reads() - static_cast<int>(result.pool_views), 2 * 96);
+}
+
+TEST(RunOpenEnded, ThePoolCapKeepsAPrefixOfTheSeededSample) {
+    const auto data = MakeSyntheticSet(4, 2, 6);  // 48 views of 24 spin images
+    const auto params = SmallParams("bow");
+    const auto uncapped = RunOpenEnded(data.set, data.features, params, Runs(2));
+    EXPECT_EQ(uncapped.pool_views, 36u);
+    EXPECT_EQ(uncapped.pool_rows, 36u * 24);
+    auto protocol = Runs(2);
+    protocol.pool_max_rows = 36 * 24;  // exactly the pool: it does not bind
+    const auto at_cap = RunOpenEnded(data.set, data.features, params, protocol);
+    EXPECT_EQ(at_cap.pool_views, 36u);
+    EXPECT_EQ(at_cap.runs[0].answers, uncapped.runs[0].answers);
+    protocol.pool_max_rows = 100;
+    const auto capped = RunOpenEnded(data.set, data.features, params, protocol);
+    EXPECT_EQ(capped.pool_views, 4u);
+    EXPECT_EQ(capped.pool_rows, 96u);
+    protocol.pool_max_rows = 0;
+    EXPECT_THROW(RunOpenEnded(data.set, data.features, params, protocol), InvalidArgument);
 }
 
 TEST(RunOpenEnded, RejectsBadParametersAndMismatchedFeatures) {

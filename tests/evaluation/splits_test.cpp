@@ -157,6 +157,36 @@ TEST(Splits, PoolIsASeededSortedSubsetOfTheTrainingViews) {
     EXPECT_THROW(SamplePool(train, 0.0, 4), InvalidArgument);
 }
 
+TEST(Splits, ACappedPoolIsTheSamePoolWithinTheCapAndASeededPrefixBeyond) {
+    std::vector<std::size_t> train;
+    for (std::size_t v = 0; v < 200; v += 2) train.push_back(v);
+    const auto rows = [](std::size_t v) { return 10 + v % 7; };  // 10..16 spin images a view
+    const auto uncapped = SamplePool(train, 0.75, 4);
+    std::int64_t total = 0;
+    for (const auto v : uncapped) total += static_cast<std::int64_t>(rows(v));
+    // Within the cap (exactly at it, too): the uncapped sample.
+    EXPECT_EQ(SamplePool(train, 0.75, 4, kDefaultPoolMaxRows, rows), uncapped);
+    EXPECT_EQ(SamplePool(train, 0.75, 4, total, rows), uncapped);
+    // Beyond it: fewer views, all from the sample, their rows within the cap, sorted, seeded.
+    const auto capped = SamplePool(train, 0.75, 4, 300, rows);
+    EXPECT_LT(capped.size(), uncapped.size());
+    EXPECT_GE(capped.size(), 300u / 16);
+    std::int64_t capped_rows = 0;
+    for (const auto v : capped) {
+        EXPECT_TRUE(std::binary_search(uncapped.begin(), uncapped.end(), v)) << v;
+        capped_rows += static_cast<std::int64_t>(rows(v));
+    }
+    EXPECT_LE(capped_rows, 300);
+    EXPECT_GT(capped_rows, 300 - 16);  // the next view of the order would not have fit
+    EXPECT_TRUE(std::is_sorted(capped.begin(), capped.end()));
+    EXPECT_EQ(capped, SamplePool(train, 0.75, 4, 300, rows));
+    EXPECT_NE(capped, SamplePool(train, 0.75, 5, 300, rows));
+    // A cap smaller than any view still keeps one; a cap below 1 is an error.
+    EXPECT_EQ(SamplePool(train, 0.75, 4, 1, rows).size(), 1u);
+    EXPECT_THROW(SamplePool(train, 0.75, 4, 0, rows), InvalidArgument);
+    EXPECT_THROW(SamplePool(train, 1.5, 4, 300, rows), InvalidArgument);
+}
+
 TEST(Splits, ComplementOfAFold) {
     const std::vector<std::size_t> test = {1, 3, 4};
     EXPECT_EQ(Complement(6, test), std::vector<std::size_t>({0, 2, 5}));

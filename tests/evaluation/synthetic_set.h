@@ -4,10 +4,15 @@
 // tell the categories apart and a run takes milliseconds.
 #pragma once
 
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "oe3d/core/random.h"
+#include "oe3d/evaluation/feature_source.h"
 #include "oe3d/evaluation/labelled_set.h"
 #include "oe3d/features/features.h"
 #include "oe3d/learning/agent.h"
@@ -69,6 +74,42 @@ inline SyntheticSet MakeSyntheticSet(int categories, int instances, int views, i
     }
     return out;
 }
+
+// The set's features behind the feature cache in `dir`, as the command line reads them: a file
+// per view (its index as text) whose pipeline gives the view's synthetic features.
+inline std::unique_ptr<CachedFeatureSource> CachedSource(const SyntheticSet& data,
+                                                         const std::filesystem::path& dir) {
+    std::vector<std::filesystem::path> files;
+    for (std::size_t v = 0; v < data.features.size(); ++v) {
+        files.push_back(dir / (std::to_string(v) + ".view"));
+        std::ofstream(files.back()) << v;
+    }
+    const auto* features = &data.features;
+    return std::make_unique<CachedFeatureSource>(
+        files, features::FeatureParams{}, dir / "cache", 2,
+        [features](const std::filesystem::path& file) {
+            return (*features)[std::stoul(file.stem().string())];
+        });
+}
+
+// A source that counts the views read from it.
+class CountingSource final : public FeatureSource {
+  public:
+    explicit CountingSource(const FeatureSource& inner) : inner_(inner) {}
+    std::size_t size() const override { return inner_.size(); }
+    features::ViewFeatures Get(std::size_t view) const override {
+        ++reads_;
+        return inner_.Get(view);
+    }
+    std::size_t SpinImageRows(std::size_t view) const override {
+        return inner_.SpinImageRows(view);
+    }
+    int reads() const { return reads_.load(); }
+
+  private:
+    const FeatureSource& inner_;
+    mutable std::atomic<int> reads_{0};
+};
 
 // Small, fast agent parameters for `method` (tiny dictionaries and topic models).
 inline learning::AgentParams SmallParams(const std::string& method) {
