@@ -1,5 +1,6 @@
 #include "oe3d/evaluation/cross_validation.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "oe3d/core/error.h"
@@ -22,6 +23,10 @@ void CrossValParams::Validate() const {
     if (!(pool_fraction > 0.0 && pool_fraction <= 1.0)) {
         throw InvalidArgument("--pool-fraction must be in (0, 1], got " +
                               std::to_string(pool_fraction));
+    }
+    if (parallel_folds < 0) {
+        throw InvalidArgument("--parallel-folds must be at least 0, got " +
+                              std::to_string(parallel_folds));
     }
     if (pool_max_rows < 1) {
         throw InvalidArgument("--pool-max-rows must be at least 1, got " +
@@ -63,7 +68,10 @@ CrossValResult CrossValidate(const LabelledSet& set, const FeatureSource& featur
     const Rng root(cv.seed);
     ProgressCounter progress(cv.progress, "fold", folds.size());
 
-    ParallelForDynamic(folds.size(), cv.threads, [&](std::size_t f) {
+    const int threads = ResolveThreads(cv.threads);
+    const int at_once = cv.parallel_folds > 0 ? std::min(cv.parallel_folds, threads) : threads;
+    const int fold_threads = std::max(1, threads / at_once);
+    ParallelForDynamic(folds.size(), at_once, [&](std::size_t f) {
         const auto fold_start = std::chrono::steady_clock::now();
         const auto& test = folds[f];
         const auto train = Complement(set.size(), test);
@@ -82,6 +90,7 @@ CrossValResult CrossValidate(const LabelledSet& set, const FeatureSource& featur
             out.pool_rows = static_cast<std::size_t>(pool.rows());
         }
         learning::Agent agent(fold_params, pool);
+        agent.SetThreads(fold_threads);
         pool = FeatureMatrix();  // the method keeps what it learned from it, not the pool
         // One category's training views at a time (their Teach holds them; the agent keeps a
         // copy of each).

@@ -112,6 +112,19 @@ TEST(CrossValidate, SameSeedSameResultWhateverTheThreadsOtherSeedOtherFolds) {
             }
         }
     }
+    // One fold at a time, its agent recognising on both threads: the same answers.
+    auto one_at_a_time = two;
+    one_at_a_time.parallel_folds = 1;
+    const auto c = CrossValidate(data.set, data.features, params, one_at_a_time);
+    for (std::size_t f = 0; f < a.folds.size(); ++f) {
+        for (int t = 0; t < 3; ++t) {
+            for (int k = 0; k <= 3; ++k) {
+                EXPECT_EQ(a.folds[f].confusion.count(t, k), c.folds[f].confusion.count(t, k));
+            }
+        }
+    }
+    one_at_a_time.parallel_folds = -1;
+    EXPECT_THROW(CrossValidate(data.set, data.features, params, one_at_a_time), InvalidArgument);
     const auto other =
         CrossValidate(data.set, data.features, params, Folds(4, SplitKind::kView, 2));
     EXPECT_NE(other.fold_of_view, a.fold_of_view);

@@ -30,6 +30,7 @@ struct EvaluateOptions {
     int runs = 10;
     int first_run = 0;
     int threads = 0;
+    int parallel_folds = 0;
     std::uint64_t seed = 1;
     double pool_fraction = 0.75;
     std::int64_t pool_max_rows = evaluation::kDefaultPoolMaxRows;
@@ -122,6 +123,7 @@ int RunCrossval(const EvaluateOptions& o) {
     cv.pool_fraction = o.pool_fraction;
     cv.pool_max_rows = o.pool_max_rows;
     cv.threads = o.threads;
+    cv.parallel_folds = o.parallel_folds;
     cv.Validate();
     std::vector<learning::AgentParams> params;
     for (const auto& method : methods) params.push_back(MethodParams(o, method));
@@ -208,6 +210,11 @@ std::function<int()> SetupEvaluate(CLI::App& app) {
         app.add_subcommand("crossval", "seeded stratified k-fold cross-validation (Table II)");
     AddCommon(*crossval, *o);
     crossval->add_option("--folds", o->folds, "number of folds")->capture_default_str();
+    crossval
+        ->add_option("--parallel-folds", o->parallel_folds,
+                     "folds at once (0 = --threads): each holds an agent of its training views; "
+                     "the threads left over recognise within a fold")
+        ->capture_default_str();
     crossval
         ->add_option("--split", o->split, "view (the paper) or instance (whole objects held out)")
         ->capture_default_str();

@@ -3,7 +3,8 @@
 // (the paper; at most pool_max_rows spin images), every training view is taught (one Teach per
 // category, categories in index order), the shared topics are re-learned once (UpdateTopics),
 // and every held-out view is recognised. Folds run in parallel (each fold its own agent, on one
-// thread), so results do not depend on the thread count. Definitions: docs/evaluation.md
+// thread unless parallel_folds leaves it more), so results do not depend on the thread count.
+// Definitions: docs/evaluation.md
 // ("Cross-validation").
 //
 // Memory: a fold's agent holds the features of every training view (the methods keep their
@@ -36,6 +37,10 @@ struct CrossValParams {
     double pool_fraction = 0.75;
     std::int64_t pool_max_rows = kDefaultPoolMaxRows;  // the pool's cap (SamplePool)
     int threads = 0;                                   // folds in parallel; 0 = every core
+    // Folds run at once (0 = threads). Each holds an agent of every training view, so fewer at
+    // once hold less; the threads left over recognise within a fold (Agent::SetThreads: no result
+    // depends on it).
+    int parallel_folds = 0;
     // Called once per finished fold (unit "fold", score = the fold's accuracy); see progress.h.
     ProgressCallback progress;
 
