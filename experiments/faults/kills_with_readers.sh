@@ -4,18 +4,20 @@
 # seed of the kill moments (a memory taught by thousands of acknowledged teaches would make the
 # later rounds slower, not harsher). Each round's line goes to OUT/round_SEED.txt.
 #
-#   nice -n 10 experiments/faults/kills_with_readers.sh 10000 [BUILD] [OUT]
+#   nice -n 10 experiments/faults/kills_with_readers.sh 10000 [BUILD] [OUT] [FIRST]
 #
-# BUILD defaults to build/, OUT to experiments/results/faults. Stops at the first failed round.
+# BUILD defaults to build/, OUT to experiments/results/faults; FIRST (default 1) is the first
+# round's number (and seed), to go on from an earlier run. Stops at the first failed round.
 set -eu
-total=${1:?usage: kills_with_readers.sh KILLS [BUILD] [OUT]}
+total=${1:?usage: kills_with_readers.sh KILLS [BUILD] [OUT] [FIRST]}
 build=${2:-build}
 out=${3:-experiments/results/faults}
+first=${4:-1}
 program="$build/tests/apps/oe3d_apps_tests"
 [ -x "$program" ] || { echo "kills_with_readers.sh: $program not built" >&2; exit 2; }
 mkdir -p "$out"
-round=1
-while [ $((round * 1000)) -le "$total" ] || [ "$round" -eq 1 ]; do
+round=$first
+while [ $(((round - first + 1) * 1000)) -le "$total" ] || [ "$round" -eq "$first" ]; do
     kills=1000
     [ "$total" -lt 1000 ] && kills=$total
     log="$out/round_$round.txt"

@@ -457,17 +457,26 @@ class Soak:
                 self.fail(f"never finished: held {closed:.1f} s")
 
     def rss_sampler(self, samples):
+        """(seconds, VmRSS, RssAnon, RssFile in kB, the memory file's bytes): RssFile counts the
+        pages of the memory file the server maps (SQLite's mmap), which grows with the file."""
         start = time.monotonic()
         while not self.done():
             try:
+                fields = {}
                 with open(f"/proc/{self.pid}/status") as f:
                     for line in f:
-                        if line.startswith("VmRSS:"):
-                            samples.append((round(time.monotonic() - start, 1),
-                                            int(line.split()[1])))
+                        key, _, value = line.partition(":")
+                        if key in ("VmRSS", "RssAnon", "RssFile"):
+                            fields[key] = int(value.split()[0])
             except OSError:
                 self.fail("the server is gone")
                 return
+            try:
+                size = os.path.getsize(self.args.memory_path)
+            except OSError:
+                size = 0  # not created yet (the first teach creates it)
+            samples.append((round(time.monotonic() - start, 1), fields.get("VmRSS", 0),
+                            fields.get("RssAnon", 0), fields.get("RssFile", 0), size))
             time.sleep(self.args.rss_every)
 
 
@@ -570,8 +579,8 @@ def main():
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
-    warm = [kb for t, kb in samples if t <= args.warmup]
-    after = [kb for t, kb in samples if t > args.warmup]
+    warm = [kb for t, kb, *_ in samples if t <= args.warmup]
+    after = [kb for t, kb, *_ in samples if t > args.warmup]
     if warm and after and max(after) > max(warm) * (1 + args.rss_margin):
         soak.fail(f"RSS grew after the warm-up: {max(warm)} kB -> {max(after)} kB")
     if soak.slow_answers == 0:
@@ -601,8 +610,10 @@ def main():
         "byte_by_byte_answered": soak.slow_answers,
         "never_finished_answered_closed_s": [
             [None if a is None else round(a, 1), round(c, 1)] for a, c in soak.slow_drops],
-        "rss_kb_by_minute": [max(kb for t, kb in samples if int(t // 60) == m)
-                             for m in sorted({int(t // 60) for t, _ in samples})],
+        # Per minute: the highest VmRSS, RssAnon, RssFile (kB) and memory file size (bytes).
+        "rss_kb_by_minute": [[max(x[i] for x in samples if int(x[0] // 60) == m)
+                              for i in (1, 2, 3, 4)]
+                             for m in sorted({int(x[0] // 60) for x in samples})],
         "rss_kb": {"first": samples[0][1] if samples else None,
                    "warmup_max": max(warm) if warm else None,
                    "after_warmup_max": max(after) if after else None,
@@ -617,9 +628,9 @@ def main():
         with open(os.path.join(args.out, "summary.json"), "w") as f:
             f.write(text + "\n")
         with open(os.path.join(args.out, "rss.csv"), "w") as f:
-            f.write("seconds,vmrss_kb\n")
-            for t, kb in samples:
-                f.write(f"{t},{kb}\n")
+            f.write("seconds,vmrss_kb,rss_anon_kb,rss_file_kb,memory_file_bytes\n")
+            for sample in samples:
+                f.write(",".join(str(x) for x in sample) + "\n")
     return 1 if soak.failures else 0
 
 
