@@ -68,8 +68,20 @@ std::string ContentHash(std::span<const std::uint8_t> bytes) {
 std::vector<std::uint8_t> ReadFileBytes(const std::filesystem::path& file) {
     std::ifstream in(file, std::ios::binary);
     if (!in) throw IoError(file.string() + ": cannot open for reading");
-    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                    std::istreambuf_iterator<char>());
+    // One read of the size the file has (the evaluations read a cache entry per view they
+    // show), then whatever it grew by meanwhile.
+    std::vector<std::uint8_t> bytes;
+    in.seekg(0, std::ios::end);
+    const auto size = in.tellg();
+    in.seekg(0, std::ios::beg);
+    if (size > 0 && in) {
+        bytes.resize(static_cast<std::size_t>(size));
+        in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+        bytes.resize(static_cast<std::size_t>(in.gcount()));
+    }
+    if (in.bad()) throw IoError(file.string() + ": read failed");
+    in.clear();
+    bytes.insert(bytes.end(), std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     if (in.bad()) throw IoError(file.string() + ": read failed");
     return bytes;
 }
