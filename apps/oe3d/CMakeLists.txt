@@ -5,7 +5,8 @@ file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands
 set(drawing_sources
     ${CMAKE_CURRENT_SOURCE_DIR}/commands/scene.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/commands/scene_options.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/commands/serve.cpp)
+    ${CMAKE_CURRENT_SOURCE_DIR}/commands/serve.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/commands/catalogue.cpp)
 set(light_sources ${command_sources})
 list(REMOVE_ITEM light_sources ${drawing_sources})
 find_package(nlohmann_json 3 REQUIRED)
@@ -17,7 +18,7 @@ add_library(oe3d_cli_drawing_commands OBJECT ${drawing_sources})
 target_compile_definitions(oe3d_cli_drawing_commands PRIVATE
   OE3D_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
 # `oe3d catalogue` finds its table in the source tree, else installed beside the program.
-target_compile_definitions(oe3d_cli_commands PRIVATE
+target_compile_definitions(oe3d_cli_drawing_commands PRIVATE
   OE3D_CATALOGUE_DIR="${PROJECT_SOURCE_DIR}/catalogue")
 
 add_executable(oe3d_cli_full main.cpp)

@@ -46,7 +46,9 @@ def test_open_ended_returns_the_cli_result_file(tmp_path, small_set, cli):
 
 
 def test_crossval_of_views_given_from_python(restaurant20, small_set):
-    views = {c: [oe3d.load_cloud(p) for p in sorted((small_set / c).iterdir())]
+    # Each category's views in the dataset's natural order (mug_2 before mug_10): the same views.
+    views = {c: [oe3d.load_cloud(p) for p in sorted((small_set / c).iterdir(),
+                                                    key=lambda p: int(p.stem.rsplit("_", 1)[1]))]
              for c in ("mug", "bowl", "fork")}
     steps = []
     from_python = oe3d.evaluate.crossval(views, "bow", folds=3, progress=steps.append)

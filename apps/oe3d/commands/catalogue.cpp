@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "command.h"
+#include "drawing_commands.h"
 #include "oe3d/camera/catalogue_render.h"
 #include "oe3d/core/error.h"
 #include "oe3d/core/text.h"
@@ -255,9 +256,6 @@ std::function<int()> Setup(CLI::App& app) {
 
 }  // namespace
 
-OE3D_COMMAND("catalogue",
-             "Sweet Home 3D models sorted into categories, rendered as object views "
-             "(oe3d catalogue list | render)",
-             Setup);
+OE3D_COMMAND(kCatalogueCommand.name, kCatalogueCommand.description, Setup);
 
 }  // namespace oe3d::cli
