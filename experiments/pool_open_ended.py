@@ -44,10 +44,11 @@ def pool(folder, expected_runs):
     files = sorted(glob.glob(os.path.join(folder, "runs*.json")))
     if not files:
         raise Incomplete(f"{folder}: no runs*.json")
-    pooled, runs, same = None, {}, None
+    pooled, runs, same, document = None, {}, None, None
     for path in files:
         with open(path) as f:
-            results = json.load(f)["results"]
+            document = json.load(f)
+        results = document["results"]
         if len(results) != 1:
             fail(f"{path}: {len(results)} results, expected one configuration per file")
         result = results[0]
@@ -75,7 +76,8 @@ def pool(folder, expected_runs):
     pooled["summary"] = {m: mean_std([run[m] for run in ordered]) for m in METRICS}
     pooled["seconds"] = sum(run["seconds"] for run in ordered)
     pooled["pooled_from"] = [os.path.basename(p) for p in files]
-    return pooled
+    # The last file's document around the pooled result (its format version and totals).
+    return dict(document, results=[pooled])
 
 
 def main():
@@ -91,14 +93,15 @@ def main():
         fail(f"{args.out}: no configuration folders")
     for name in names:
         try:
-            result = pool(os.path.join(args.out, name), args.runs)
+            document = pool(os.path.join(args.out, name), args.runs)
         except Incomplete as missing:
             if not args.partial:
                 fail(str(missing))
             print(f"pool_open_ended.py: left out: {missing}", file=sys.stderr)
             continue
+        result = document["results"][0]
         with open(os.path.join(args.out, name + ".json"), "w") as f:
-            json.dump({"results": [result]}, f, indent=1)
+            json.dump(document, f, indent=1)
             f.write("\n")
         ends = {}
         for run in result["runs"]:
