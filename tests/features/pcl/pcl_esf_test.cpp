@@ -33,7 +33,12 @@ namespace {
 
 constexpr double kTotalMargin = 1.05;
 constexpr double kViewMargin = 2.0;
-constexpr int kRuns = 3;
+// PCL's ESF draws its triplets from an unseeded generator, so its run-to-run spread is itself a
+// sample: on a sparse view (wrgbd_apple) three runs' mean pairwise distance ranged 0.07-0.16, and
+// the per-view bound failed about one full run in ten on PCL's noise alone. Six runs per side
+// average 15 pairs instead of 3.
+constexpr int kRuns = 6;
+constexpr double kPairs = kRuns * (kRuns - 1) / 2.0;
 
 double L1(const std::vector<float>& a, const std::vector<float>& b) {
     double sum = 0.0;
@@ -75,9 +80,9 @@ TEST(PclEsfOracle, OursIsAsCloseToPclAsPclIsToItself) {
                 ours_pcl += L1(ours[a], pcl[b]) / (kRuns * kRuns);
                 chi_op += ChiSquared(ours[a], pcl[b]) / (kRuns * kRuns);
                 if (b > a) {
-                    pcl_pcl += L1(pcl[a], pcl[b]) / 3.0;
-                    ours_ours += L1(ours[a], ours[b]) / 3.0;
-                    chi_pp += ChiSquared(pcl[a], pcl[b]) / 3.0;
+                    pcl_pcl += L1(pcl[a], pcl[b]) / kPairs;
+                    ours_ours += L1(ours[a], ours[b]) / kPairs;
+                    chi_pp += ChiSquared(pcl[a], pcl[b]) / kPairs;
                 }
             }
         }
